@@ -1,0 +1,26 @@
+// commands.h - the subcommands of the `veinlight` CLI. Each lives in its own
+// <name>_command.cpp and is listed once in command_table.cpp.
+//
+// A command gets argv with argv[0] = its name and returns the process exit status:
+// 0 success, 1 failed, 2 bad input. It prints one-line errors naming the file and the problem.
+#pragma once
+
+#include <span>
+#include <string_view>
+
+#include "pipeline/base/expected.h"
+
+namespace vl::cli {
+
+struct Command {
+    std::string_view name;
+    std::string_view summary;
+    int (*run)(int argc, char** argv);
+};
+
+std::span<const Command> commands();
+
+// Prints "veinlight <command>: <message>" to stderr and returns the exit status for it.
+int fail(std::string_view command, const Error& error);
+
+} // namespace vl::cli

@@ -1,0 +1,101 @@
+// config.h - the whole configuration of veinlightd, one struct per TOML section.
+//
+// Defaults here are the device defaults; config/veinlight.toml documents every key in place
+// and config_schema.cpp binds each field to its key with its type, range and unit.
+#pragma once
+
+#include <string>
+
+namespace vl::config {
+
+struct CameraConfig {
+    std::string backend = "libcamera"; // sim | replay | libcamera | v4l2
+    std::string left;                  // device of the left camera; "" = first found
+    std::string right;                 // device of the right camera; "" = second found
+    int width = 1280;
+    int height = 1024;
+    std::string sync = "vblank"; // vblank: exposures triggered in dark refreshes; free: predicted
+    double fps = 30.0;           // frame rate when free-running
+    int nirExposureUs = 8000;
+    double nirGain = 2.0;
+    int scanExposureUs = 6000;
+    double scanGain = 1.0;
+    int timeoutMs = 1000; // no frame for this long = a stalled camera
+    std::string replayDir;
+    double replayFps = 30.0;
+};
+
+struct SimConfig {
+    int seed = 1;
+    std::string motion = "demo"; // still | demo | moving
+    double motionAmplitudeMm = 4.0;
+    double stillS = 3.0;
+    double movingS = 1.5;
+};
+
+struct GpioConfig {
+    std::string backend = "gpiod"; // gpiod | sim | none
+    std::string chip = "gpiochip0";
+    std::string nirLeds = "NIR_LEDS"; // line name or offset
+    bool nirLedsActiveLow = false;
+    std::string trigger; // camera trigger line, "" = none
+    bool triggerActiveLow = false;
+    int ledSettleUs = 300;
+};
+
+struct DisplayConfig {
+    std::string backend = "kms"; // kms | png | null
+    std::string dir = "/var/lib/veinlight/frames";
+    int everyNth = 60;
+    int width = 1280;
+    int height = 720;
+    double refreshHz = 60.0;
+    int maxOverlayAgeMs = 150;
+    std::string card = "auto";
+    std::string connector = "auto";
+    std::string mode = "auto";
+};
+
+struct PipelineConfig {
+    std::string calibration = "/var/lib/veinlight/calib.yaml";
+    double budgetMs = 25.0;
+    double pairToleranceMs = 4.0;
+    int ringSlots = 4;
+    double workingDistanceMm = 350.0;
+    int threads = 2;
+};
+
+struct ScheduleConfig {
+    int stillMs = 1500;
+    double rescanS = 30.0;
+    double motionThresholdPx = 1.5;
+    bool scanOnStart = true;
+    int scanTimeoutMs = 4000;
+    int pixelsPerCode = 2;
+};
+
+struct LogConfig {
+    std::string dir = "/var/log/veinlight";
+    std::string level = "info";
+    int fileMaxMb = 10;
+    int fileCount = 5;
+    std::string journal = "auto"; // auto | on | off
+};
+
+struct MetricsConfig {
+    double intervalS = 5.0;
+    std::string stateDir = "/var/lib/veinlight";
+};
+
+struct Config {
+    CameraConfig camera;
+    SimConfig sim;
+    GpioConfig gpio;
+    DisplayConfig display;
+    PipelineConfig pipeline;
+    ScheduleConfig schedule;
+    LogConfig log;
+    MetricsConfig metrics;
+};
+
+} // namespace vl::config

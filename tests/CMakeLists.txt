@@ -1,0 +1,39 @@
+# Tests: GoogleTest via CTest. Labels:
+#   unit         fast, per module (the default run includes every label but hil)
+#   integration  runs veinlightd / veinlight as processes on the simulated rig
+#   data         reads ../shared/data (skips, saying why, where it is absent)
+#   slow         longer accuracy suites (still run by .ci/run)
+#   sanitize     the runtime tests rebuilt under ASan/UBSan or TSan (toolchain/test.sh)
+#   hil          real kernel drivers in a VM (tests/hil)
+add_library(veinlight_test_support STATIC support/test_support.cpp)
+veinlight_target(veinlight_test_support)
+target_include_directories(veinlight_test_support PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(veinlight_test_support PUBLIC veinlight_pipeline GTest::gtest)
+target_compile_definitions(veinlight_test_support PRIVATE
+    VEINLIGHT_DATA_DIR_DEFAULT="${VEINLIGHT_DATA_DIR}"
+    VEINLIGHT_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    VEINLIGHT_BINARY_DIR="${PROJECT_BINARY_DIR}")
+
+# veinlight_add_gtest(<name> SOURCES ... [LIBS ...] [LABELS ...] [TIMEOUT s])
+function(veinlight_add_gtest name)
+    cmake_parse_arguments(T "" "TIMEOUT" "SOURCES;LIBS;LABELS" ${ARGN})
+    if(NOT T_LABELS)
+        set(T_LABELS unit)
+    endif()
+    if(NOT T_TIMEOUT)
+        set(T_TIMEOUT 300)
+    endif()
+    add_executable(${name} ${T_SOURCES})
+    veinlight_target(${name})
+    target_link_libraries(${name} PRIVATE veinlight_test_support ${T_LIBS}
+        GTest::gtest GTest::gmock GTest::gtest_main)
+    gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60
+        PROPERTIES LABELS "${T_LABELS}" TIMEOUT ${T_TIMEOUT})
+endfunction()
+
+file(GLOB test_dirs LIST_DIRECTORIES true ${CMAKE_CURRENT_SOURCE_DIR}/*)
+foreach(dir ${test_dirs})
+    if(IS_DIRECTORY ${dir} AND EXISTS ${dir}/CMakeLists.txt)
+        add_subdirectory(${dir})
+    endif()
+endforeach()

@@ -1,0 +1,12 @@
+# Fails if a lower layer includes a higher one.
+function(check layer forbidden)
+    file(GLOB_RECURSE files ${ROOT}/${layer}/*.h ${ROOT}/${layer}/*.cpp)
+    foreach(f ${files})
+        file(STRINGS ${f} hits REGEX "#include [\"<](${forbidden})/")
+        if(hits)
+            message(SEND_ERROR "${f}: ${layer}/ must not include ${forbidden}/: ${hits}")
+        endif()
+    endforeach()
+endfunction()
+check(pipeline "hal|daemon")
+check(hal "daemon")

@@ -1,0 +1,29 @@
+// test_support.h - where tests find the shared real data, the source tree and the built
+// binaries, and a scratch directory per test.
+#pragma once
+
+#include <filesystem>
+#include <string>
+
+#include <gtest/gtest.h>
+
+namespace vl::test {
+
+// ../shared/data (or $VEINLIGHT_DATA_DIR); empty if it does not exist.
+std::filesystem::path sharedDataDir();
+// The data set `name` under sharedDataDir(), or empty if absent.
+std::filesystem::path dataSet(const std::string& name);
+std::filesystem::path sourceDir();
+std::filesystem::path binaryDir();
+// A fresh empty directory for this test under the build tree, removed at the next run.
+std::filesystem::path scratchDir(const std::string& name);
+
+} // namespace vl::test
+
+// Skips the test, saying why, when a shared data set is absent.
+#define VL_REQUIRE_DATA(var, name)                                                                 \
+    const std::filesystem::path var = ::vl::test::dataSet(name);                                   \
+    if (var.empty())                                                                               \
+    GTEST_SKIP() << "shared data set '" << (name) << "' not found under "                          \
+                 << ::vl::test::sharedDataDir().string()                                           \
+                 << " (set VEINLIGHT_DATA_DIR to the folder holding it)"
