@@ -12,6 +12,7 @@ endforeach()
 add_library(veinlight_core STATIC ${VL_CORE_SOURCES})
 veinlight_target(veinlight_core)
 target_include_directories(veinlight_core PUBLIC ${PROJECT_SOURCE_DIR})
+target_compile_definitions(veinlight_core PUBLIC VEINLIGHT_VERSION="${PROJECT_VERSION}")
 target_link_libraries(veinlight_core PUBLIC
     veinlight_hal veinlight_pipeline tomlplusplus::tomlplusplus spdlog::spdlog fmt::fmt
     nlohmann_json::nlohmann_json PkgConfig::SYSTEMD Threads::Threads)
@@ -27,6 +28,6 @@ target_link_libraries(veinlight PRIVATE veinlight_cli)
 
 add_executable(veinlightd veinlightd_main.cpp)
 veinlight_target(veinlightd)
-target_link_libraries(veinlightd PRIVATE veinlight_core)
+target_link_libraries(veinlightd PRIVATE veinlight_cli veinlight_core)
 
 install(TARGETS veinlight veinlightd RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

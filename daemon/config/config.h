@@ -23,6 +23,8 @@ struct CameraConfig {
     int timeoutMs = 1000; // no frame for this long = a stalled camera
     std::string replayDir;
     double replayFps = 30.0;
+
+    bool operator==(const CameraConfig&) const = default;
 };
 
 struct SimConfig {
@@ -31,6 +33,8 @@ struct SimConfig {
     double motionAmplitudeMm = 4.0;
     double stillS = 3.0;
     double movingS = 1.5;
+
+    bool operator==(const SimConfig&) const = default;
 };
 
 struct GpioConfig {
@@ -41,6 +45,8 @@ struct GpioConfig {
     std::string trigger; // camera trigger line, "" = none
     bool triggerActiveLow = false;
     int ledSettleUs = 300;
+
+    bool operator==(const GpioConfig&) const = default;
 };
 
 struct DisplayConfig {
@@ -54,6 +60,8 @@ struct DisplayConfig {
     std::string card = "auto";
     std::string connector = "auto";
     std::string mode = "auto";
+
+    bool operator==(const DisplayConfig&) const = default;
 };
 
 struct PipelineConfig {
@@ -63,6 +71,8 @@ struct PipelineConfig {
     int ringSlots = 4;
     double workingDistanceMm = 350.0;
     int threads = 2;
+
+    bool operator==(const PipelineConfig&) const = default;
 };
 
 struct ScheduleConfig {
@@ -72,6 +82,8 @@ struct ScheduleConfig {
     bool scanOnStart = true;
     int scanTimeoutMs = 4000;
     int pixelsPerCode = 2;
+
+    bool operator==(const ScheduleConfig&) const = default;
 };
 
 struct LogConfig {
@@ -80,11 +92,15 @@ struct LogConfig {
     int fileMaxMb = 10;
     int fileCount = 5;
     std::string journal = "auto"; // auto | on | off
+
+    bool operator==(const LogConfig&) const = default;
 };
 
 struct MetricsConfig {
     double intervalS = 5.0;
     std::string stateDir = "/var/lib/veinlight";
+
+    bool operator==(const MetricsConfig&) const = default;
 };
 
 struct Config {
@@ -96,6 +112,8 @@ struct Config {
     ScheduleConfig schedule;
     LogConfig log;
     MetricsConfig metrics;
+
+    bool operator==(const Config&) const = default;
 };
 
 } // namespace vl::config

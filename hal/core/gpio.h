@@ -10,8 +10,8 @@
 namespace vl::hal {
 
 struct GpioLineSpec {
-    std::string role;    // what the daemon calls it: "nir_leds", "trigger"
-    std::string line;    // name or offset on the chip
+    std::string role; // what the daemon calls it: "nir_leds", "trigger"
+    std::string line; // name or offset on the chip
     bool activeLow = false;
 };
 

@@ -19,8 +19,8 @@ struct TriggerTag {
     };
     Kind kind = Kind::None;
     uint16_t pattern = 0;
-    uint16_t scan = 0;     // scan number (wraps)
-    uint32_t refresh = 0;  // projector refresh counter (wraps)
+    uint16_t scan = 0;    // scan number (wraps)
+    uint32_t refresh = 0; // projector refresh counter (wraps)
 
     [[nodiscard]] constexpr uint64_t encode() const {
         return static_cast<uint64_t>(kind) | static_cast<uint64_t>(pattern) << 8 |

@@ -1,0 +1,2 @@
+list(APPEND VL_CORE_SOURCES
+    ${CMAKE_CURRENT_LIST_DIR}/logging.cpp)

@@ -1,0 +1,32 @@
+// control_state.h - what the worker and the output thread tell each other, beyond the rings.
+//
+// Single writer per field (named in the comment); readers use the newest value each time
+// they look, so relaxed/acquire-release atomics are enough.
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+
+#include "daemon/service/mode.h"
+
+namespace vl::service {
+
+struct ControlState {
+    // worker -> output thread (scheduler inputs)
+    std::atomic<double> motionPx{0.0};
+    std::atomic<int64_t> motionAtNs{0};
+    std::atomic<bool> handPresent{false};
+    std::atomic<int64_t> lastPairNs{0}; // when the worker last got a NIR pair
+    // worker -> output thread: the outcome of scan `scanId`, packed (scanId << 8 | outcome),
+    // outcome 1 = acquired (all frames in), 2 = abandoned (motion), 3 = failed.
+    std::atomic<uint64_t> scanEvent{0};
+    // output thread -> worker
+    std::atomic<Mode> mode{Mode::Blank};
+    std::atomic<uint32_t> scanId{0}; // the scan being shown (0 = none yet)
+};
+
+inline constexpr uint64_t kScanAcquired = 1;
+inline constexpr uint64_t kScanAbandoned = 2;
+inline constexpr uint64_t kScanFailed = 3;
+
+} // namespace vl::service

@@ -1,0 +1,52 @@
+// metrics_reporter.h - every metrics.interval_s: one log line, status.json, and STATUS= for
+// systemd, from the runtime's counters.
+#pragma once
+
+#include <string>
+
+#include "daemon/service/latency_histogram.h"
+#include "daemon/service/runtime_metrics.h"
+
+namespace vl::service {
+
+struct MetricsSnapshot {
+    double intervalS = 0;
+    double captureFps[2] = {0, 0};
+    double processedFps = 0;
+    double shownFps = 0;
+    double workerP50Ms = 0, workerP95Ms = 0, workerP99Ms = 0;
+    double latencyP50Ms = 0, latencyP99Ms = 0;
+    uint64_t captured[2] = {0, 0};
+    uint64_t processed = 0, shown = 0;
+    uint64_t drops = 0;          // ring-full + superseded pairs + unpaired + overlay ring full
+    uint64_t budgetOverruns = 0; // since start
+    uint64_t staleBlanks = 0;
+    uint64_t restarts = 0;
+    uint64_t scansCompleted = 0, scansAbandoned = 0, scansFailed = 0;
+    double lastScanAcquisitionMs = 0, lastScanProcessingMs = 0;
+    std::string mode;
+    std::string blankReason;
+    double motionPx = 0;
+    bool handPresent = false;
+};
+
+class MetricsReporter {
+public:
+    explicit MetricsReporter(RuntimeMetrics& metrics);
+    // The figures since the previous call (rates and percentiles) and since start (counts).
+    MetricsSnapshot sample(double intervalS);
+    void reset(RuntimeMetrics& metrics); // a new runtime
+
+    static std::string logLine(const MetricsSnapshot& s);
+    static std::string statusLine(const MetricsSnapshot& s); // for systemd STATUS=
+    static std::string statusJson(const MetricsSnapshot& s, const std::string& pipeline,
+                                  const std::string& problem);
+
+private:
+    RuntimeMetrics* metrics_;
+    LatencyHistogram::Counts workerBefore_{}, latencyBefore_{};
+    uint64_t capturedBefore_[2] = {0, 0};
+    uint64_t processedBefore_ = 0, shownBefore_ = 0;
+};
+
+} // namespace vl::service

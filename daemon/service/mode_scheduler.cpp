@@ -1,0 +1,71 @@
+// mode_scheduler.cpp
+#include "daemon/service/mode_scheduler.h"
+
+namespace vl::service {
+
+void ModeScheduler::noteMotion(const SchedulerInputs& in) {
+    if (lastMotionNs_ < 0)
+        lastMotionNs_ = in.nowNs; // stillness is counted from the first look at the hand
+    if (in.motionAtNs != lastMeasureNs_) {
+        lastMeasureNs_ = in.motionAtNs;
+        if (in.motionPx > params_.motionThresholdPx)
+            lastMotionNs_ = in.motionAtNs;
+    }
+}
+
+bool ModeScheduler::scanDue(int64_t now) const {
+    if (lastScanNs_ < 0)
+        return params_.scanOnStart || now - lastMotionNs_ >= params_.rescanNs;
+    return now - lastScanNs_ >= params_.rescanNs;
+}
+
+Mode ModeScheduler::update(const SchedulerInputs& in) {
+    BlankReason reason = BlankReason::None;
+    if (!in.calibrated)
+        reason = BlankReason::NoCalibration;
+    else if (!in.devicesOk)
+        reason = BlankReason::DeviceLost;
+    else if (!in.handPresent)
+        reason = BlankReason::NoHand;
+
+    if (reason != BlankReason::None) {
+        // A scan cannot survive a lost device or a hand that left; it ends without result.
+        mode_ = Mode::Blank;
+        blankReason_ = reason;
+        scanStartedNs_ = -1;
+        lastMotionNs_ = in.nowNs; // stillness restarts when the hand comes back
+        return mode_;
+    }
+    blankReason_ = BlankReason::None;
+
+    if (mode_ == Mode::Scan) {
+        if (in.nowNs - scanStartedNs_ > params_.scanTimeoutNs) {
+            ++scansTimedOut_;
+            scanEnded(ScanOutcome::Failed, in.nowNs);
+        }
+        return mode_;
+    }
+
+    noteMotion(in);
+    mode_ = Mode::Nir;
+    const bool still = in.nowNs - lastMotionNs_ >= params_.stillNs;
+    if (still && scanDue(in.nowNs)) {
+        mode_ = Mode::Scan;
+        scanStartedNs_ = in.nowNs;
+        ++scansStarted_;
+    }
+    return mode_;
+}
+
+void ModeScheduler::scanEnded(ScanOutcome outcome, int64_t nowNs) {
+    if (mode_ != Mode::Scan)
+        return;
+    mode_ = Mode::Nir;
+    scanStartedNs_ = -1;
+    if (outcome == ScanOutcome::Completed)
+        lastScanNs_ = nowNs;
+    // After an abandoned or failed scan the hand must be still for a full still_ms again.
+    lastMotionNs_ = nowNs;
+}
+
+} // namespace vl::service

@@ -1,0 +1,32 @@
+// overlay_pipeline.h - the worker's processing of one stereo pair into one projector frame.
+//
+// The worker owns one OverlayPipeline and calls it for every NIR pair it takes. Implementations
+// wire pipeline/ stages together; they must not throw (OpenCV exceptions are caught inside
+// and returned as errors), and should not allocate per frame in steady state.
+#pragma once
+
+#include <cstdint>
+
+#include <opencv2/core.hpp>
+
+#include "pipeline/base/expected.h"
+
+namespace vl::service {
+
+struct OverlayResult {
+    bool veinsFound = false; // false = nothing worth projecting (the frame is black)
+    bool fallback = false;   // drawn by a lower degradation level than the pipeline's best
+    double elapsedMs = 0.0;
+};
+
+class OverlayPipeline {
+public:
+    virtual ~OverlayPipeline() = default;
+    [[nodiscard]] virtual const char* name() const = 0;
+    // Draws the overlay for the pair into `projectorFrame` (CV_8UC3 at projector size,
+    // preallocated). `budgetMs` is what is left of the frame's budget.
+    virtual Expected<OverlayResult> process(const cv::Mat& left, const cv::Mat& right,
+                                            double budgetMs, cv::Mat& projectorFrame) = 0;
+};
+
+} // namespace vl::service

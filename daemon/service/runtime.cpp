@@ -1,0 +1,148 @@
+// runtime.cpp
+#include "daemon/service/runtime.h"
+
+#include <spdlog/spdlog.h>
+
+namespace vl::service {
+
+namespace {
+
+hal::ExposureSettings nirExposure(const config::Config& c) {
+    return {c.camera.nirExposureUs, c.camera.nirGain, c.camera.fps};
+}
+hal::ExposureSettings scanExposure(const config::Config& c) {
+    return {c.camera.scanExposureUs, c.camera.scanGain, c.camera.fps};
+}
+
+// Settings that applyHot() handles; everything else rebuilds the runtime.
+config::Config coldPart(config::Config c) {
+    const config::Config d;
+    c.log.level = d.log.level;
+    c.metrics.intervalS = d.metrics.intervalS;
+    c.display.maxOverlayAgeMs = d.display.maxOverlayAgeMs;
+    const int ppc = c.schedule.pixelsPerCode;
+    c.schedule = d.schedule;
+    c.schedule.pixelsPerCode = ppc;
+    c.pipeline.budgetMs = d.pipeline.budgetMs;
+    c.pipeline.pairToleranceMs = d.pipeline.pairToleranceMs;
+    c.camera.nirExposureUs = d.camera.nirExposureUs;
+    c.camera.nirGain = d.camera.nirGain;
+    c.camera.scanExposureUs = d.camera.scanExposureUs;
+    c.camera.scanGain = d.camera.scanGain;
+    c.gpio.ledSettleUs = d.gpio.ledSettleUs;
+    return c;
+}
+
+} // namespace
+
+bool Runtime::isHotChange(const config::Config& current, const config::Config& next) {
+    return coldPart(current) == coldPart(next);
+}
+
+OutputSettings Runtime::outputSettings(const config::Config& c, bool calibrated) {
+    OutputSettings s;
+    s.maxOverlayAgeMs = c.display.maxOverlayAgeMs;
+    s.ledSettleUs = c.gpio.ledSettleUs;
+    s.nirExposure = nirExposure(c);
+    s.scanExposure = scanExposure(c);
+    s.cameraTimeoutMs = c.camera.timeoutMs;
+    s.calibrated = calibrated;
+    s.schedule.stillNs = int64_t{c.schedule.stillMs} * hal::kNsPerMs;
+    s.schedule.rescanNs = static_cast<int64_t>(c.schedule.rescanS * 1e9);
+    s.schedule.motionThresholdPx = c.schedule.motionThresholdPx;
+    s.schedule.scanOnStart = c.schedule.scanOnStart;
+    s.schedule.scanTimeoutNs = int64_t{c.schedule.scanTimeoutMs} * hal::kNsPerMs;
+    return s;
+}
+
+WorkerSettings Runtime::workerSettings(const config::Config& c) {
+    WorkerSettings w;
+    w.budgetMs = c.pipeline.budgetMs;
+    w.pairToleranceNs = static_cast<int64_t>(c.pipeline.pairToleranceMs * 1e6);
+    w.motionThresholdPx = c.schedule.motionThresholdPx;
+    return w;
+}
+
+Runtime::Runtime(Backends backends, std::unique_ptr<OverlayPipeline> pipeline,
+                 const config::Config& config, hal::Clock& clock)
+    : clock_(clock)
+    , backends_(std::move(backends))
+    , pipelineName_(pipeline ? pipeline->name() : "none")
+    , plan_(backends_.scanLayout)
+    , leftRing_(static_cast<size_t>(config.pipeline.ringSlots),
+                [&](hal::FrameSlot& s) { s.image.create(backends_.left->size(), CV_8UC1); })
+    , rightRing_(static_cast<size_t>(config.pipeline.ringSlots),
+                 [&](hal::FrameSlot& s) { s.image.create(backends_.right->size(), CV_8UC1); })
+    , overlayRing_(3, [&](OverlayFrame& f) { f.image.create(backends_.display->size(), CV_8UC3); })
+    , nirExposure_(nirExposure(config)) {
+    const cv::Size frameSize = backends_.left->size();
+    const bool canProject = pipeline != nullptr;
+    scans_ = std::make_unique<ScanProcessor>(
+        [](const ScanImages& images) -> Expected<std::string> {
+            // Decoding into a skin model lands with the skin-scanning issue (5); until then
+            // a completed acquisition is reported as such.
+            return "acquired " + std::to_string(images.left.size()) + " pattern pairs";
+        },
+        static_cast<size_t>(plan_.patternCount()), frameSize);
+    scans_->onResult([this](uint32_t id, const Expected<std::string>& r, double ms) {
+        metrics_.lastScanProcessingMs.store(ms, std::memory_order_relaxed);
+        if (r) {
+            metrics_.scansCompleted.fetch_add(1, std::memory_order_relaxed);
+            spdlog::info("scan {}: {} ({:.0f} ms)", id, *r, ms);
+        } else {
+            metrics_.scansFailed.fetch_add(1, std::memory_order_relaxed);
+            spdlog::warn("scan {}: decoding failed, keeping the previous skin model: {}", id,
+                         r.error().message);
+        }
+    });
+
+    const int timeout = config.camera.timeoutMs;
+    leftCapture_ = std::make_unique<CaptureThread>(
+        "camera L", *backends_.left, leftRing_, metrics_.camera[0], frameSignal_, clock, timeout);
+    rightCapture_ = std::make_unique<CaptureThread>(
+        "camera R", *backends_.right, rightRing_, metrics_.camera[1], frameSignal_, clock, timeout);
+    worker_ = std::make_unique<Worker>(leftRing_, rightRing_, overlayRing_, std::move(pipeline),
+                                       plan_, frameSize, scans_.get(), metrics_, control_,
+                                       frameSignal_, clock, workerSettings(config));
+    OutputDevices dev;
+    dev.display = backends_.display.get();
+    dev.cameras = {backends_.left.get(), backends_.right.get()};
+    dev.capture = {leftCapture_.get(), rightCapture_.get()};
+    dev.gpio = backends_.gpio.get();
+    dev.ledLine = backends_.ledLine;
+    dev.triggerLine = backends_.triggerLine;
+    output_ = std::make_unique<OutputThread>(dev, overlayRing_, plan_, control_, metrics_, clock,
+                                             outputSettings(config, canProject));
+}
+
+Runtime::~Runtime() {
+    stop();
+}
+
+void Runtime::start() {
+    if (running_)
+        return;
+    running_ = true;
+    leftCapture_->start(nirExposure_);
+    rightCapture_->start(nirExposure_);
+    worker_->start();
+    output_->start();
+}
+
+void Runtime::stop() {
+    if (!running_)
+        return;
+    running_ = false;
+    // Output first: the projector goes black and the LEDs off before anything else stops.
+    output_->stop();
+    leftCapture_->stop();
+    rightCapture_->stop();
+    worker_->stop();
+}
+
+void Runtime::applyHot(const config::Config& config) {
+    output_->setSettings(outputSettings(config, std::string_view(pipelineName_) != "none"));
+    worker_->setSettings(workerSettings(config));
+}
+
+} // namespace vl::service

@@ -1,0 +1,64 @@
+// runtime_metrics.h - the counters and histograms every thread of the runtime updates.
+//
+// Each field has one writer (the thread named in its comment) and is read by the metrics
+// tick on the main thread; relaxed atomics suffice because no reader derives control
+// decisions from the relation between two fields.
+#pragma once
+
+#include <array>
+#include <atomic>
+#include <cstdint>
+
+#include "daemon/service/latency_histogram.h"
+#include "daemon/service/mode.h"
+
+namespace vl::service {
+
+struct CameraMetrics { // written by that camera's capture thread
+    std::atomic<uint64_t> captured{0};
+    std::atomic<uint64_t> ringFull{0}; // frames captured while the worker held every slot
+    std::atomic<uint64_t> timeouts{0};
+    std::atomic<uint64_t> errors{0};
+    std::atomic<uint64_t> restarts{0};
+    std::atomic<bool> healthy{false};
+    std::atomic<int64_t> lastFrameNs{0};
+    std::atomic<uint64_t> lastTag{0};
+};
+
+struct RuntimeMetrics {
+    std::array<CameraMetrics, 2> camera; // left, right
+
+    // worker
+    std::atomic<uint64_t> pairs{0};
+    std::atomic<uint64_t> pairsDropped{0};
+    std::atomic<uint64_t> unpaired{0};
+    std::atomic<uint64_t> processed{0};
+    std::atomic<uint64_t> budgetOverruns{0};
+    std::atomic<uint64_t> overlayRingFull{0};
+    std::atomic<uint64_t> fallbackPlane{0}; // frames shown with the 2D plane overlay
+    std::atomic<uint64_t> pipelineErrors{0};
+    std::atomic<uint64_t> scansCompleted{0};
+    std::atomic<uint64_t> scansAbandoned{0};
+    std::atomic<uint64_t> scansFailed{0};
+    std::atomic<double> lastScanAcquisitionMs{0.0};
+    std::atomic<double> lastScanProcessingMs{0.0};
+    std::atomic<double> motionPx{0.0};
+    std::atomic<bool> handPresent{false};
+    LatencyHistogram workerUs;
+
+    // output thread
+    std::atomic<uint64_t> refreshes{0};
+    std::atomic<uint64_t> overlaysShown{0};
+    std::atomic<uint64_t> staleBlanks{0}; // refreshes blanked because the overlay was too old
+    std::atomic<uint64_t> triggers{0};
+    std::atomic<uint64_t> triggersSkipped{0}; // cameras still busy with earlier triggers
+    std::atomic<uint64_t> displayErrors{0};
+    std::atomic<uint64_t> patternsShown{0};
+    std::atomic<int64_t> firstOverlayNs{0}; // when the first overlay reached the display
+    std::atomic<int64_t> lastOverlayNs{0};
+    std::atomic<Mode> mode{Mode::Blank};
+    std::atomic<BlankReason> blankReason{BlankReason::Starting};
+    LatencyHistogram latencyUs; // capture (exposure start) -> on screen (vblank)
+};
+
+} // namespace vl::service

@@ -1,0 +1,68 @@
+// scan_processor.cpp
+#include "daemon/service/scan_processor.h"
+
+#include <chrono>
+#include <exception>
+
+namespace vl::service {
+
+ScanProcessor::ScanProcessor(Work work, size_t patternCount, cv::Size frameSize)
+    : work_(std::move(work)) {
+    job_.left.resize(patternCount);
+    job_.right.resize(patternCount);
+    for (size_t i = 0; i < patternCount; ++i) {
+        job_.left[i].create(frameSize, CV_8UC1);
+        job_.right[i].create(frameSize, CV_8UC1);
+    }
+    thread_ = std::thread([this] { run(); });
+}
+
+ScanProcessor::~ScanProcessor() {
+    {
+        std::lock_guard lock(mutex_);
+        stop_ = true;
+    }
+    cv_.notify_all();
+    thread_.join();
+}
+
+bool ScanProcessor::submit(ScanImages& images) {
+    {
+        std::lock_guard lock(mutex_);
+        if (busy_)
+            return false;
+        std::swap(job_, images);
+        busy_ = true;
+    }
+    cv_.notify_one();
+    return true;
+}
+
+void ScanProcessor::run() {
+    for (;;) {
+        {
+            std::unique_lock lock(mutex_);
+            cv_.wait(lock, [this] { return busy_ || stop_; });
+            if (stop_)
+                return;
+        }
+        const auto t0 = std::chrono::steady_clock::now();
+        Expected<std::string> result = Error::failed("not run");
+        try {
+            result = work_(job_);
+        } catch (const std::exception& e) {
+            // The work is pipeline code that reports errors as values; an escaping exception
+            // must still not cross this thread's boundary.
+            result = Error::failed(std::string("scan decoding threw: ") + e.what());
+        }
+        const double ms =
+            std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0)
+                .count();
+        if (callback_)
+            callback_(job_.scanId, result, ms);
+        std::lock_guard lock(mutex_);
+        busy_ = false;
+    }
+}
+
+} // namespace vl::service

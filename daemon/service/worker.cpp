@@ -1,0 +1,158 @@
+// worker.cpp
+#include "daemon/service/worker.h"
+
+#include <spdlog/spdlog.h>
+
+#include "hal/core/trigger_tag.h"
+
+namespace vl::service {
+
+Worker::Worker(FrameRing& left, FrameRing& right, OverlayRing& overlays,
+               std::unique_ptr<OverlayPipeline> pipeline, const ScanPlan& plan, cv::Size frameSize,
+               ScanProcessor* scans, RuntimeMetrics& metrics, ControlState& control,
+               std::atomic<uint32_t>& frameSignal, hal::Clock& clock,
+               const WorkerSettings& settings)
+    : left_(left)
+    , right_(right)
+    , overlays_(overlays)
+    , pipeline_(std::move(pipeline))
+    , scan_(plan, frameSize, settings.motionThresholdPx)
+    , scans_(scans)
+    , metrics_(metrics)
+    , control_(control)
+    , frameSignal_(frameSignal)
+    , clock_(clock)
+    , pairer_(settings.pairToleranceNs)
+    , motion_(frameSize)
+    , budgetMs_(settings.budgetMs)
+    , motionThresholdPx_(settings.motionThresholdPx)
+    , handFraction_(settings.handFraction) {}
+
+Worker::~Worker() {
+    stop();
+}
+
+void Worker::start() {
+    stop_ = false;
+    thread_ = std::thread([this] { run(); });
+}
+
+void Worker::stop() {
+    if (!thread_.joinable())
+        return;
+    stop_ = true;
+    frameSignal_.fetch_add(1, std::memory_order_release);
+    frameSignal_.notify_all();
+    thread_.join();
+}
+
+void Worker::setSettings(const WorkerSettings& s) {
+    budgetMs_ = s.budgetMs;
+    motionThresholdPx_ = s.motionThresholdPx;
+    handFraction_ = s.handFraction;
+}
+
+void Worker::run() {
+    while (!stop_.load(std::memory_order_relaxed)) {
+        const uint32_t signal = frameSignal_.load(std::memory_order_acquire);
+        if (!pairer_.next(left_, right_)) {
+            const PairingCounters& c = pairer_.counters();
+            metrics_.unpaired.store(c.unpairedLeft + c.unpairedRight, std::memory_order_relaxed);
+            if (!stop_.load(std::memory_order_relaxed))
+                frameSignal_.wait(signal, std::memory_order_acquire);
+            continue;
+        }
+        const hal::FrameSlot& l = left_.peek(0);
+        const hal::FrameSlot& r = right_.peek(0);
+        const hal::TriggerTag tag = hal::TriggerTag::decode(l.meta.triggerTag);
+        if (tag.kind == hal::TriggerTag::Kind::Pattern ||
+            tag.kind == hal::TriggerTag::Kind::Check) {
+            // Both views of a scan frame come from the same trigger; a pair made of two
+            // different patterns (a lost trigger on one side) is useless for decoding.
+            if (r.meta.triggerTag == l.meta.triggerTag)
+                handleScanFrame(tag, l, r);
+        } else
+            handleNir(l, r);
+        pairer_.finish(left_, right_);
+
+        const PairingCounters& c = pairer_.counters();
+        metrics_.pairs.store(c.pairs, std::memory_order_relaxed);
+        metrics_.pairsDropped.store(c.dropped, std::memory_order_relaxed);
+        metrics_.unpaired.store(c.unpairedLeft + c.unpairedRight, std::memory_order_relaxed);
+    }
+}
+
+void Worker::handleNir(const hal::FrameSlot& left, const hal::FrameSlot& right) {
+    const int64_t t0 = clock_.nowNs();
+    control_.lastPairNs.store(t0, std::memory_order_relaxed);
+
+    const tracking::GlobalMotion m = motion_.update(left.image);
+    const bool hand = m.handFraction >= handFraction_.load(std::memory_order_relaxed);
+    control_.handPresent.store(hand, std::memory_order_relaxed);
+    metrics_.handPresent.store(hand, std::memory_order_relaxed);
+    if (m.valid) {
+        control_.motionPx.store(m.magnitudePx, std::memory_order_relaxed);
+        control_.motionAtNs.store(left.meta.timestampNs, std::memory_order_release);
+        metrics_.motionPx.store(m.magnitudePx, std::memory_order_relaxed);
+    }
+
+    // Overlays are made in NIR mode only; in BLANK the pair still feeds motion and hand
+    // presence so that the scheduler sees the hand arrive.
+    if (control_.mode.load(std::memory_order_relaxed) != Mode::Nir || !hand || !pipeline_)
+        return;
+    OverlayFrame* out = overlays_.tryAcquire();
+    if (!out) {
+        metrics_.overlayRingFull.fetch_add(1, std::memory_order_relaxed);
+        return;
+    }
+    const double budget = budgetMs_.load(std::memory_order_relaxed);
+    auto r =
+        pipeline_->process(left.image, right.image,
+                           budget - static_cast<double>(clock_.nowNs() - t0) * 1e-6, out->image);
+    const int64_t t1 = clock_.nowNs();
+    metrics_.workerUs.record(static_cast<double>(t1 - t0) * 1e-3);
+    metrics_.processed.fetch_add(1, std::memory_order_relaxed);
+    if (static_cast<double>(t1 - t0) * 1e-6 > budget)
+        metrics_.budgetOverruns.fetch_add(1, std::memory_order_relaxed);
+    if (!r) {
+        metrics_.pipelineErrors.fetch_add(1, std::memory_order_relaxed);
+        spdlog::warn("worker: {}: {}", pipeline_->name(), r.error().message);
+        return; // the slot is not committed: the last good overlay ages out and blanks
+    }
+    if (r->fallback)
+        metrics_.fallbackPlane.fetch_add(1, std::memory_order_relaxed);
+    out->captureNs = left.meta.timestampNs;
+    out->readyNs = t1;
+    out->veins = r->veinsFound;
+    overlays_.commit();
+}
+
+void Worker::handleScanFrame(const hal::TriggerTag& tag, const hal::FrameSlot& left,
+                             const hal::FrameSlot& right) {
+    const ScanCollector::Event e =
+        scan_.accept(tag, left.image, right.image, left.meta.timestampNs);
+    if (e == ScanCollector::Event::None)
+        return;
+    uint64_t outcome = kScanAcquired;
+    if (e == ScanCollector::Event::Abandoned) {
+        outcome = kScanAbandoned;
+        metrics_.scansAbandoned.fetch_add(1, std::memory_order_relaxed);
+        spdlog::info("scan {}: abandoned, the hand moved {:.1f} px during it", tag.scan,
+                     scan_.lastCheckMotionPx());
+    } else {
+        ScanImages& images = scan_.images();
+        metrics_.lastScanAcquisitionMs.store(
+            static_cast<double>(images.lastFrameNs - images.firstFrameNs) * 1e-6,
+            std::memory_order_relaxed);
+        if (!scans_ || !scans_->submit(images)) {
+            outcome = kScanFailed;
+            metrics_.scansFailed.fetch_add(1, std::memory_order_relaxed);
+            spdlog::warn("scan {}: acquired but {}", tag.scan,
+                         scans_ ? "the previous scan is still being decoded" : "no decoder");
+        }
+    }
+    control_.scanEvent.store(static_cast<uint64_t>(tag.scan) << 8 | outcome,
+                             std::memory_order_release);
+}
+
+} // namespace vl::service

@@ -1,0 +1,76 @@
+// worker.h - the worker thread: takes the newest stereo pair, measures motion and hand
+// presence, runs the overlay pipeline within its budget, and collects skin-scan frames.
+//
+// It never blocks capture (the rings drop, counted, when it falls behind) and never waits on
+// the output thread (no free overlay slot = the overlay is dropped, counted).
+#pragma once
+
+#include <atomic>
+#include <memory>
+#include <optional>
+#include <thread>
+
+#include "daemon/service/control_state.h"
+#include "daemon/service/overlay_frame.h"
+#include "daemon/service/overlay_pipeline.h"
+#include "daemon/service/runtime_metrics.h"
+#include "daemon/service/scan_collector.h"
+#include "daemon/service/scan_processor.h"
+#include "daemon/service/spsc_ring.h"
+#include "daemon/service/stereo_pairer.h"
+#include "hal/core/clock.h"
+#include "pipeline/tracking/global_motion.h"
+
+namespace vl::service {
+
+struct WorkerSettings {
+    double budgetMs = 25.0;
+    int64_t pairToleranceNs = 4'000'000;
+    double motionThresholdPx = 1.5;
+    double handFraction = 0.12; // share of the view the hand must cover to count as present
+};
+
+class Worker {
+public:
+    using FrameRing = SpscRing<hal::FrameSlot>;
+    using OverlayRing = SpscRing<OverlayFrame>;
+
+    Worker(FrameRing& left, FrameRing& right, OverlayRing& overlays,
+           std::unique_ptr<OverlayPipeline> pipeline, const ScanPlan& plan, cv::Size frameSize,
+           ScanProcessor* scans, RuntimeMetrics& metrics, ControlState& control,
+           std::atomic<uint32_t>& frameSignal, hal::Clock& clock, const WorkerSettings& settings);
+    ~Worker();
+    Worker(const Worker&) = delete;
+    Worker& operator=(const Worker&) = delete;
+
+    void start();
+    void stop();
+    void setSettings(const WorkerSettings& settings); // from the main thread, on reload
+
+private:
+    void run();
+    void handleNir(const hal::FrameSlot& left, const hal::FrameSlot& right);
+    void handleScanFrame(const hal::TriggerTag& tag, const hal::FrameSlot& left,
+                         const hal::FrameSlot& right);
+
+    FrameRing& left_;
+    FrameRing& right_;
+    OverlayRing& overlays_;
+    std::unique_ptr<OverlayPipeline> pipeline_;
+    ScanCollector scan_;
+    ScanProcessor* scans_;
+    RuntimeMetrics& metrics_;
+    ControlState& control_;
+    std::atomic<uint32_t>& frameSignal_;
+    hal::Clock& clock_;
+
+    std::atomic<bool> stop_{false};
+    std::thread thread_;
+    StereoPairer pairer_;
+    tracking::GlobalMotionEstimator motion_;
+    std::atomic<double> budgetMs_;
+    std::atomic<double> motionThresholdPx_;
+    std::atomic<double> handFraction_;
+};
+
+} // namespace vl::service

@@ -1,0 +1,2 @@
+list(APPEND VL_HAL_SOURCES
+    ${CMAKE_CURRENT_LIST_DIR}/replay_camera.cpp)

@@ -1,0 +1,2 @@
+list(APPEND VL_PIPELINE_SOURCES
+    ${CMAKE_CURRENT_LIST_DIR}/global_motion.cpp)
