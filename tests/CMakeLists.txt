@@ -5,7 +5,7 @@
 #   slow         longer accuracy suites (still run by .ci/run)
 #   sanitize     the runtime tests rebuilt under ASan/UBSan or TSan (toolchain/test.sh)
 #   hil          real kernel drivers in a VM (tests/hil)
-add_library(veinlight_test_support STATIC support/test_support.cpp)
+add_library(veinlight_test_support STATIC support/test_support.cpp support/process.cpp support/notify_socket.cpp)
 veinlight_target(veinlight_test_support)
 target_include_directories(veinlight_test_support PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(veinlight_test_support PUBLIC veinlight_pipeline GTest::gtest)

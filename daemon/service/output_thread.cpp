@@ -55,10 +55,13 @@ void OutputThread::setLeds(bool on, int64_t now) {
         return;
     ledsOn_ = on;
     ledsSettledNs_ = now + int64_t{settings_.ledSettleUs} * hal::kNsPerUs;
-    if (dev_.gpio && dev_.ledLine >= 0)
+    if (dev_.gpio && dev_.ledLine >= 0) {
         if (auto s = dev_.gpio->set(dev_.ledLine, on); !s)
             spdlog::error("output: cannot switch the NIR LEDs {}: {}", on ? "on" : "off",
                           s.error().message);
+        else
+            spdlog::info("NIR LEDs {}", on ? "on" : "off");
+    }
 }
 
 void OutputThread::enterMode(Mode mode, int64_t now) {

@@ -1,0 +1,162 @@
+// veinlightd on the simulated rig: READY, projector frames with an overlay, a skin scan in an
+// idle window, LEDs following the modes, metrics in the log, a good and a bad reload, SIGTERM
+// handled within 2 s with exit status 0.
+#include <signal.h>
+
+#include <filesystem>
+#include <fstream>
+#include <regex>
+#include <thread>
+
+#include <gtest/gtest.h>
+#include <opencv2/imgcodecs.hpp>
+
+#include "tests/support/notify_socket.h"
+#include "tests/support/process.h"
+#include "tests/support/test_support.h"
+
+namespace vl::test {
+namespace {
+
+namespace fs = std::filesystem;
+using namespace std::chrono_literals;
+
+bool waitFor(const std::function<bool()>& cond, std::chrono::milliseconds timeout) {
+    const auto end = std::chrono::steady_clock::now() + timeout;
+    while (std::chrono::steady_clock::now() < end) {
+        if (cond())
+            return true;
+        std::this_thread::sleep_for(50ms);
+    }
+    return cond();
+}
+
+int countMatches(const std::string& text, const std::string& re) {
+    const std::regex r(re);
+    return static_cast<int>(std::distance(std::sregex_iterator(text.begin(), text.end(), r),
+                                          std::sregex_iterator()));
+}
+
+TEST(Daemon, RunsOnTheSimulatedRigReloadsAndStopsCleanly) {
+    const fs::path dir = scratchDir("daemon_demo");
+    const fs::path config = dir / "veinlight.toml";
+    fs::copy_file(sourceDir() / "config" / "demo.toml", config);
+    NotifySocket notify(dir / "notify.sock");
+
+    const std::vector<std::string> argv = {
+        (binaryDir() / "daemon" / "veinlightd").string(),
+        "--config", config.string(),
+        "--set", "display.dir=" + (dir / "frames").string(),
+        "--set", "log.dir=" + (dir / "log").string(),
+        "--set", "metrics.state_dir=" + (dir / "state").string(),
+        "--set", "metrics.interval_s=1",
+        "--set", "schedule.still_ms=800",
+        "--set", "sim.still_s=8"};
+    ChildProcess d(argv, dir,
+                   {{"NOTIFY_SOCKET", notify.path().string()}, {"WATCHDOG_USEC", "2000000"}});
+
+    ASSERT_TRUE(waitFor([&] { return notify.received("READY=1"); }, 30s))
+        << "no READY=1; stderr:\n" << d.stderrText();
+    ASSERT_TRUE(waitFor([&] { return notify.received("WATCHDOG=1"); }, 3s));
+
+    const fs::path log = dir / "log" / "veinlightd.log";
+    ASSERT_TRUE(waitFor([&] { return readFile(log).find("scan 1: ") != std::string::npos; }, 25s))
+        << "no skin scan in the idle window; log:\n" << readFile(log);
+
+    // A good reload (a hot key) and a bad one (an unknown section).
+    {
+        std::string text = readFile(sourceDir() / "config" / "demo.toml");
+        text = std::regex_replace(text, std::regex("every_nth = 30"),
+                                  "every_nth = 30\nmax_overlay_age_ms = 200");
+        std::ofstream(config, std::ios::trunc) << text;
+    }
+    d.signal(SIGHUP);
+    ASSERT_TRUE(waitFor([&] { return readFile(log).find("reload: applied") != std::string::npos; },
+                        5s))
+        << readFile(log);
+    EXPECT_TRUE(notify.received("RELOADING=1"));
+    {
+        std::ofstream(config, std::ios::app) << "\n[bogus]\nkey = 1\n";
+    }
+    d.signal(SIGHUP);
+    ASSERT_TRUE(waitFor([&] { return readFile(log).find("reload rejected") != std::string::npos; },
+                        5s));
+    EXPECT_NE(readFile(log).find("bogus"), std::string::npos) << "the error names the section";
+    std::this_thread::sleep_for(1500ms);
+    ASSERT_TRUE(d.running()) << "a bad reload must not stop the service";
+
+    const auto t0 = std::chrono::steady_clock::now();
+    d.signal(SIGTERM);
+    const auto status = d.wait(5s);
+    const double stopS =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    ASSERT_TRUE(status.has_value());
+    EXPECT_EQ(*status, 0);
+    EXPECT_LT(stopS, 2.0);
+    EXPECT_TRUE(notify.received("STOPPING=1"));
+
+    // Projector frames were written and show an overlay.
+    int frames = 0;
+    int withOverlay = 0;
+    for (const auto& e : fs::directory_iterator(dir / "frames")) {
+        if (e.path().filename().string().rfind("frame_", 0) != 0)
+            continue;
+        ++frames;
+        const cv::Mat img = cv::imread(e.path().string());
+        ASSERT_FALSE(img.empty());
+        std::vector<cv::Mat> ch;
+        cv::split(img, ch);
+        if (cv::countNonZero(ch[1] > 128) > 200)
+            ++withOverlay;
+    }
+    EXPECT_GT(frames, 3);
+    EXPECT_GT(withOverlay, 0) << "no projector frame shows veins";
+    EXPECT_TRUE(fs::exists(dir / "frames" / "last.png"));
+
+    const std::string text = readFile(log);
+    EXPECT_GE(countMatches(text, "metrics: mode="), 3);
+    // LEDs follow the modes: off when a scan starts, on again when it ends.
+    const size_t scanStart = text.find("-> SCAN");
+    ASSERT_NE(scanStart, std::string::npos);
+    const size_t ledsOff = text.find("NIR LEDs off", scanStart);
+    const size_t scanEnd = text.find("SCAN -> ", scanStart);
+    ASSERT_NE(ledsOff, std::string::npos);
+    ASSERT_NE(scanEnd, std::string::npos);
+    EXPECT_LT(ledsOff, scanEnd);
+    EXPECT_NE(text.find("NIR LEDs on", scanEnd), std::string::npos);
+    EXPECT_TRUE(fs::exists(dir / "state" / "status.json"));
+}
+
+TEST(Daemon, CheckConfigReportsLineAndExitsNonZero) {
+    const fs::path dir = scratchDir("daemon_check");
+    const fs::path bad = dir / "bad.toml";
+    std::ofstream(bad) << "[display]\nbackend = \"png\"\n\n[nonsense]\nx = 1\n";
+    auto r = runProcess({(binaryDir() / "daemon" / "veinlightd").string(), "--check-config",
+                         bad.string()},
+                        dir);
+    EXPECT_EQ(r.status, 2);
+    EXPECT_NE(r.err.find("bad.toml:4:"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("nonsense"), std::string::npos) << r.err;
+
+    auto ok = runProcess({(binaryDir() / "daemon" / "veinlightd").string(), "--check-config",
+                          (sourceDir() / "config" / "veinlight.toml").string()},
+                         dir);
+    EXPECT_EQ(ok.status, 0) << ok.err;
+}
+
+TEST(Daemon, UnitFilePassesSystemdAnalyzeVerify) {
+    if (std::system("command -v systemd-analyze >/dev/null 2>&1") != 0)
+        GTEST_SKIP() << "systemd-analyze is not installed";
+    const fs::path dir = scratchDir("daemon_unit");
+    std::string unit = readFile(sourceDir() / "systemd" / "veinlight.service");
+    // Verify against the freshly built binary (the installed path does not exist here).
+    unit = std::regex_replace(unit, std::regex("/usr/bin/veinlightd"),
+                              (binaryDir() / "daemon" / "veinlightd").string());
+    std::ofstream(dir / "veinlight.service") << unit;
+    auto r = runProcess({"/usr/bin/systemd-analyze", "verify", (dir / "veinlight.service").string()},
+                        dir);
+    EXPECT_EQ(r.status, 0) << r.out << r.err;
+}
+
+} // namespace
+} // namespace vl::test

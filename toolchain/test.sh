@@ -1,0 +1,50 @@
+#!/usr/bin/env bash
+# test.sh - the whole test suite on a fresh Debian 12 machine: installs the packages, builds,
+# runs every test. This is the README's test command, and what .ci/run runs.
+#
+#   ./toolchain/test.sh            everything (unit, integration, data, slow, sanitizers, ...)
+#   ./toolchain/test.sh --quick    the default build's tests only (no sanitizer builds)
+#
+# Build trees: build/ (RelWithDebInfo), build-asan/, build-tsan/ (the runtime tests only).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+quick=0
+[ "${1:-}" = "--quick" ] && quick=1
+jobs=$(nproc)
+stage() { printf '\n==== %s (%s)\n' "$1" "$(date +%T)"; }
+
+stage "packages"
+./toolchain/install-deps.sh
+
+stage "build (RelWithDebInfo)"
+cmake --preset default
+cmake --build --preset default -j "$jobs"
+
+stage "tests: unit, integration, data, slow"
+ctest --test-dir build --output-on-failure -j "$jobs" --label-exclude 'hil' --timeout 600
+
+if [ "$quick" -eq 1 ]; then
+    exit 0
+fi
+
+# The rings and threads under the sanitizers. Only the runtime tests are rebuilt (the
+# allocation-counting test replaces operator new and cannot run under ASan).
+stage "ASan + UBSan: runtime tests"
+cmake --preset asan
+cmake --build --preset asan -j "$jobs" --target runtime_test
+ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 \
+    ./build-asan/tests/runtime/runtime_test
+
+stage "TSan: runtime tests"
+cmake --preset tsan
+cmake --build --preset tsan -j "$jobs" --target runtime_test
+TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1 ./build-tsan/tests/runtime/runtime_test
+
+for extra in toolchain/test.d/*.sh; do
+    [ -e "$extra" ] || continue
+    stage "$(basename "$extra" .sh)"
+    bash "$extra"
+done
+
+stage "all tests passed"
