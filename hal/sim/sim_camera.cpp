@@ -1,6 +1,8 @@
 // sim_camera.cpp
 #include "hal/sim/sim_camera.h"
 
+#include "hal/core/trigger_tag.h"
+
 namespace vl::sim {
 
 SimCamera::SimCamera(std::shared_ptr<SimRig> rig, io::View view,
@@ -80,6 +82,11 @@ Expected<hal::CaptureStatus> SimCamera::capture(hal::FrameSlot& out,
     // The exposure must be over before its light is known: wait for the clock to pass it.
     clock_.sleepUntil(endNs);
     light_->illuminationFor(t.timeNs, endNs, illumination_, scratch_);
+    if (hal::TriggerTag::decode(t.tag).kind == hal::TriggerTag::Kind::Nir) {
+        nirFrames_.fetch_add(1, std::memory_order_relaxed);
+        if (illumination_.projectorCount > 0)
+            nirPolluted_.fetch_add(1, std::memory_order_relaxed);
+    }
     if (out.image.size() != rig_->cameraSize() || out.image.type() != CV_8UC1)
         return Error::failed(describe() + ": frame slot is not " +
                              std::to_string(rig_->cameraSize().width) + "x" +

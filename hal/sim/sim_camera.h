@@ -38,6 +38,10 @@ public:
     void interrupt() override;
 
     [[nodiscard]] uint64_t droppedTriggers() const { return dropped_.load(); }
+    // NIR frames (LED-lit, triggered for a dark refresh) and how many of them the projector's
+    // light reached anyway: the figure a correct scheduler keeps at zero.
+    [[nodiscard]] uint64_t nirFrames() const { return nirFrames_.load(); }
+    [[nodiscard]] uint64_t nirFramesLitByProjector() const { return nirPolluted_.load(); }
 
 private:
     struct Trigger {
@@ -61,6 +65,8 @@ private:
     std::atomic<int> exposureUs_{8000};
     std::atomic<double> gain_{1.0};
     std::atomic<uint64_t> dropped_{0};
+    std::atomic<uint64_t> nirFrames_{0};
+    std::atomic<uint64_t> nirPolluted_{0};
     uint64_t sequence_ = 0;
 
     Illumination illumination_;
