@@ -16,6 +16,7 @@ struct CameraConfig {
     int height = 1024;
     std::string sync = "vblank"; // vblank: exposures triggered in dark refreshes; free: predicted
     double fps = 30.0;           // frame rate when free-running
+    int readoutUs = 0;           // rolling-shutter readout time (0 = global shutter)
     int nirExposureUs = 8000;
     double nirGain = 2.0;
     int scanExposureUs = 6000;

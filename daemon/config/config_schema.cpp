@@ -14,6 +14,7 @@ void bindCamera(SectionSchema& s, CameraConfig& c) {
     s.add("height", c.height).range(64, 8192).unit("px").doc("frame height");
     s.add("sync", c.sync).oneOf({"vblank", "free"}).doc("how exposures avoid projector light");
     s.add("fps", c.fps).range(1.0, 240.0).unit("Hz").doc("frame rate when free-running");
+    s.add("readout_us", c.readoutUs).range(0, 100000).unit("us").doc("rolling-shutter readout");
     s.add("nir_exposure_us", c.nirExposureUs).range(20, 200000).unit("us").doc("NIR exposure");
     s.add("nir_gain", c.nirGain).range(1.0, 64.0).doc("NIR analogue gain");
     s.add("scan_exposure_us", c.scanExposureUs).range(20, 200000).unit("us").doc("scan exposure");

@@ -130,6 +130,13 @@ void CaptureThread::run() {
         metrics_.captured.fetch_add(1, std::memory_order_relaxed);
         metrics_.lastFrameNs.store(now, std::memory_order_relaxed);
         metrics_.lastTag.store(target.meta.triggerTag, std::memory_order_relaxed);
+        const int64_t previous = metrics_.lastTimestampNs.load(std::memory_order_relaxed);
+        const int64_t dt = target.meta.timestampNs - previous;
+        if (previous > 0 && dt > 0 && dt < hal::kNsPerS) {
+            const int64_t p = metrics_.periodNs.load(std::memory_order_relaxed);
+            metrics_.periodNs.store(p == 0 ? dt : p + (dt - p) / 8, std::memory_order_relaxed);
+        }
+        metrics_.lastTimestampNs.store(target.meta.timestampNs, std::memory_order_release);
         if (slot) {
             ring_.commit();
             frameSignal_.fetch_add(1, std::memory_order_release);

@@ -23,6 +23,8 @@ struct ControlState {
     // output thread -> worker
     std::atomic<Mode> mode{Mode::Blank};
     std::atomic<uint32_t> scanId{0}; // the scan being shown (0 = none yet)
+    // NIR frames exposed before this time saw the LEDs switching and are not used.
+    std::atomic<int64_t> nirValidFromNs{0};
 };
 
 inline constexpr uint64_t kScanAcquired = 1;

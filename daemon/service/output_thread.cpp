@@ -11,11 +11,13 @@ constexpr uint32_t kSeqMask = 0xffffff; // the tag's trigger counter has 24 bits
 } // namespace
 
 OutputThread::OutputThread(const OutputDevices& devices, OverlayRing& overlays,
-                           const ScanPlan& plan, ControlState& control, RuntimeMetrics& metrics,
-                           hal::Clock& clock, const OutputSettings& settings)
+                           const ScanPlan& plan, PatternTimeline& timeline, ControlState& control,
+                           RuntimeMetrics& metrics, hal::Clock& clock,
+                           const OutputSettings& settings)
     : dev_(devices)
     , overlays_(overlays)
     , plan_(plan)
+    , timeline_(timeline)
     , control_(control)
     , metrics_(metrics)
     , clock_(clock)
@@ -55,6 +57,8 @@ void OutputThread::setLeds(bool on, int64_t now) {
         return;
     ledsOn_ = on;
     ledsSettledNs_ = now + int64_t{settings_.ledSettleUs} * hal::kNsPerUs;
+    if (on)
+        control_.nirValidFromNs.store(ledsSettledNs_, std::memory_order_relaxed);
     if (dev_.gpio && dev_.ledLine >= 0) {
         if (auto s = dev_.gpio->set(dev_.ledLine, on); !s)
             spdlog::error("output: cannot switch the NIR LEDs {}: {}", on ? "on" : "off",
@@ -83,6 +87,8 @@ void OutputThread::enterMode(Mode mode, int64_t now) {
         spdlog::info("mode {} -> SCAN: skin scan {} ({} images)", modeName(previous), scanId_,
                      plan_.steps().size());
     } else {
+        if (previous == Mode::Scan)
+            timeline_.end(now);
         setLeds(true, now);
         if (previous == Mode::Scan)
             for (CaptureThread* c : dev_.capture)
@@ -137,6 +143,7 @@ void OutputThread::trigger(hal::TriggerTag::Kind kind, int pattern, int64_t vbla
 void OutputThread::recordFlip(const Expected<hal::FlipInfo>& flip) {
     metrics_.refreshes.fetch_add(1, std::memory_order_relaxed);
     if (flip) {
+        lastVblankNs_ = flip->vblankNs;
         if (!displayOk_)
             spdlog::info("output: {} is back", dev_.display->describe());
         displayOk_ = true;
@@ -176,6 +183,10 @@ void OutputThread::refreshNir(Mode mode, int64_t now) {
         }
         return;
     }
+    showOverlayOrBlank(mode, now);
+}
+
+void OutputThread::showOverlayOrBlank(Mode mode, int64_t now) {
     takeNewestOverlay();
     const int64_t showAt = now + periodNs_;
     const bool fresh = hasCurrent_ && showAt - current_.captureNs <=
@@ -222,16 +233,88 @@ void OutputThread::refreshScan(int64_t now) {
         return;
     }
     const ScanStep& step = steps[scanStep_];
-    plan_.layout().render(plan_.layout().patternAt(step.pattern), patternGray_);
-    if (patternGray_.size() == patternFrame_.size())
-        cv::cvtColor(patternGray_, patternFrame_, cv::COLOR_GRAY2BGR);
-    else
-        patternFrame_.setTo(0); // layout and display disagree (checked at start-up)
+    showStep(step);
     auto flip = dev_.display->show(patternFrame_);
     recordFlip(flip);
     if (!flip)
         return;
     trigger(step.kind, step.pattern, flip->vblankNs);
+    metrics_.patternsShown.fetch_add(1, std::memory_order_relaxed);
+    if (++scanStep_ == steps.size())
+        scanAllTriggeredNs_ = clock_.nowNs();
+}
+
+void OutputThread::showStep(const ScanStep& step) {
+    plan_.layout().render(plan_.layout().patternAt(step.pattern), patternGray_);
+    if (patternGray_.size() == patternFrame_.size())
+        cv::cvtColor(patternGray_, patternFrame_, cv::COLOR_GRAY2BGR);
+    else
+        patternFrame_.setTo(0); // layout and display disagree (checked at start-up)
+}
+
+bool OutputThread::exposureOverlaps(int64_t from, int64_t to) const {
+    const int64_t margin = hal::kNsPerMs;
+    const int64_t window =
+        int64_t{settings_.nirExposure.exposureUs + settings_.readoutUs} * hal::kNsPerUs + margin;
+    for (const CameraMetrics& cam : metrics_.camera) {
+        const int64_t ts = cam.lastTimestampNs.load(std::memory_order_acquire);
+        const int64_t period = cam.periodNs.load(std::memory_order_relaxed);
+        if (ts <= 0 || period <= 0)
+            return true; // phase unknown: stay dark
+        // Exposures start at ts + k * period; check those that can touch [from, to).
+        const int64_t kFirst = std::max<int64_t>(0, (from - window - ts) / period);
+        for (int64_t k = kFirst; ts + k * period - margin < to; ++k) {
+            const int64_t start = ts + k * period - margin;
+            if (start + window + margin > from)
+                return true;
+        }
+    }
+    return false;
+}
+
+void OutputThread::refreshNirFree(Mode mode, int64_t now) {
+    const int64_t next = lastVblankNs_ > 0 ? lastVblankNs_ + periodNs_ : now;
+    if (exposureOverlaps(next, next + periodNs_)) {
+        recordFlip(dev_.display->blank());
+        return;
+    }
+    showOverlayOrBlank(mode, now);
+}
+
+void OutputThread::refreshScanFree(int64_t now) {
+    const auto& steps = plan_.steps();
+    if (now < ledsSettledNs_) {
+        recordFlip(dev_.display->blank());
+        return;
+    }
+    if (scanStep_ >= steps.size()) {
+        recordFlip(dev_.display->blank());
+        if (now - scanAllTriggeredNs_ > int64_t{settings_.cameraTimeoutMs} * hal::kNsPerMs) {
+            metrics_.scansFailed.fetch_add(1, std::memory_order_relaxed);
+            scheduler_.scanEnded(ScanOutcome::Failed, now);
+        }
+        return;
+    }
+    // The step on screen is done once both cameras delivered a frame exposed after it began.
+    bool done = scanStep_ == 0;
+    if (!done) {
+        done = true;
+        for (const CameraMetrics& cam : metrics_.camera)
+            done = done && cam.lastTimestampNs.load(std::memory_order_acquire) >=
+                               stepStartNs_ + hal::kNsPerMs;
+    }
+    if (!done) {
+        recordFlip(dev_.display->show(patternFrame_));
+        return;
+    }
+    const ScanStep& step = steps[scanStep_];
+    showStep(step);
+    auto flip = dev_.display->show(patternFrame_);
+    recordFlip(flip);
+    if (!flip)
+        return;
+    stepStartNs_ = flip->vblankNs;
+    timeline_.begin(scanId_, step.kind, static_cast<uint16_t>(step.pattern), stepStartNs_);
     metrics_.patternsShown.fetch_add(1, std::memory_order_relaxed);
     if (++scanStep_ == steps.size())
         scanAllTriggeredNs_ = clock_.nowNs();
@@ -272,10 +355,16 @@ void OutputThread::run() {
         if (next != mode_ || scheduler_.blankReason() != metrics_.blankReason.load())
             enterMode(next, now);
 
-        if (mode_ == Mode::Scan)
+        if (settings_.freeRunning) {
+            if (mode_ == Mode::Scan)
+                refreshScanFree(now);
+            else
+                refreshNirFree(mode_, now);
+        } else if (mode_ == Mode::Scan) {
             refreshScan(now);
-        else
+        } else {
             refreshNir(mode_, now);
+        }
         ++refresh_;
     }
     // Shutdown: black projector, LEDs off.

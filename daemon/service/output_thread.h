@@ -11,6 +11,13 @@
 //    until the exposure has ended and no more than `maxOutstanding` triggers are unanswered,
 //    so a slow camera stretches the scan instead of mixing patterns.
 // Triggers are skipped (counted) while the cameras still owe frames for earlier ones.
+//
+// With free-running cameras (camera.sync = "free") nothing is triggered. Instead the
+// exposures are predicted from the cameras' recent timestamps and period, and every refresh
+// that would overlap one (exposure + rolling-shutter readout, with a margin) stays dark; an
+// unknown phase keeps the projector dark. In SCAN each pattern is held until both cameras have
+// delivered a frame exposed entirely after it appeared, and its on-screen interval goes into
+// the PatternTimeline through which the worker assigns frames to patterns.
 #pragma once
 
 #include <array>
@@ -21,6 +28,7 @@
 #include "daemon/service/control_state.h"
 #include "daemon/service/mode_scheduler.h"
 #include "daemon/service/overlay_frame.h"
+#include "daemon/service/pattern_timeline.h"
 #include "daemon/service/runtime_metrics.h"
 #include "daemon/service/scan_plan.h"
 #include "daemon/service/spsc_ring.h"
@@ -37,6 +45,8 @@ struct OutputSettings {
     hal::ExposureSettings scanExposure;
     int cameraTimeoutMs = 1000;
     int maxOutstanding = 2;
+    bool freeRunning = false; // camera.sync = "free"
+    int readoutUs = 0;
     bool calibrated = true;
     ScheduleParams schedule;
 };
@@ -55,8 +65,8 @@ public:
     using OverlayRing = SpscRing<OverlayFrame>;
 
     OutputThread(const OutputDevices& devices, OverlayRing& overlays, const ScanPlan& plan,
-                 ControlState& control, RuntimeMetrics& metrics, hal::Clock& clock,
-                 const OutputSettings& settings);
+                 PatternTimeline& timeline, ControlState& control, RuntimeMetrics& metrics,
+                 hal::Clock& clock, const OutputSettings& settings);
     ~OutputThread();
     OutputThread(const OutputThread&) = delete;
     OutputThread& operator=(const OutputThread&) = delete;
@@ -72,6 +82,11 @@ private:
     void enterMode(Mode mode, int64_t now);
     void refreshNir(Mode mode, int64_t now);
     void refreshScan(int64_t now);
+    void refreshNirFree(Mode mode, int64_t now);
+    void refreshScanFree(int64_t now);
+    void showOverlayOrBlank(Mode mode, int64_t now);
+    void showStep(const ScanStep& step);
+    [[nodiscard]] bool exposureOverlaps(int64_t fromNs, int64_t toNs) const;
     bool canTrigger(int64_t now);
     void trigger(hal::TriggerTag::Kind kind, int pattern, int64_t vblankNs);
     void setLeds(bool on, int64_t now);
@@ -81,6 +96,7 @@ private:
     OutputDevices dev_;
     OverlayRing& overlays_;
     ScanPlan plan_;
+    PatternTimeline& timeline_;
     ControlState& control_;
     RuntimeMetrics& metrics_;
     hal::Clock& clock_;
@@ -98,6 +114,8 @@ private:
     bool ledsOn_ = false;
     int64_t ledsSettledNs_ = 0;
     int64_t periodNs_ = 16'666'667;
+    int64_t lastVblankNs_ = 0;
+    int64_t stepStartNs_ = 0;
 
     uint32_t triggerSeq_ = 0;
     int64_t lastTriggerNs_ = 0;

@@ -46,6 +46,8 @@ OutputSettings Runtime::outputSettings(const config::Config& c, bool calibrated)
     s.nirExposure = nirExposure(c);
     s.scanExposure = scanExposure(c);
     s.cameraTimeoutMs = c.camera.timeoutMs;
+    s.freeRunning = c.camera.sync == "free";
+    s.readoutUs = c.camera.readoutUs;
     s.calibrated = calibrated;
     s.schedule.stillNs = int64_t{c.schedule.stillMs} * hal::kNsPerMs;
     s.schedule.rescanNs = static_cast<int64_t>(c.schedule.rescanS * 1e9);
@@ -60,6 +62,7 @@ WorkerSettings Runtime::workerSettings(const config::Config& c) {
     w.budgetMs = c.pipeline.budgetMs;
     w.pairToleranceNs = static_cast<int64_t>(c.pipeline.pairToleranceMs * 1e6);
     w.motionThresholdPx = c.schedule.motionThresholdPx;
+    w.readoutNs = int64_t{c.camera.readoutUs} * 1000;
     return w;
 }
 
@@ -102,8 +105,8 @@ Runtime::Runtime(Backends backends, std::unique_ptr<OverlayPipeline> pipeline,
     rightCapture_ = std::make_unique<CaptureThread>(
         "camera R", *backends_.right, rightRing_, metrics_.camera[1], frameSignal_, clock, timeout);
     worker_ = std::make_unique<Worker>(leftRing_, rightRing_, overlayRing_, std::move(pipeline),
-                                       plan_, frameSize, scans_.get(), metrics_, control_,
-                                       frameSignal_, clock, workerSettings(config));
+                                       plan_, frameSize, scans_.get(), timeline_, metrics_,
+                                       control_, frameSignal_, clock, workerSettings(config));
     OutputDevices dev;
     dev.display = backends_.display.get();
     dev.cameras = {backends_.left.get(), backends_.right.get()};
@@ -111,8 +114,8 @@ Runtime::Runtime(Backends backends, std::unique_ptr<OverlayPipeline> pipeline,
     dev.gpio = backends_.gpio.get();
     dev.ledLine = backends_.ledLine;
     dev.triggerLine = backends_.triggerLine;
-    output_ = std::make_unique<OutputThread>(dev, overlayRing_, plan_, control_, metrics_, clock,
-                                             outputSettings(config, canProject));
+    output_ = std::make_unique<OutputThread>(dev, overlayRing_, plan_, timeline_, control_,
+                                             metrics_, clock, outputSettings(config, canProject));
 }
 
 Runtime::~Runtime() {

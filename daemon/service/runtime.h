@@ -57,6 +57,7 @@ private:
     ControlState control_;
     std::atomic<uint32_t> frameSignal_{0};
     ScanPlan plan_;
+    PatternTimeline timeline_;
     SpscRing<hal::FrameSlot> leftRing_, rightRing_;
     SpscRing<OverlayFrame> overlayRing_;
     std::unique_ptr<ScanProcessor> scans_;

@@ -19,12 +19,12 @@ Expected<std::unique_ptr<Runtime>> Runtime::create(const config::Config& config,
     const double periodUs = 1e6 / backends->display->refreshHz();
     if (config.camera.sync == "vblank" &&
         config.camera.nirExposureUs + config.gpio.ledSettleUs >= periodUs)
-        return Error::badInput(
-            "camera.nir_exposure_us " + std::to_string(config.camera.nirExposureUs) +
-            " + gpio.led_settle_us " + std::to_string(config.gpio.ledSettleUs) +
-            " does not fit in one dark projector refresh (" +
-            std::to_string(static_cast<int>(periodUs)) + " us at " +
-            std::to_string(backends->display->refreshHz()) + " Hz)");
+        return Error::badInput("camera.nir_exposure_us " +
+                               std::to_string(config.camera.nirExposureUs) +
+                               " + gpio.led_settle_us " + std::to_string(config.gpio.ledSettleUs) +
+                               " does not fit in one dark projector refresh (" +
+                               std::to_string(static_cast<int>(periodUs)) + " us at " +
+                               std::to_string(backends->display->refreshHz()) + " Hz)");
     if (!backends->calibrated)
         spdlog::error("calibration: {}; the projector stays blank until it is fixed",
                       backends->calibrationProblem);

@@ -23,6 +23,8 @@ struct CameraMetrics { // written by that camera's capture thread
     std::atomic<bool> healthy{false};
     std::atomic<int64_t> lastFrameNs{0};
     std::atomic<uint64_t> lastTag{0};
+    std::atomic<int64_t> lastTimestampNs{0}; // exposure start of the newest frame
+    std::atomic<int64_t> periodNs{0};        // smoothed frame period (free-running cameras)
 };
 
 struct RuntimeMetrics {

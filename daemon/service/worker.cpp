@@ -9,8 +9,8 @@ namespace vl::service {
 
 Worker::Worker(FrameRing& left, FrameRing& right, OverlayRing& overlays,
                std::unique_ptr<OverlayPipeline> pipeline, const ScanPlan& plan, cv::Size frameSize,
-               ScanProcessor* scans, RuntimeMetrics& metrics, ControlState& control,
-               std::atomic<uint32_t>& frameSignal, hal::Clock& clock,
+               ScanProcessor* scans, const PatternTimeline& timeline, RuntimeMetrics& metrics,
+               ControlState& control, std::atomic<uint32_t>& frameSignal, hal::Clock& clock,
                const WorkerSettings& settings)
     : left_(left)
     , right_(right)
@@ -18,6 +18,7 @@ Worker::Worker(FrameRing& left, FrameRing& right, OverlayRing& overlays,
     , pipeline_(std::move(pipeline))
     , scan_(plan, frameSize, settings.motionThresholdPx)
     , scans_(scans)
+    , timeline_(timeline)
     , metrics_(metrics)
     , control_(control)
     , frameSignal_(frameSignal)
@@ -26,7 +27,8 @@ Worker::Worker(FrameRing& left, FrameRing& right, OverlayRing& overlays,
     , motion_(frameSize)
     , budgetMs_(settings.budgetMs)
     , motionThresholdPx_(settings.motionThresholdPx)
-    , handFraction_(settings.handFraction) {}
+    , handFraction_(settings.handFraction)
+    , readoutNs_(settings.readoutNs) {}
 
 Worker::~Worker() {
     stop();
@@ -50,6 +52,7 @@ void Worker::setSettings(const WorkerSettings& s) {
     budgetMs_ = s.budgetMs;
     motionThresholdPx_ = s.motionThresholdPx;
     handFraction_ = s.handFraction;
+    readoutNs_ = s.readoutNs;
 }
 
 void Worker::run() {
@@ -64,7 +67,12 @@ void Worker::run() {
         }
         const hal::FrameSlot& l = left_.peek(0);
         const hal::FrameSlot& r = right_.peek(0);
-        const hal::TriggerTag tag = hal::TriggerTag::decode(l.meta.triggerTag);
+        hal::TriggerTag tag = hal::TriggerTag::decode(l.meta.triggerTag);
+        if (tag.kind == hal::TriggerTag::Kind::None) {
+            handleFreeRunning(l, r);
+            pairer_.finish(left_, right_);
+            continue;
+        }
         if (tag.kind == hal::TriggerTag::Kind::Pattern ||
             tag.kind == hal::TriggerTag::Kind::Check) {
             // Both views of a scan frame come from the same trigger; a pair made of two
@@ -80,6 +88,28 @@ void Worker::run() {
         metrics_.pairsDropped.store(c.dropped, std::memory_order_relaxed);
         metrics_.unpaired.store(c.unpairedLeft + c.unpairedRight, std::memory_order_relaxed);
     }
+}
+
+void Worker::handleFreeRunning(const hal::FrameSlot& l, const hal::FrameSlot& r) {
+    // What the projector showed during the exposure decides what the frame is.
+    const int64_t readout = readoutNs_.load(std::memory_order_relaxed);
+    const auto end = [&](const hal::FrameSlot& f) {
+        return f.meta.timestampNs + int64_t{f.meta.exposureUs} * hal::kNsPerUs + readout;
+    };
+    if (control_.mode.load(std::memory_order_relaxed) != Mode::Scan) {
+        if (l.meta.timestampNs >= control_.nirValidFromNs.load(std::memory_order_relaxed))
+            handleNir(l, r);
+        return;
+    }
+    const auto ml = timeline_.lookup(l.meta.timestampNs, end(l));
+    const auto mr = timeline_.lookup(r.meta.timestampNs, end(r));
+    if (!ml || !mr || ml->kind != mr->kind || ml->pattern != mr->pattern || ml->scan != mr->scan)
+        return; // exposed across a pattern change: useless for decoding
+    hal::TriggerTag tag;
+    tag.kind = ml->kind;
+    tag.pattern = ml->pattern;
+    tag.scan = ml->scan;
+    handleScanFrame(tag, l, r);
 }
 
 void Worker::handleNir(const hal::FrameSlot& left, const hal::FrameSlot& right) {

@@ -13,6 +13,7 @@
 #include "daemon/service/control_state.h"
 #include "daemon/service/overlay_frame.h"
 #include "daemon/service/overlay_pipeline.h"
+#include "daemon/service/pattern_timeline.h"
 #include "daemon/service/runtime_metrics.h"
 #include "daemon/service/scan_collector.h"
 #include "daemon/service/scan_processor.h"
@@ -28,6 +29,7 @@ struct WorkerSettings {
     int64_t pairToleranceNs = 4'000'000;
     double motionThresholdPx = 1.5;
     double handFraction = 0.12; // share of the view the hand must cover to count as present
+    int64_t readoutNs = 0;      // rolling-shutter readout (free-running cameras)
 };
 
 class Worker {
@@ -37,8 +39,9 @@ public:
 
     Worker(FrameRing& left, FrameRing& right, OverlayRing& overlays,
            std::unique_ptr<OverlayPipeline> pipeline, const ScanPlan& plan, cv::Size frameSize,
-           ScanProcessor* scans, RuntimeMetrics& metrics, ControlState& control,
-           std::atomic<uint32_t>& frameSignal, hal::Clock& clock, const WorkerSettings& settings);
+           ScanProcessor* scans, const PatternTimeline& timeline, RuntimeMetrics& metrics,
+           ControlState& control, std::atomic<uint32_t>& frameSignal, hal::Clock& clock,
+           const WorkerSettings& settings);
     ~Worker();
     Worker(const Worker&) = delete;
     Worker& operator=(const Worker&) = delete;
@@ -50,6 +53,7 @@ public:
 private:
     void run();
     void handleNir(const hal::FrameSlot& left, const hal::FrameSlot& right);
+    void handleFreeRunning(const hal::FrameSlot& left, const hal::FrameSlot& right);
     void handleScanFrame(const hal::TriggerTag& tag, const hal::FrameSlot& left,
                          const hal::FrameSlot& right);
 
@@ -59,6 +63,7 @@ private:
     std::unique_ptr<OverlayPipeline> pipeline_;
     ScanCollector scan_;
     ScanProcessor* scans_;
+    const PatternTimeline& timeline_;
     RuntimeMetrics& metrics_;
     ControlState& control_;
     std::atomic<uint32_t>& frameSignal_;
@@ -71,6 +76,7 @@ private:
     std::atomic<double> budgetMs_;
     std::atomic<double> motionThresholdPx_;
     std::atomic<double> handFraction_;
+    std::atomic<int64_t> readoutNs_;
 };
 
 } // namespace vl::service

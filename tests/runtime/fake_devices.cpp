@@ -81,20 +81,21 @@ RecordingDisplay::RecordingDisplay(hal::Clock& clock, cv::Size size, double hz)
     flips_.reserve(100000);
 }
 
-Expected<hal::FlipInfo> RecordingDisplay::record(bool dark) {
+Expected<hal::FlipInfo> RecordingDisplay::record(bool dark, bool overlay) {
     const hal::FlipInfo f = pacer_.waitForVblank();
     std::lock_guard lock(mutex_);
     if (flips_.size() < flips_.capacity())
-        flips_.push_back({f.vblankNs, dark});
+        flips_.push_back({f.vblankNs, dark, overlay});
     return f;
 }
 
 Expected<hal::FlipInfo> RecordingDisplay::show(const cv::Mat& frame) {
-    return record(cv::countNonZero(frame.reshape(1)) == 0);
+    const cv::Vec3b px = frame.at<cv::Vec3b>(15, 15);
+    return record(cv::countNonZero(frame.reshape(1)) == 0, px[1] == 255 && px[2] == 0);
 }
 
 Expected<hal::FlipInfo> RecordingDisplay::blank() {
-    return record(true);
+    return record(true, false);
 }
 
 std::vector<Flip> RecordingDisplay::flips() const {

@@ -52,6 +52,7 @@ private:
 struct Flip {
     int64_t vblankNs = 0;
     bool dark = true;
+    bool overlay = false; // the FixedOverlayPipeline's green (pattern frames are grey)
 };
 
 class RecordingDisplay final : public hal::Display {
@@ -65,7 +66,7 @@ public:
     std::vector<Flip> flips() const;
 
 private:
-    Expected<hal::FlipInfo> record(bool dark);
+    Expected<hal::FlipInfo> record(bool dark, bool overlay);
     cv::Size size_;
     double hz_;
     hal::VblankPacer pacer_;

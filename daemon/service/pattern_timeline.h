@@ -1,0 +1,95 @@
+// pattern_timeline.h - when each scan image was on the projector, for free-running cameras.
+//
+// Triggered cameras carry the pattern in their trigger tag. Free-running ones do not, so the
+// output thread records here the interval each scan step was on screen, and the worker looks
+// a frame's exposure window up: a frame belongs to step s only if its whole exposure lies
+// inside step s's interval. One writer (the output thread), one reader (the worker); each
+// entry is guarded by a sequence counter (odd = being written) so a reader never sees a torn
+// entry, and nothing allocates.
+#pragma once
+
+#include <array>
+#include <atomic>
+#include <cstdint>
+#include <optional>
+
+#include "hal/core/trigger_tag.h"
+
+namespace vl::service {
+
+class PatternTimeline {
+public:
+    struct Match {
+        hal::TriggerTag::Kind kind;
+        uint16_t pattern;
+        uint16_t scan;
+    };
+
+    // Output thread: step `kind/pattern` of scan `scan` went on screen at `startNs`; the
+    // previous step (if any) ended then.
+    void begin(uint16_t scan, hal::TriggerTag::Kind kind, uint16_t pattern, int64_t startNs) {
+        if (count_ > 0)
+            setEnd(count_ - 1, startNs);
+        Entry& e = entries_[count_ % kSize];
+        e.seq.fetch_add(1, std::memory_order_relaxed); // odd: writing
+        std::atomic_thread_fence(std::memory_order_release);
+        e.scan.store(scan, std::memory_order_relaxed);
+        e.kind.store(static_cast<uint8_t>(kind), std::memory_order_relaxed);
+        e.pattern.store(pattern, std::memory_order_relaxed);
+        e.start.store(startNs, std::memory_order_relaxed);
+        e.end.store(INT64_MAX, std::memory_order_relaxed);
+        e.seq.fetch_add(1, std::memory_order_release); // even: published
+        ++count_;
+    }
+    // Output thread: the last step left the screen at `endNs`.
+    void end(int64_t endNs) {
+        if (count_ > 0)
+            setEnd(count_ - 1, endNs);
+    }
+
+    // Worker: the step whose on-screen interval contains [t0, t1], if any.
+    [[nodiscard]] std::optional<Match> lookup(int64_t t0, int64_t t1) const {
+        for (const Entry& e : entries_) {
+            for (int attempt = 0; attempt < 3; ++attempt) {
+                const uint32_t s0 = e.seq.load(std::memory_order_acquire);
+                if (s0 == 0 || (s0 & 1u))
+                    break;
+                const int64_t start = e.start.load(std::memory_order_relaxed);
+                const int64_t end = e.end.load(std::memory_order_relaxed);
+                const Match m{
+                    static_cast<hal::TriggerTag::Kind>(e.kind.load(std::memory_order_relaxed)),
+                    e.pattern.load(std::memory_order_relaxed),
+                    e.scan.load(std::memory_order_relaxed)};
+                std::atomic_thread_fence(std::memory_order_acquire);
+                if (e.seq.load(std::memory_order_relaxed) != s0)
+                    continue; // rewritten meanwhile: read again
+                if (t0 >= start && t1 <= end)
+                    return m;
+                break;
+            }
+        }
+        return std::nullopt;
+    }
+
+private:
+    static constexpr size_t kSize = 128; // more than one scan's steps
+    struct Entry {
+        std::atomic<uint32_t> seq{0};
+        std::atomic<uint16_t> scan{0};
+        std::atomic<uint8_t> kind{0};
+        std::atomic<uint16_t> pattern{0};
+        std::atomic<int64_t> start{0};
+        std::atomic<int64_t> end{0};
+    };
+    void setEnd(size_t index, int64_t endNs) {
+        Entry& e = entries_[index % kSize];
+        e.seq.fetch_add(1, std::memory_order_relaxed);
+        std::atomic_thread_fence(std::memory_order_release);
+        e.end.store(endNs, std::memory_order_relaxed);
+        e.seq.fetch_add(1, std::memory_order_release);
+    }
+    std::array<Entry, kSize> entries_{};
+    size_t count_ = 0; // writer only
+};
+
+} // namespace vl::service
