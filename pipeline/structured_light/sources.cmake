@@ -1,2 +1,4 @@
 list(APPEND VL_PIPELINE_SOURCES
-    ${CMAKE_CURRENT_LIST_DIR}/gray_code_pattern.cpp)
+    ${CMAKE_CURRENT_LIST_DIR}/gray_code_pattern.cpp
+    ${CMAKE_CURRENT_LIST_DIR}/gray_code_decoder.cpp
+    ${CMAKE_CURRENT_LIST_DIR}/opencv_gray_code.cpp)
