@@ -7,10 +7,12 @@
 namespace vl::cli {
 
 int runStatus(int argc, char** argv);
+int runSimulate(int argc, char** argv);
 
 namespace {
 constexpr std::array kCommands{
     Command{"status", "print the running daemon's mode, rates and faults", runStatus},
+    Command{"simulate", "render a simulated capture directory with ground truth", runSimulate},
 };
 } // namespace
 

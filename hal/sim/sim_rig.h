@@ -19,7 +19,7 @@ namespace vl::sim {
 
 struct SimRigOptions {
     int seed = 1;
-    std::string motion = "demo";    // still | demo (still, move, still, ...) | moving
+    std::string motion = "demo";    // still | demo (still, move, still, ...) | moving | tremor
     double motionAmplitudeMm = 4.0; // peak displacement of the hand while moving
     double stillS = 3.0;            // demo script: seconds still
     double movingS = 1.5;           // demo script: seconds moving
@@ -31,7 +31,11 @@ class SimRig {
 public:
     virtual ~SimRig() = default;
 
+    // Builds the scene of options.seed (the same hand as `veinlight simulate --kind hand --seed N`)
+    // and precomputes its views: about a second per view on one core. Returns nullptr if the
+    // options are invalid (unknown motion script, sizes below 64x64); tryCreate() says why.
     static std::unique_ptr<SimRig> create(const SimRigOptions& options);
+    static Expected<std::unique_ptr<SimRig>> tryCreate(const SimRigOptions& options);
 
     // The true calibration of the simulated rig (with the projector).
     [[nodiscard]] virtual const geometry::Rig& calibration() const = 0;

@@ -1,0 +1,64 @@
+// frame_composer.h - the live half of rendering: one 8-bit camera frame from a view's
+// precomputed light maps, the light of this exposure, and sensor noise.
+//
+// Per frame: LED and room light weighted by this exposure's illumination (warped by a homography
+// when the hand has moved), plus the projector frames that were on screen during the exposure
+// (converted to the camera's spectral response, defocused, looked up at each pixel's projector
+// coordinates), the lens blur, then exposure, gain, shot and read noise, row noise, black level,
+// fixed-pattern offsets, rounding and clipping. All buffers are allocated in the constructor;
+// compose() allocates nothing. One composer per view: compose() is not reentrant.
+#pragma once
+
+#include <array>
+#include <cstdint>
+
+#include <opencv2/core.hpp>
+
+#include "hal/sim/illumination.h"
+#include "hal/sim/scene.h"
+#include "hal/sim/view_maps.h"
+
+namespace vl::sim {
+
+struct ExposureRequest {
+    double exposureS = 0.008;
+    double gain = 2.0;
+    double ambientScale = 1.0; // room light relative to the scene's (a lit lab for calibration)
+    uint64_t noiseSeed = 1;    // same seed, same noise
+    bool noise = true;         // false: the mean image (tests)
+    // Homography taking a pixel of this frame to the pixel of the precomputed (rest) view, for
+    // a moved hand; nullptr = no motion.
+    const cv::Matx33d* warp = nullptr;
+};
+
+class FrameComposer {
+public:
+    FrameComposer(cv::Size cameraSize, cv::Size projectorSize);
+
+    // `out` must be CV_8UC1 at the camera size (it is created if not, once).
+    void compose(const ViewMaps& maps, const SensorParams& sensor, const ProjectorOptics& projector,
+                 const Illumination& light, const ExposureRequest& request, cv::Mat& out);
+
+private:
+    void baseLight(const ViewMaps& maps, double ledFraction, const ExposureRequest& request);
+    bool projectorLight(const ProjectorOptics& projector, const Illumination& light);
+    void addProjector(const ViewMaps& maps);
+    // Separable Gaussian, radius <= 4, replicated borders.
+    struct Kernel {
+        std::array<float, 9> w{};
+        int radius = 0;
+        double sigma = -1;
+        void set(double s);
+    };
+    static void blur(cv::Mat& image, cv::Mat& tmp, const Kernel& kernel);
+    void toSensor(const ViewMaps& maps, const SensorParams& sensor, const ExposureRequest& request,
+                  cv::Mat& out);
+
+    cv::Size cam_, proj_;
+    cv::Mat radiance_, tmp_;      // camera size, CV_32F
+    cv::Mat projector_, projTmp_; // projector size, CV_32F
+    Kernel lens_, defocus_;
+    double uniformProjector_ = 0; // projector level when every frame was dark
+};
+
+} // namespace vl::sim

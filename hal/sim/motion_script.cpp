@@ -1,0 +1,129 @@
+// motion_script.cpp
+#include "hal/sim/motion_script.h"
+
+#include <cmath>
+#include <numbers>
+
+#include <opencv2/calib3d.hpp>
+
+#include "hal/sim/sim_random.h"
+
+namespace vl::sim {
+
+namespace {
+constexpr double kTwoPi = 2 * std::numbers::pi;
+constexpr double kDeg = std::numbers::pi / 180.0;
+double ease(double x) {
+    return x * x * x * (x * (6 * x - 15) + 10);
+}
+} // namespace
+
+Expected<MotionScript> MotionScript::make(const MotionOptions& o) {
+    MotionScript m;
+    m.options_ = o;
+    if (o.script == "still")
+        m.kind_ = Kind::Still;
+    else if (o.script == "tremor")
+        m.kind_ = Kind::Tremor;
+    else if (o.script == "moving")
+        m.kind_ = Kind::Moving;
+    else if (o.script == "demo")
+        m.kind_ = Kind::Demo;
+    else
+        return Error::badInput("motion script '" + o.script +
+                               "' is not one of still, tremor, moving, demo");
+    if (!(o.amplitudeMm >= 0) || o.amplitudeMm > 50)
+        return Error::badInput("motion amplitude " + std::to_string(o.amplitudeMm) +
+                               " mm is out of range 0 .. 50");
+    if (m.kind_ == Kind::Demo && (!(o.stillS > 0) || !(o.movingS > 0)))
+        return Error::badInput("demo motion needs positive still and moving durations");
+    return m;
+}
+
+geometry::RigidTransform MotionScript::toTransform(const Displacement& d) {
+    cv::Matx33d R;
+    cv::Rodrigues(cv::Vec3d(d.roll, 0, d.yaw), R); // yaw about the hand's z, roll about u
+    // Rotate about the middle of the dorsum (the hand frame's origin, on the table).
+    return {R, {d.du, d.dv, d.dz}};
+}
+
+MotionScript::Displacement MotionScript::demoTarget(long cycle) const {
+    if (cycle <= 0)
+        return {};
+    SimRandom rng(deriveSeed(options_.seed, 1000 + static_cast<uint64_t>(cycle)));
+    const double a = options_.amplitudeMm;
+    const double r = a * std::sqrt(rng.uniform(0.3, 1.0));
+    const double phi = rng.uniform(0, kTwoPi);
+    Displacement d;
+    d.du = r * std::cos(phi);
+    d.dv = r * std::sin(phi);
+    d.dz = -0.15 * a * rng.uniform(); // lifting, never into the table
+    d.yaw = rng.normal(0, 0.5 * kDeg) * a / 4.0;
+    d.roll = rng.normal(0, 0.3 * kDeg) * a / 4.0;
+    return d;
+}
+
+geometry::RigidTransform MotionScript::offset(double t) const {
+    const double a = options_.amplitudeMm;
+    switch (kind_) {
+    case Kind::Still:
+        return {};
+    case Kind::Tremor: {
+        // 8-11 Hz tremor of ~a/3 plus a 0.1-0.3 Hz drift of ~2a/3.
+        Displacement d;
+        d.du = a * (0.25 * std::sin(kTwoPi * 8.7 * t) + 0.1 * std::sin(kTwoPi * 10.9 * t + 1) +
+                    0.65 * std::sin(kTwoPi * 0.17 * t));
+        d.dv = a * (0.2 * std::sin(kTwoPi * 9.3 * t + 2) + 0.1 * std::sin(kTwoPi * 11.3 * t) +
+                    0.7 * std::sin(kTwoPi * 0.23 * t + 0.5));
+        d.dz = -a * 0.3 * (1 + std::sin(kTwoPi * 0.13 * t)) * 0.5;
+        return toTransform(d);
+    }
+    case Kind::Moving: {
+        Displacement d;
+        d.du = a * 0.8 * std::sin(kTwoPi * 0.37 * t) + a * 0.2 * std::sin(kTwoPi * 1.1 * t + 1);
+        d.dv = a * 0.6 * std::sin(kTwoPi * 0.29 * t + 2);
+        d.dz = -a * 0.1 * (1 + std::sin(kTwoPi * 0.5 * t));
+        d.yaw = 0.5 * kDeg * a / 4.0 * std::sin(kTwoPi * 0.23 * t);
+        d.roll = 0.3 * kDeg * a / 4.0 * std::sin(kTwoPi * 0.31 * t + 1);
+        return toTransform(d);
+    }
+    case Kind::Demo: {
+        const double period = options_.stillS + options_.movingS;
+        const double cyclesF = std::floor(t / period);
+        const auto cycle = static_cast<long>(cyclesF);
+        const double local = t - cyclesF * period;
+        const Displacement from = demoTarget(cycle);
+        if (local < options_.stillS || t < 0)
+            return toTransform(from);
+        const Displacement to = demoTarget(cycle + 1);
+        const double s = ease((local - options_.stillS) / options_.movingS);
+        Displacement d;
+        d.du = from.du + s * (to.du - from.du);
+        d.dv = from.dv + s * (to.dv - from.dv);
+        d.dz = from.dz + s * (to.dz - from.dz);
+        d.yaw = from.yaw + s * (to.yaw - from.yaw);
+        d.roll = from.roll + s * (to.roll - from.roll);
+        return toTransform(d);
+    }
+    }
+    return {};
+}
+
+bool MotionScript::isMoving(double t) const {
+    switch (kind_) {
+    case Kind::Still:
+    case Kind::Tremor:
+        return false;
+    case Kind::Moving:
+        return options_.amplitudeMm > 0;
+    case Kind::Demo: {
+        if (t < 0)
+            return false;
+        const double period = options_.stillS + options_.movingS;
+        return t - std::floor(t / period) * period >= options_.stillS && options_.amplitudeMm > 0;
+    }
+    }
+    return false;
+}
+
+} // namespace vl::sim
