@@ -20,9 +20,11 @@ struct DecodedView {
         kVPrecise = 4, // v likewise
     };
 
-    cv::Mat u;     // CV_32F projector column (projector pixels, pixel centres at integers); NaN
-    cv::Mat v;     // CV_32F projector row; NaN where not decoded
-    cv::Mat cell;  // CV_32S code cell (column index * row codes + row index), -1 = not decoded
+    cv::Mat u; // CV_32F projector column (projector pixels, pixel centres at integers); NaN
+    cv::Mat v; // CV_32F projector row; NaN where not decoded
+    // CV_32S code cell: row index * column codes + column index (indices from 0 at the first
+    // used code), -1 = not decoded. Row-major, so that neighbouring pixels have near cells.
+    cv::Mat cell;
     cv::Mat lit;   // CV_8U 255 where lit
     cv::Mat flags; // CV_8U Flag bits
     DecodeStats stats;

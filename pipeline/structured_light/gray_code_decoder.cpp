@@ -293,7 +293,7 @@ Status GrayCodeDecoder::decode(std::span<const cv::Mat> images, DecodedView& out
 
     // Code-word combination: a pixel is decoded when both axes are.
     DecodeStats stats;
-    const int rowCodes = rows_.codes;
+    const int columnCodes = columns_.codes;
     constexpr uint8_t kBothPrecise = DecodedView::kUPrecise | DecodedView::kVPrecise;
     for (int y = 0; y < size.height; ++y) {
         const int16_t* cc = code_[0].ptr<int16_t>(y);
@@ -311,7 +311,7 @@ Status GrayCodeDecoder::decode(std::span<const cv::Mat> images, DecodedView& out
                 flags[x] = 0;
                 continue;
             }
-            cell[x] = (cc[x] - columns_.shift) * rowCodes + (rc[x] - rows_.shift);
+            cell[x] = (rc[x] - rows_.shift) * columnCodes + (cc[x] - columns_.shift);
             flags[x] |= DecodedView::kDecoded;
             ++stats.decodedPixels;
             stats.precisePixels += (flags[x] & kBothPrecise) == kBothPrecise;

@@ -299,11 +299,14 @@ geometry::Rig syntheticRig(cv::Size cameraSize, double workingDistanceMm) {
     const cv::Matx33d Rr = lookAt(rightCentre, target);
     rig.leftToRight = {Rr, -(Rr * rightCentre)};
     geometry::CameraModel proj;
-    proj.K = cv::Matx33d(2000, 0, 639.5, 0, 2000, 359.5 + 40, 0, 0, 1);
+    const cv::Size projSize(static_cast<int>(std::lround(1280 * scale)),
+                            static_cast<int>(std::lround(720 * scale)));
+    proj.K = cv::Matx33d(2000 * scale, 0, projSize.width / 2.0 - 0.5, 0, 2000 * scale,
+                         projSize.height / 2.0 - 0.5 + 40 * scale, 0, 0, 1);
     proj.dist = {0.02, -0.01, 0.0, 0.0};
-    proj.size = {1280, 720};
+    proj.size = projSize;
     rig.projector = proj;
-    const cv::Vec3d projCentre(55, -25, 5);
+    const cv::Vec3d projCentre(52, 38, -5); // between the cameras, below the baseline
     const cv::Matx33d Rp = lookAt(projCentre, target);
     rig.leftToProjector = geometry::RigidTransform{Rp, -(Rp * projCentre)};
     return rig;

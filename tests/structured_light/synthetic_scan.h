@@ -66,8 +66,9 @@ Surface sphereSurface(const cv::Vec3d& centre, double radius);
 // rig's projector; the reflectance is Lambertian towards the projector.
 SampleMapping rigMapping(const geometry::Rig& rig, bool rightView, const Surface& surface);
 
-// A rig like the device's: two cameras 1280x1024 (or `cameraSize`), a 1280x720 projector between
-// them, converging on a point at `workingDistanceMm`.
+// A rig like the device's: two cameras 1280x1024 and a 1280x720 projector between them and below
+// the baseline, converging on a point at `workingDistanceMm`. A smaller `cameraSize` scales the
+// cameras and the projector alike (same fields of view), for fast tests.
 geometry::Rig syntheticRig(cv::Size cameraSize = {1280, 1024}, double workingDistanceMm = 350.0);
 
 } // namespace vl::test

@@ -1,0 +1,146 @@
+// Reconstruction of synthetic scans of known surfaces with a known rig (small images: fast).
+// The full-size accuracy figures are in skin_accuracy_test.cpp (label slow).
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <tuple>
+
+#include <gtest/gtest.h>
+
+#include "pipeline/structured_light/gray_code_decoder.h"
+#include "pipeline/structured_light/skin_reconstructor.h"
+#include "tests/structured_light/synthetic_scan.h"
+
+namespace vl::structured_light {
+namespace {
+
+const cv::Size kCamera(400, 320);
+
+struct Scan {
+    geometry::Rig rig;
+    GrayCodeLayout layout;
+    DecodedView left, right;
+};
+
+Scan scanOf(const test::Surface& surface, int pixelsPerCode = 2) {
+    Scan s{test::syntheticRig(kCamera), {}, {}, {}};
+    s.layout = GrayCodeLayout(s.rig.projector->size, pixelsPerCode);
+    test::SyntheticOptions o;
+    o.blurSigmaPx = 0.7;
+    const auto left =
+        test::renderSequence(s.layout, kCamera, test::rigMapping(s.rig, false, surface), o);
+    o.seed = 7;
+    const auto right =
+        test::renderSequence(s.layout, kCamera, test::rigMapping(s.rig, true, surface), o);
+    GrayCodeDecoder decoder(s.layout, DecoderParams{});
+    EXPECT_TRUE(decoder.decode(left, s.left).ok());
+    EXPECT_TRUE(decoder.decode(right, s.right).ok());
+    return s;
+}
+
+double median(std::vector<double> v) {
+    if (v.empty())
+        return 0;
+    std::nth_element(v.begin(), v.begin() + static_cast<long>(v.size() / 2), v.end());
+    return v[v.size() / 2];
+}
+
+TEST(SkinReconstructor, TiltedPlanesAreFlatAndInPlace) {
+    for (const double tiltDeg : {0.0, 30.0}) {
+        const double a = tiltDeg * std::numbers::pi / 180;
+        const cv::Vec3d n(std::sin(a), 0, -std::cos(a)), p0(0, 0, 350);
+        Scan s = scanOf(test::planeSurface(p0, n));
+        SkinReconstructor rec(s.rig, s.layout.columns(), s.layout.rows(), ReconstructionParams{});
+        SkinCloud cloud;
+        ASSERT_TRUE(rec.reconstruct(&s.left, &s.right, cloud).ok());
+        EXPECT_GT(cloud.stats.leftPoints, 0.95 * s.left.stats.decodedPixels) << tiltDeg;
+        EXPECT_GT(cloud.stats.stereoChecked, 0.5 * cloud.stats.leftPoints) << tiltDeg;
+        double sum = 0, sum2 = 0, worst = 0;
+        for (const auto& q : cloud.points) {
+            const double d = (cv::Vec3d(q.x, q.y, q.z) - p0).dot(n);
+            sum += d;
+            sum2 += d * d;
+            worst = std::max(worst, std::abs(d));
+        }
+        const double count = static_cast<double>(cloud.points.size());
+        // 0.5 mm camera pixels here; the full-size figure is about five times better.
+        EXPECT_LT(std::abs(sum / count), 0.05) << "bias at " << tiltDeg << " deg";
+        EXPECT_LT(std::sqrt(sum2 / count), 0.15) << "RMS at " << tiltDeg << " deg";
+        EXPECT_LT(worst, 1.5) << tiltDeg;
+    }
+}
+
+TEST(SkinReconstructor, SphereWithEachPathAlone) {
+    const cv::Vec3d centre(5, 0, 400);
+    const double radius = 60;
+    Scan s = scanOf(test::sphereSurface(centre, radius));
+    const auto errors = [&](const SkinCloud& c) {
+        std::vector<double> e;
+        for (const auto& q : c.points)
+            e.push_back(std::abs(cv::norm(cv::Vec3d(q.x, q.y, q.z) - centre) - radius));
+        return e;
+    };
+    ReconstructionParams both, projectorOnly, stereoOnly, perPixel;
+    projectorOnly.useStereo = false;
+    stereoOnly.useProjector = false;
+    perPixel.stereoPerPixel = true;
+    // Share of the decoded left pixels each path gives a point: stereo alone only where the
+    // right camera sees the same spot.
+    for (const auto& [name, params, share] :
+         {std::tuple{"both", both, 0.95}, std::tuple{"projector", projectorOnly, 0.95},
+          std::tuple{"stereo", stereoOnly, 0.85}, std::tuple{"per-pixel", perPixel, 0.95}}) {
+        SkinReconstructor rec(s.rig, s.layout.columns(), s.layout.rows(), params);
+        SkinCloud cloud;
+        ASSERT_TRUE(rec.reconstruct(&s.left, &s.right, cloud).ok()) << name;
+        const auto e = errors(cloud);
+        ASSERT_FALSE(e.empty()) << name;
+        EXPECT_GT(cloud.stats.leftPoints, share * s.left.stats.decodedPixels) << name;
+        EXPECT_LT(median(e), 0.1) << name;
+        EXPECT_LT(*std::max_element(e.begin(), e.end()), 2.0) << name;
+    }
+}
+
+TEST(SkinReconstructor, WrongCodesAreRejected) {
+    const cv::Vec3d n(0, 0, -1), p0(0, 0, 350);
+    Scan s = scanOf(test::planeSurface(p0, n));
+    // A patch of the left view decoded one column stripe off (a classic Gray-code error:
+    // internally consistent, so the decoder cannot see it).
+    const cv::Rect patch(180, 140, 24, 24);
+    for (int y = patch.y; y < patch.br().y; ++y)
+        for (int x = patch.x; x < patch.br().x; ++x)
+            if (s.left.cell.at<int32_t>(y, x) >= 0) {
+                s.left.u.at<float>(y, x) += 8.0f;
+                s.left.cell.at<int32_t>(y, x) += 4;
+            }
+    SkinReconstructor rec(s.rig, s.layout.columns(), s.layout.rows(), ReconstructionParams{});
+    SkinCloud cloud;
+    ASSERT_TRUE(rec.reconstruct(&s.left, &s.right, cloud).ok());
+    int inPatch = 0;
+    for (int y = patch.y; y < patch.br().y; ++y)
+        for (int x = patch.x; x < patch.br().x; ++x)
+            inPatch += !std::isnan(cloud.leftDepth.at<float>(y, x));
+    EXPECT_LT(inPatch, patch.area() / 20) << "points from wrong codes survived";
+    EXPECT_GT(cloud.stats.rejectedDisagreement + cloud.stats.rejectedEpipolar, patch.area() / 2);
+    for (const auto& q : cloud.points)
+        EXPECT_LT(std::abs(q.z - 350.0), 1.5);
+}
+
+TEST(SkinReconstructor, NeedsTheProjectorOrBothViews) {
+    geometry::Rig rig = test::syntheticRig(kCamera);
+    const GrayCodeLayout layout(rig.projector->size, 2);
+    rig.projector.reset();
+    rig.leftToProjector.reset();
+    SkinReconstructor rec(rig, layout.columns(), layout.rows(), ReconstructionParams{});
+    DecodedView view;
+    view.u.create(kCamera, CV_32F);
+    SkinCloud cloud;
+    const auto s = rec.reconstruct(&view, nullptr, cloud);
+    ASSERT_FALSE(s.ok());
+    EXPECT_EQ(s.error().kind, ErrorKind::BadInput);
+    DecodedView wrongSize;
+    wrongSize.u.create(10, 10, CV_32F);
+    EXPECT_FALSE(rec.reconstruct(&wrongSize, &view, cloud).ok());
+}
+
+} // namespace
+} // namespace vl::structured_light
