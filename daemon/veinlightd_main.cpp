@@ -31,6 +31,7 @@ int checkConfig(const std::string& path, const std::vector<vl::config::Override>
 } // namespace
 
 int main(int argc, char** argv) {
+    vl::service::blockServiceSignals();
     vl::cli::ArgParser parser(
         "veinlightd [--config FILE] [--set section.key=value ...] | --check-config FILE",
         "The veinlight service: captures the two NIR cameras, finds the veins and projects\n"

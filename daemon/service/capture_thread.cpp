@@ -47,12 +47,9 @@ void CaptureThread::stop() {
     camera_.stop();
 }
 
-void CaptureThread::requestExposure(const hal::ExposureSettings& settings) {
-    {
-        std::lock_guard lock(exposureMutex_);
-        exposure_ = settings;
-    }
-    exposureGeneration_.fetch_add(1, std::memory_order_release);
+void CaptureThread::rememberExposure(const hal::ExposureSettings& settings) {
+    std::lock_guard lock(exposureMutex_);
+    exposure_ = settings;
 }
 
 bool CaptureThread::restartCamera() {
@@ -79,21 +76,8 @@ bool CaptureThread::restartCamera() {
 }
 
 void CaptureThread::run() {
-    uint32_t seenGeneration = exposureGeneration_.load(std::memory_order_acquire);
     int64_t lastFrameNs = clock_.nowNs();
     while (!stop_.load(std::memory_order_relaxed)) {
-        const uint32_t gen = exposureGeneration_.load(std::memory_order_acquire);
-        if (gen != seenGeneration) {
-            seenGeneration = gen;
-            hal::ExposureSettings settings;
-            {
-                std::lock_guard lock(exposureMutex_);
-                settings = exposure_;
-            }
-            if (auto s = camera_.setExposure(settings); !s)
-                spdlog::warn("{}: cannot set exposure: {}", name_, s.error().message);
-        }
-
         hal::FrameSlot* slot = ring_.tryAcquire();
         hal::FrameSlot& target = slot ? *slot : spare_;
         auto r = camera_.capture(target, std::chrono::milliseconds(std::min(timeoutMs_, 200)));

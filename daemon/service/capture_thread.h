@@ -29,8 +29,9 @@ public:
 
     void start(const hal::ExposureSettings& settings);
     void stop();
-    // From any thread; applied before the next capture.
-    void requestExposure(const hal::ExposureSettings& settings);
+    // From any thread: the exposure the camera is set to now (the output thread sets it on the
+    // camera directly), used when the camera has to be restarted.
+    void rememberExposure(const hal::ExposureSettings& settings);
     // The output thread tells when it last triggered (for stall detection of triggered cameras).
     void noteTrigger(int64_t timeNs) { lastTriggerNs_.store(timeNs, std::memory_order_relaxed); }
 
@@ -50,7 +51,6 @@ private:
     std::atomic<bool> stop_{false};
     std::mutex exposureMutex_;
     hal::ExposureSettings exposure_;
-    std::atomic<uint32_t> exposureGeneration_{0};
     std::atomic<int64_t> lastTriggerNs_{0};
     hal::FrameSlot spare_; // receives frames while every ring slot is held
     int64_t backoffMs_ = 100;

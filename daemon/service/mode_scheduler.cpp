@@ -1,6 +1,8 @@
 // mode_scheduler.cpp
 #include "daemon/service/mode_scheduler.h"
 
+#include <algorithm>
+
 namespace vl::service {
 
 void ModeScheduler::noteMotion(const SchedulerInputs& in) {
@@ -8,8 +10,9 @@ void ModeScheduler::noteMotion(const SchedulerInputs& in) {
         lastMotionNs_ = in.nowNs; // stillness is counted from the first look at the hand
     if (in.motionAtNs != lastMeasureNs_) {
         lastMeasureNs_ = in.motionAtNs;
+        // max: a measurement from before a scan ended must not move stillness back in time.
         if (in.motionPx > params_.motionThresholdPx)
-            lastMotionNs_ = in.motionAtNs;
+            lastMotionNs_ = std::max(lastMotionNs_, in.motionAtNs);
     }
 }
 
@@ -48,7 +51,9 @@ Mode ModeScheduler::update(const SchedulerInputs& in) {
 
     noteMotion(in);
     mode_ = Mode::Nir;
-    const bool still = in.nowNs - lastMotionNs_ >= params_.stillNs;
+    // Still = no motion for still_ms, and seen to be so: a measurement newer than the last
+    // motion (or the end of the last scan) must exist.
+    const bool still = in.nowNs - lastMotionNs_ >= params_.stillNs && in.motionAtNs > lastMotionNs_;
     if (still && scanDue(in.nowNs)) {
         mode_ = Mode::Scan;
         scanStartedNs_ = in.nowNs;

@@ -74,30 +74,43 @@ void OutputThread::enterMode(Mode mode, int64_t now) {
     control_.mode.store(mode, std::memory_order_relaxed);
     metrics_.mode.store(mode, std::memory_order_relaxed);
     metrics_.blankReason.store(scheduler_.blankReason(), std::memory_order_relaxed);
+    // The log says what happens in the order it happens: the mode, then the LEDs.
     if (mode == Mode::Scan) {
-        setLeds(false, now);
-        for (CaptureThread* c : dev_.capture)
-            c->requestExposure(settings_.scanExposure);
         ++scanId_;
         if (scanId_ == 0)
             scanId_ = 1;
+        spdlog::info("mode {} -> SCAN: skin scan {} ({} images)", modeName(previous), scanId_,
+                     plan_.steps().size());
+        setLeds(false, now);
+        applyExposure(settings_.scanExposure);
         control_.scanId.store(scanId_, std::memory_order_relaxed);
         scanStep_ = 0;
         scanAllTriggeredNs_ = 0;
-        spdlog::info("mode {} -> SCAN: skin scan {} ({} images)", modeName(previous), scanId_,
-                     plan_.steps().size());
-    } else {
-        if (previous == Mode::Scan)
-            timeline_.end(now);
-        setLeds(true, now);
-        if (previous == Mode::Scan)
-            for (CaptureThread* c : dev_.capture)
-                c->requestExposure(settings_.nirExposure);
-        if (mode == Mode::Blank)
-            spdlog::info("mode {} -> BLANK ({})", modeName(previous),
-                         blankReasonName(scheduler_.blankReason()));
-        else
-            spdlog::info("mode {} -> NIR", modeName(previous));
+        return;
+    }
+    if (mode == Mode::Blank && previous == Mode::Blank)
+        spdlog::info("mode BLANK: {}", blankReasonName(scheduler_.blankReason()));
+    else if (mode == Mode::Blank)
+        spdlog::info("mode {} -> BLANK ({})", modeName(previous),
+                     blankReasonName(scheduler_.blankReason()));
+    else
+        spdlog::info("mode {} -> NIR", modeName(previous));
+    if (previous == Mode::Scan)
+        timeline_.end(now);
+    setLeds(true, now);
+    if (previous == Mode::Scan)
+        applyExposure(settings_.nirExposure);
+}
+
+void OutputThread::applyExposure(const hal::ExposureSettings& settings) {
+    // Set on the cameras here, before the first trigger of the new mode, so that no frame of
+    // the new mode is exposed with the old mode's settings; the capture threads remember it
+    // for camera restarts.
+    for (size_t i = 0; i < 2; ++i) {
+        if (auto s = dev_.cameras[i]->setExposure(settings); !s)
+            spdlog::warn("output: cannot set the exposure of {}: {}", dev_.cameras[i]->describe(),
+                         s.error().message);
+        dev_.capture[i]->rememberExposure(settings);
     }
 }
 
@@ -273,8 +286,17 @@ bool OutputThread::exposureOverlaps(int64_t from, int64_t to) const {
 }
 
 void OutputThread::refreshNirFree(Mode mode, int64_t now) {
-    const int64_t next = lastVblankNs_ > 0 ? lastVblankNs_ + periodNs_ : now;
-    if (exposureOverlaps(next, next + periodNs_)) {
+    // The refresh the next flip lands in: the first vblank after now - or the one after that,
+    // if now is so close to it that the flip may miss it (a late thread must not show the
+    // overlay in a refresh it did not check).
+    int64_t next = now;
+    if (lastVblankNs_ > 0) {
+        next = lastVblankNs_ + periodNs_;
+        if (next <= now)
+            next += ((now - next) / periodNs_ + 1) * periodNs_;
+    }
+    const int64_t end = next - now < 2 * hal::kNsPerMs ? next + 2 * periodNs_ : next + periodNs_;
+    if (exposureOverlaps(next, end)) {
         recordFlip(dev_.display->blank());
         return;
     }
@@ -327,6 +349,7 @@ void OutputThread::run() {
             std::lock_guard lock(settingsMutex_);
             settings_ = pendingSettings_;
             scheduler_.setParams(settings_.schedule);
+            applyExposure(mode_ == Mode::Scan ? settings_.scanExposure : settings_.nirExposure);
         }
         const int64_t now = clock_.nowNs();
 

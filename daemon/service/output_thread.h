@@ -90,6 +90,7 @@ private:
     bool canTrigger(int64_t now);
     void trigger(hal::TriggerTag::Kind kind, int pattern, int64_t vblankNs);
     void setLeds(bool on, int64_t now);
+    void applyExposure(const hal::ExposureSettings& settings);
     void recordFlip(const Expected<hal::FlipInfo>& flip);
     void takeNewestOverlay();
 

@@ -14,6 +14,22 @@
 
 namespace vl::service {
 
+namespace {
+sigset_t serviceSignals() {
+    sigset_t set;
+    sigemptyset(&set);
+    sigaddset(&set, SIGTERM);
+    sigaddset(&set, SIGINT);
+    sigaddset(&set, SIGHUP);
+    return set;
+}
+} // namespace
+
+void blockServiceSignals() {
+    const sigset_t set = serviceSignals();
+    pthread_sigmask(SIG_BLOCK, &set, nullptr);
+}
+
 Service::Service(std::string configPath, std::vector<config::Override> overrides,
                  config::Config config)
     : configPath_(std::move(configPath))
@@ -21,14 +37,8 @@ Service::Service(std::string configPath, std::vector<config::Override> overrides
     , config_(std::move(config))
     , clock_(hal::MonotonicClock::instance())
     , reporter_(idleMetrics_) {
-    // Block the signals in this thread before any other thread exists, so that every thread
-    // inherits the mask and they arrive only through the signalfd read here.
-    sigset_t set;
-    sigemptyset(&set);
-    sigaddset(&set, SIGTERM);
-    sigaddset(&set, SIGINT);
-    sigaddset(&set, SIGHUP);
-    pthread_sigmask(SIG_BLOCK, &set, nullptr);
+    blockServiceSignals(); // in case main() did not (tests)
+    const sigset_t set = serviceSignals();
     signalFd_ = ::signalfd(-1, &set, SFD_CLOEXEC | SFD_NONBLOCK);
 }
 

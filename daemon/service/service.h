@@ -20,6 +20,11 @@
 
 namespace vl::service {
 
+// Blocks SIGTERM, SIGINT and SIGHUP in the calling thread. Call it first in main(), before any
+// thread exists (the logging thread included), so that every thread inherits the mask and the
+// signals arrive only through the Service's signalfd.
+void blockServiceSignals();
+
 class Service {
 public:
     Service(std::string configPath, std::vector<config::Override> overrides, config::Config config);

@@ -117,7 +117,13 @@ void Worker::handleNir(const hal::FrameSlot& left, const hal::FrameSlot& right) 
     control_.lastPairNs.store(t0, std::memory_order_relaxed);
 
     const tracking::GlobalMotion m = motion_.update(left.image);
-    const bool hand = m.handFraction >= handFraction_.load(std::memory_order_relaxed);
+    // The hand counts as gone only after a few frames without it: one odd frame (a blink of
+    // the LEDs, a frame exposed across a mode change) must not blank the projector.
+    if (m.handFraction >= handFraction_.load(std::memory_order_relaxed))
+        framesWithoutHand_ = 0;
+    else
+        ++framesWithoutHand_;
+    const bool hand = framesWithoutHand_ < kHandAbsentFrames;
     control_.handPresent.store(hand, std::memory_order_relaxed);
     metrics_.handPresent.store(hand, std::memory_order_relaxed);
     if (m.valid) {

@@ -77,6 +77,8 @@ private:
     std::atomic<double> motionThresholdPx_;
     std::atomic<double> handFraction_;
     std::atomic<int64_t> readoutNs_;
+    static constexpr int kHandAbsentFrames = 3;
+    int framesWithoutHand_ = kHandAbsentFrames; // no hand until one is seen
 };
 
 } // namespace vl::service

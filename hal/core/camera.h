@@ -1,7 +1,8 @@
 // camera.h - one camera, as the capture thread drives it.
 //
 // Backends: sim (hal/sim), replay (hal/replay), libcamera, v4l2. A capture thread owns one
-// camera; only trigger() and interrupt() may be called from other threads.
+// camera; trigger(), setExposure() and interrupt() may also be called from other threads (the
+// output thread switches the exposure with the mode, right before the next trigger).
 #pragma once
 
 #include <chrono>
@@ -36,7 +37,8 @@ public:
 
     virtual Status start(const ExposureSettings& settings) = 0;
     virtual void stop() = 0;
-    // Applies from the next frame on; no allocation (called at mode switches).
+    // Applies to exposures that start after the call (for triggered backends: to the next
+    // trigger); thread-safe; no allocation (called by the output thread at mode switches).
     virtual Status setExposure(const ExposureSettings& settings) = 0;
 
     // Waits at most `timeout` for the next frame and copies it into out.image, which the caller

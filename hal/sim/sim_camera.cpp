@@ -7,8 +7,11 @@ namespace vl::sim {
 
 SimCamera::SimCamera(std::shared_ptr<SimRig> rig, io::View view,
                      std::shared_ptr<LightTimeline> light, hal::Clock& clock, int64_t epochNs)
-    : rig_(std::move(rig)), view_(view), light_(std::move(light)), clock_(clock),
-      epochNs_(epochNs) {}
+    : rig_(std::move(rig))
+    , view_(view)
+    , light_(std::move(light))
+    , clock_(clock)
+    , epochNs_(epochNs) {}
 
 std::string SimCamera::describe() const {
     return std::string("sim ") + io::viewName(view_) + " camera " +
@@ -81,7 +84,12 @@ Expected<hal::CaptureStatus> SimCamera::capture(hal::FrameSlot& out,
     const int64_t endNs = t.timeNs + static_cast<int64_t>(exposureUs) * hal::kNsPerUs;
     // The exposure must be over before its light is known: wait for the clock to pass it.
     clock_.sleepUntil(endNs);
-    light_->illuminationFor(t.timeNs, endNs, illumination_, scratch_);
+    if (!light_->illuminationFor(t.timeNs, endNs, illumination_, scratch_)) {
+        // Rendering fell so far behind that the light of this exposure is no longer known:
+        // lose the frame (as a sensor overrun would) rather than render it wrongly lit.
+        historyMisses_.fetch_add(1, std::memory_order_relaxed);
+        return hal::CaptureStatus::Timeout;
+    }
     if (hal::TriggerTag::decode(t.tag).kind == hal::TriggerTag::Kind::Nir) {
         nirFrames_.fetch_add(1, std::memory_order_relaxed);
         if (illumination_.projectorCount > 0)

@@ -42,6 +42,8 @@ public:
     // light reached anyway: the figure a correct scheduler keeps at zero.
     [[nodiscard]] uint64_t nirFrames() const { return nirFrames_.load(); }
     [[nodiscard]] uint64_t nirFramesLitByProjector() const { return nirPolluted_.load(); }
+    // Exposures dropped because rendering fell behind the light timeline's history.
+    [[nodiscard]] uint64_t historyMisses() const { return historyMisses_.load(); }
 
 private:
     struct Trigger {
@@ -67,6 +69,7 @@ private:
     std::atomic<uint64_t> dropped_{0};
     std::atomic<uint64_t> nirFrames_{0};
     std::atomic<uint64_t> nirPolluted_{0};
+    std::atomic<uint64_t> historyMisses_{0};
     uint64_t sequence_ = 0;
 
     Illumination illumination_;

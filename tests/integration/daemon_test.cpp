@@ -51,7 +51,11 @@ TEST(Daemon, RunsOnTheSimulatedRigReloadsAndStopsCleanly) {
         "--set", "metrics.state_dir=" + (dir / "state").string(),
         "--set", "metrics.interval_s=1",
         "--set", "schedule.still_ms=800",
-        "--set", "sim.still_s=8"};
+        // This test checks behaviour, not speed (the benchmarks and the metrics measure that):
+        // generous limits keep it meaningful on a slow or busy machine.
+        "--set", "schedule.scan_timeout_ms=30000",
+        "--set", "display.max_overlay_age_ms=1500",
+        "--set", "sim.still_s=60"};
     ChildProcess d(argv, dir,
                    {{"NOTIFY_SOCKET", notify.path().string()}, {"WATCHDOG_USEC", "2000000"}});
 
@@ -60,14 +64,15 @@ TEST(Daemon, RunsOnTheSimulatedRigReloadsAndStopsCleanly) {
     ASSERT_TRUE(waitFor([&] { return notify.received("WATCHDOG=1"); }, 3s));
 
     const fs::path log = dir / "log" / "veinlightd.log";
-    ASSERT_TRUE(waitFor([&] { return readFile(log).find("scan 1: ") != std::string::npos; }, 25s))
+    ASSERT_TRUE(
+        waitFor([&] { return readFile(log).find("scan 1: acquired") != std::string::npos; }, 60s))
         << "no skin scan in the idle window; log:\n" << readFile(log);
 
     // A good reload (a hot key) and a bad one (an unknown section).
     {
         std::string text = readFile(sourceDir() / "config" / "demo.toml");
-        text = std::regex_replace(text, std::regex("every_nth = 30"),
-                                  "every_nth = 30\nmax_overlay_age_ms = 200");
+        text = std::regex_replace(text, std::regex("\\[pipeline\\]"),
+                                  "[pipeline]\nbudget_ms = 30.0");
         std::ofstream(config, std::ios::trunc) << text;
     }
     d.signal(SIGHUP);

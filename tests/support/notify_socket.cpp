@@ -1,6 +1,7 @@
 // notify_socket.cpp
 #include "tests/support/notify_socket.h"
 
+#include <poll.h>
 #include <sys/socket.h>
 #include <sys/un.h>
 #include <unistd.h>
@@ -16,23 +17,34 @@ NotifySocket::NotifySocket(std::filesystem::path path) : path_(std::move(path)) 
     addr.sun_family = AF_UNIX;
     std::strncpy(addr.sun_path, path_.c_str(), sizeof addr.sun_path - 1);
     ::bind(fd_, reinterpret_cast<sockaddr*>(&addr), sizeof addr);
+    thread_ = std::thread([this] { drain(); });
 }
 
 NotifySocket::~NotifySocket() {
+    stop_ = true;
+    thread_.join();
     if (fd_ >= 0)
         ::close(fd_);
     std::error_code ec;
     std::filesystem::remove(path_, ec);
 }
 
-const std::vector<std::string>& NotifySocket::messages() {
+void NotifySocket::drain() {
     char buf[4096];
-    for (;;) {
+    while (!stop_) {
+        pollfd p{fd_, POLLIN, 0};
+        if (::poll(&p, 1, 20) <= 0)
+            continue;
         const ssize_t n = ::recv(fd_, buf, sizeof buf, 0);
-        if (n <= 0)
-            break;
-        messages_.emplace_back(buf, static_cast<size_t>(n));
+        if (n > 0) {
+            std::lock_guard lock(mutex_);
+            messages_.emplace_back(buf, static_cast<size_t>(n));
+        }
     }
+}
+
+std::vector<std::string> NotifySocket::messages() {
+    std::lock_guard lock(mutex_);
     return messages_;
 }
 
