@@ -3,4 +3,5 @@ list(APPEND VL_PIPELINE_SOURCES
     ${CMAKE_CURRENT_LIST_DIR}/gray_code_decoder.cpp
     ${CMAKE_CURRENT_LIST_DIR}/opencv_gray_code.cpp
     ${CMAKE_CURRENT_LIST_DIR}/ray_table.cpp
+    ${CMAKE_CURRENT_LIST_DIR}/skin_model.cpp
     ${CMAKE_CURRENT_LIST_DIR}/skin_reconstructor.cpp)
