@@ -6,6 +6,8 @@
 
 #include <string>
 
+#include "pipeline/segmentation/segmentation_params.h"
+
 namespace vl::config {
 
 struct CameraConfig {
@@ -113,6 +115,7 @@ struct Config {
     ScheduleConfig schedule;
     LogConfig log;
     MetricsConfig metrics;
+    segmentation::SegmentationParams segmentation;
 
     bool operator==(const Config&) const = default;
 };

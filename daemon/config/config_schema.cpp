@@ -2,6 +2,8 @@
 // config/veinlight.toml carries the longer explanation of each; a test keeps the two in step.
 #include "daemon/config/config_schema.h"
 
+#include "daemon/config/segmentation_section.h"
+
 namespace vl::config {
 
 namespace {
@@ -100,6 +102,7 @@ Schema buildSchema(Config& c) {
     bindSchedule(schema.section("schedule", "modes and skin scans"), c.schedule);
     bindLog(schema.section("log", "logging"), c.log);
     bindMetrics(schema.section("metrics", "metrics and status"), c.metrics);
+    bindSegmentation(schema.section("segmentation", "vein segmentation"), c.segmentation);
     return schema;
 }
 

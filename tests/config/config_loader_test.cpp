@@ -72,7 +72,7 @@ TEST(ConfigLoader, IntegerIsAcceptedForFloatKeys) {
 }
 
 TEST(ShippedConfigs, AreValid) {
-    for (const char* name : {"veinlight.toml", "demo.toml"}) {
+    for (const char* name : {"veinlight.toml", "demo.toml", "drive.toml"}) {
         const auto r = loadConfig((test::sourceDir() / "config" / name).string());
         EXPECT_TRUE(r.ok()) << name << ": " << (r.errors.empty() ? "" : r.errors[0]);
     }

@@ -1,0 +1,646 @@
+// image_kernels.cpp - see image_kernels.h. The loops are written so that the compiler can
+// vectorise the inner ones (contiguous rows, no aliasing through __restrict).
+#include "pipeline/segmentation/image_kernels.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+namespace vl::segmentation::kernels {
+
+namespace {
+
+// Keeps log() finite on black pixels; 1/64 of full scale is below any useful skin signal.
+constexpr float kLogOffset = 1.f / 64.f;
+
+template <class T>
+void downsampleTyped(const cv::Mat& src, int f, bool invert, bool logScale, float scale,
+                     cv::Mat1f& dst, std::vector<float>& acc) {
+    const int w = src.cols / f;
+    const int h = src.rows / f;
+    dst.create(h, w);
+    acc.resize(static_cast<size_t>(src.cols));
+    float* __restrict a = acc.data();
+    const float norm = scale / static_cast<float>(f * f);
+    for (int oy = 0; oy < h; ++oy) {
+        std::fill(acc.begin(), acc.end(), 0.f);
+        for (int k = 0; k < f; ++k) {
+            const T* __restrict s = src.ptr<T>(oy * f + k);
+            for (int x = 0; x < src.cols; ++x)
+                a[x] += static_cast<float>(s[x]);
+        }
+        float* __restrict d = dst.ptr<float>(oy);
+        for (int ox = 0; ox < w; ++ox) {
+            float sum = 0.f;
+            for (int k = 0; k < f; ++k)
+                sum += a[ox * f + k];
+            const float v = sum * norm;
+            if (logScale)
+                d[ox] = invert ? -std::log(v + kLogOffset) : std::log(v + kLogOffset);
+            else
+                d[ox] = invert ? 1.f - v : v;
+        }
+    }
+}
+
+// The 8-neighbour offsets in a row-major image of width w.
+inline void neighbourOffsets(int w, int (&off)[8]) {
+    const int o[8] = {-w - 1, -w, -w + 1, -1, 1, w - 1, w, w + 1};
+    std::copy(std::begin(o), std::end(o), std::begin(off));
+}
+
+// Flood fill from `seed` over pixels where mask != 0 and visited == 0; fills `members` with
+// the component's pixel indices (y * cols + x) and marks them visited.
+void flood(const cv::Mat1b& mask, cv::Mat1b& visited, int seed, bool eightConnected,
+           std::vector<int>& stack, std::vector<int>& members) {
+    const int w = mask.cols;
+    const int h = mask.rows;
+    members.clear();
+    stack.clear();
+    stack.push_back(seed);
+    visited(seed / w, seed % w) = 1;
+    while (!stack.empty()) {
+        const int p = stack.back();
+        stack.pop_back();
+        members.push_back(p);
+        const int y = p / w;
+        const int x = p % w;
+        for (int dy = -1; dy <= 1; ++dy) {
+            const int yy = y + dy;
+            if (yy < 0 || yy >= h)
+                continue;
+            const uint8_t* m = mask.ptr<uint8_t>(yy);
+            uint8_t* v = visited.ptr<uint8_t>(yy);
+            for (int dx = -1; dx <= 1; ++dx) {
+                const int xx = x + dx;
+                if (xx < 0 || xx >= w || (dx == 0 && dy == 0))
+                    continue;
+                if (!eightConnected && dx != 0 && dy != 0)
+                    continue;
+                if (m[xx] && !v[xx]) {
+                    v[xx] = 1;
+                    stack.push_back(yy * w + xx);
+                }
+            }
+        }
+    }
+}
+
+template <class Emit>
+void upsampleRows(const cv::Mat1f& src, int f, cv::Rect roi, cv::Size dstSize,
+                  std::vector<float>& scratch, Emit&& emit) {
+    // Work pixel u has its centre at input coordinate f*u + (f-1)/2, so input pixel x samples
+    // the work image at u = (x - (f-1)/2) / f.
+    const int sw = src.cols;
+    const int sh = src.rows;
+    const float half = 0.5f * static_cast<float>(f - 1);
+    const float inv = 1.f / static_cast<float>(f);
+    scratch.resize(static_cast<size_t>(sw) + 2 * static_cast<size_t>(dstSize.width));
+    float* row = scratch.data();
+    float* wx = row + sw;
+    float* x0 = wx + dstSize.width; // integer indices, exact in a float below 2^24
+    for (int x = roi.x; x < roi.x + roi.width; ++x) {
+        float u = (static_cast<float>(x) - half) * inv;
+        u = std::clamp(u, 0.f, static_cast<float>(sw - 1));
+        int i = std::min(static_cast<int>(u), sw - 2 < 0 ? 0 : sw - 2);
+        x0[x] = static_cast<float>(i);
+        wx[x] = sw > 1 ? u - static_cast<float>(i) : 0.f;
+    }
+    for (int y = roi.y; y < roi.y + roi.height; ++y) {
+        float v = (static_cast<float>(y) - half) * inv;
+        v = std::clamp(v, 0.f, static_cast<float>(sh - 1));
+        const int j = std::min(static_cast<int>(v), sh - 2 < 0 ? 0 : sh - 2);
+        const float wy = sh > 1 ? v - static_cast<float>(j) : 0.f;
+        const float* __restrict a = src.ptr<float>(j);
+        const float* __restrict b = src.ptr<float>(std::min(j + 1, sh - 1));
+        for (int u = 0; u < sw; ++u)
+            row[u] = a[u] + wy * (b[u] - a[u]);
+        const int xEnd = roi.x + roi.width;
+        emit(
+            y,
+            [&](int x) {
+                const int i = static_cast<int>(x0[x]);
+                const float r0 = row[i];
+                const float r1 = row[std::min(i + 1, sw - 1)];
+                return r0 + wx[x] * (r1 - r0);
+            },
+            roi.x, xEnd);
+    }
+}
+
+} // namespace
+
+void downsampleBox(const cv::Mat& src, int factor, bool invert, bool logScale, cv::Mat1f& dst,
+                   std::vector<float>& scratch) {
+    CV_Assert(src.channels() == 1 && factor >= 1);
+    switch (src.depth()) {
+    case CV_8U:
+        downsampleTyped<uint8_t>(src, factor, invert, logScale, 1.f / 255.f, dst, scratch);
+        break;
+    case CV_16U:
+        downsampleTyped<uint16_t>(src, factor, invert, logScale, 1.f / 65535.f, dst, scratch);
+        break;
+    case CV_32F:
+        downsampleTyped<float>(src, factor, invert, logScale, 1.f, dst, scratch);
+        break;
+    default:
+        CV_Error(cv::Error::StsUnsupportedFormat, "downsampleBox: 8U, 16U or 32F expected");
+    }
+}
+
+void downsampleMask(const cv::Mat& src, int factor, cv::Mat1b& dst) {
+    CV_Assert(src.type() == CV_8UC1 && factor >= 1);
+    const int w = src.cols / factor;
+    const int h = src.rows / factor;
+    dst.create(h, w);
+    const int need = (factor * factor + 1) / 2;
+    for (int oy = 0; oy < h; ++oy) {
+        uint8_t* d = dst.ptr<uint8_t>(oy);
+        for (int ox = 0; ox < w; ++ox) {
+            int n = 0;
+            for (int k = 0; k < factor; ++k) {
+                const uint8_t* s = src.ptr<uint8_t>(oy * factor + k) + ox * factor;
+                for (int j = 0; j < factor; ++j)
+                    n += s[j] != 0;
+            }
+            d[ox] = n >= need ? 1 : 0;
+        }
+    }
+}
+
+void gaussianKernel(double sigma, std::vector<float>& taps) {
+    const int r = std::max(1, static_cast<int>(std::ceil(3.0 * sigma)));
+    taps.resize(static_cast<size_t>(2 * r + 1));
+    double sum = 0;
+    for (int i = -r; i <= r; ++i) {
+        const double v = std::exp(-0.5 * i * i / (sigma * sigma));
+        taps[static_cast<size_t>(i + r)] = static_cast<float>(v);
+        sum += v;
+    }
+    for (float& t : taps)
+        t = static_cast<float>(t / sum);
+}
+
+void convolveSeparable(const cv::Mat1f& src, std::span<const float> taps, int dilation,
+                       cv::Mat1f& tmp, cv::Mat1f& dst, std::vector<float>& scratch) {
+    const int w = src.cols;
+    const int h = src.rows;
+    const int r = static_cast<int>(taps.size() / 2);
+    const int reach = r * dilation;
+    CV_Assert(tmp.size() == src.size() && dst.size() == src.size());
+    scratch.resize(static_cast<size_t>(w + 2 * reach));
+    float* __restrict pad = scratch.data();
+    const float* t = taps.data();
+    // Rows: src -> tmp, through a padded copy of the row (replicated border).
+    for (int y = 0; y < h; ++y) {
+        const float* s = src.ptr<float>(y);
+        std::fill(pad, pad + reach, s[0]);
+        std::copy(s, s + w, pad + reach);
+        std::fill(pad + reach + w, pad + 2 * reach + w, s[w - 1]);
+        float* __restrict o = tmp.ptr<float>(y);
+        const float* c = pad + reach;
+        const float tc = t[r];
+        for (int x = 0; x < w; ++x)
+            o[x] = tc * c[x];
+        for (int k = 1; k <= r; ++k) {
+            const float tk = t[r + k];
+            const float* lo = c - k * dilation;
+            const float* hi = c + k * dilation;
+            for (int x = 0; x < w; ++x)
+                o[x] += tk * (lo[x] + hi[x]);
+        }
+    }
+    // Columns: tmp -> dst, rows combined whole (replicated border).
+    for (int y = 0; y < h; ++y) {
+        float* __restrict o = dst.ptr<float>(y);
+        const float* __restrict c = tmp.ptr<float>(y);
+        const float tc = t[r];
+        for (int x = 0; x < w; ++x)
+            o[x] = tc * c[x];
+        for (int k = 1; k <= r; ++k) {
+            const float tk = t[r + k];
+            const float* __restrict lo = tmp.ptr<float>(std::max(0, y - k * dilation));
+            const float* __restrict hi = tmp.ptr<float>(std::min(h - 1, y + k * dilation));
+            for (int x = 0; x < w; ++x)
+                o[x] += tk * (lo[x] + hi[x]);
+        }
+    }
+}
+
+void fillOutsideMask(cv::Mat1f& image, const cv::Mat1b& mask, int margin, cv::Mat1b& state,
+                     std::vector<int>& queue) {
+    const int w = image.cols;
+    const int h = image.rows;
+    state.create(h, w);
+    // state: 1 = has a value (inside or filled), 0 = not yet, 2 = in the current ring.
+    double insideSum = 0;
+    int64_t insideCount = 0;
+    for (int y = 0; y < h; ++y) {
+        const uint8_t* m = mask.ptr<uint8_t>(y);
+        uint8_t* s = state.ptr<uint8_t>(y);
+        const float* v = image.ptr<float>(y);
+        for (int x = 0; x < w; ++x) {
+            s[x] = m[x] ? 1 : 0;
+            if (m[x]) {
+                insideSum += v[x];
+                ++insideCount;
+            }
+        }
+    }
+    if (insideCount == 0 || insideCount == static_cast<int64_t>(w) * h)
+        return;
+    const float insideMean = static_cast<float>(insideSum / static_cast<double>(insideCount));
+    // First ring: outside pixels with an inside 8-neighbour.
+    queue.clear();
+    for (int y = 0; y < h; ++y) {
+        for (int x = 0; x < w; ++x) {
+            if (state(y, x) != 0)
+                continue;
+            bool touches = false;
+            for (int dy = -1; dy <= 1 && !touches; ++dy)
+                for (int dx = -1; dx <= 1 && !touches; ++dx) {
+                    const int yy = y + dy;
+                    const int xx = x + dx;
+                    if (yy >= 0 && yy < h && xx >= 0 && xx < w && state(yy, xx) == 1)
+                        touches = true;
+                }
+            if (touches) {
+                state(y, x) = 2;
+                queue.push_back(y * w + x);
+            }
+        }
+    }
+    // The queue holds ring after ring; [begin, end) is the current ring. Values of a ring are
+    // computed from the previous rings only, then the ring is marked filled.
+    size_t begin = 0;
+    for (int ring = 0; ring < margin && begin < queue.size(); ++ring) {
+        const size_t end = queue.size();
+        for (size_t i = begin; i < end; ++i) {
+            const int y = queue[i] / w;
+            const int x = queue[i] % w;
+            float sum = 0.f;
+            int n = 0;
+            for (int dy = -1; dy <= 1; ++dy)
+                for (int dx = -1; dx <= 1; ++dx) {
+                    const int yy = y + dy;
+                    const int xx = x + dx;
+                    if (yy >= 0 && yy < h && xx >= 0 && xx < w && state(yy, xx) == 1) {
+                        sum += image(yy, xx);
+                        ++n;
+                    }
+                }
+            image(y, x) = n ? sum / static_cast<float>(n) : insideMean;
+        }
+        for (size_t i = begin; i < end; ++i)
+            state(queue[i] / w, queue[i] % w) = 1;
+        for (size_t i = begin; i < end; ++i) {
+            const int y = queue[i] / w;
+            const int x = queue[i] % w;
+            for (int dy = -1; dy <= 1; ++dy)
+                for (int dx = -1; dx <= 1; ++dx) {
+                    const int yy = y + dy;
+                    const int xx = x + dx;
+                    if (yy >= 0 && yy < h && xx >= 0 && xx < w && state(yy, xx) == 0) {
+                        state(yy, xx) = 2;
+                        queue.push_back(yy * w + xx);
+                    }
+                }
+        }
+        begin = end;
+    }
+    for (int y = 0; y < h; ++y) {
+        const uint8_t* s = state.ptr<uint8_t>(y);
+        float* v = image.ptr<float>(y);
+        for (int x = 0; x < w; ++x)
+            if (s[x] != 1)
+                v[x] = insideMean;
+    }
+}
+
+void dilateSquare(const cv::Mat1b& src, int r, cv::Mat1b& tmp, cv::Mat1b& dst) {
+    const int w = src.cols;
+    const int h = src.rows;
+    tmp.create(h, w);
+    dst.create(h, w);
+    if (r <= 0) {
+        if (dst.data != src.data)
+            src.copyTo(dst);
+        return;
+    }
+    for (int y = 0; y < h; ++y) {
+        const uint8_t* s = src.ptr<uint8_t>(y);
+        uint8_t* o = tmp.ptr<uint8_t>(y);
+        for (int x = 0; x < w; ++x) {
+            uint8_t m = 0;
+            const int lo = std::max(0, x - r);
+            const int hi = std::min(w - 1, x + r);
+            for (int i = lo; i <= hi; ++i)
+                m = std::max(m, s[i]);
+            o[x] = m;
+        }
+    }
+    for (int y = 0; y < h; ++y) {
+        uint8_t* __restrict o = dst.ptr<uint8_t>(y);
+        std::fill(o, o + w, uint8_t{0});
+        const int lo = std::max(0, y - r);
+        const int hi = std::min(h - 1, y + r);
+        for (int yy = lo; yy <= hi; ++yy) {
+            const uint8_t* __restrict t = tmp.ptr<uint8_t>(yy);
+            for (int x = 0; x < w; ++x)
+                o[x] = std::max(o[x], t[x]);
+        }
+    }
+}
+
+void erodeSquare(const cv::Mat1b& src, int r, cv::Mat1b& tmp, cv::Mat1b& dst) {
+    const int w = src.cols;
+    const int h = src.rows;
+    tmp.create(h, w);
+    dst.create(h, w);
+    if (r <= 0) {
+        if (dst.data != src.data)
+            src.copyTo(dst);
+        return;
+    }
+    for (int y = 0; y < h; ++y) {
+        const uint8_t* s = src.ptr<uint8_t>(y);
+        uint8_t* o = tmp.ptr<uint8_t>(y);
+        for (int x = 0; x < w; ++x) {
+            uint8_t m = 255;
+            const int lo = std::max(0, x - r);
+            const int hi = std::min(w - 1, x + r);
+            for (int i = lo; i <= hi; ++i)
+                m = std::min(m, s[i]);
+            o[x] = m;
+        }
+    }
+    for (int y = 0; y < h; ++y) {
+        uint8_t* __restrict o = dst.ptr<uint8_t>(y);
+        std::fill(o, o + w, uint8_t{255});
+        const int lo = std::max(0, y - r);
+        const int hi = std::min(h - 1, y + r);
+        for (int yy = lo; yy <= hi; ++yy) {
+            const uint8_t* __restrict t = tmp.ptr<uint8_t>(yy);
+            for (int x = 0; x < w; ++x)
+                o[x] = std::min(o[x], t[x]);
+        }
+    }
+}
+
+void removeSmallComponents(cv::Mat1b& mask, int minArea, cv::Mat1b& visited,
+                           std::vector<int>& stack, std::vector<int>& members) {
+    if (minArea <= 1)
+        return;
+    const int w = mask.cols;
+    visited.create(mask.size());
+    visited.setTo(0);
+    for (int y = 0; y < mask.rows; ++y) {
+        const uint8_t* m = mask.ptr<uint8_t>(y);
+        const uint8_t* v = visited.ptr<uint8_t>(y);
+        for (int x = 0; x < w; ++x) {
+            if (!m[x] || v[x])
+                continue;
+            flood(mask, visited, y * w + x, true, stack, members);
+            if (static_cast<int>(members.size()) < minArea)
+                for (int p : members)
+                    mask(p / w, p % w) = 0;
+        }
+    }
+}
+
+int keepLargestComponent(cv::Mat1b& mask, cv::Mat1b& visited, std::vector<int>& stack,
+                         std::vector<int>& members) {
+    const int w = mask.cols;
+    visited.create(mask.size());
+    visited.setTo(0);
+    int bestSeed = -1;
+    size_t bestArea = 0;
+    for (int y = 0; y < mask.rows; ++y)
+        for (int x = 0; x < w; ++x) {
+            if (!mask(y, x) || visited(y, x))
+                continue;
+            flood(mask, visited, y * w + x, true, stack, members);
+            if (members.size() > bestArea) {
+                bestArea = members.size();
+                bestSeed = y * w + x;
+            }
+        }
+    visited.setTo(0);
+    if (bestSeed >= 0)
+        flood(mask, visited, bestSeed, true, stack, members);
+    for (int y = 0; y < mask.rows; ++y) {
+        uint8_t* m = mask.ptr<uint8_t>(y);
+        const uint8_t* v = visited.ptr<uint8_t>(y);
+        for (int x = 0; x < w; ++x)
+            m[x] = m[x] && v[x] ? 1 : 0;
+    }
+    return static_cast<int>(bestArea);
+}
+
+void fillHoles(cv::Mat1b& mask, int maxArea, cv::Mat1b& visited, std::vector<int>& stack,
+               std::vector<int>& members) {
+    const int w = mask.cols;
+    const int h = mask.rows;
+    // `inv` marks the pixels already seen: the mask itself, then each zero region as it is
+    // flooded (4-connected, so that a diagonal gap in a vessel wall does not make a hole).
+    cv::Mat1b& inv = visited;
+    inv.create(mask.size());
+    for (int y = 0; y < h; ++y) {
+        const uint8_t* m = mask.ptr<uint8_t>(y);
+        uint8_t* v = inv.ptr<uint8_t>(y);
+        for (int x = 0; x < w; ++x)
+            v[x] = m[x] ? 1 : 0;
+    }
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x) {
+            if (inv(y, x))
+                continue;
+            members.clear();
+            stack.clear();
+            stack.push_back(y * w + x);
+            inv(y, x) = 1;
+            bool border = false;
+            while (!stack.empty()) {
+                const int p = stack.back();
+                stack.pop_back();
+                members.push_back(p);
+                const int py = p / w;
+                const int px = p % w;
+                if (py == 0 || px == 0 || py == h - 1 || px == w - 1)
+                    border = true;
+                const int ny[4] = {py - 1, py + 1, py, py};
+                const int nx[4] = {px, px, px - 1, px + 1};
+                for (int k = 0; k < 4; ++k) {
+                    if (ny[k] < 0 || ny[k] >= h || nx[k] < 0 || nx[k] >= w)
+                        continue;
+                    if (!inv(ny[k], nx[k])) {
+                        inv(ny[k], nx[k]) = 1;
+                        stack.push_back(ny[k] * w + nx[k]);
+                    }
+                }
+            }
+            if (!border && (maxArea < 0 || static_cast<int>(members.size()) <= maxArea))
+                for (int p : members)
+                    mask(p / w, p % w) = 1;
+        }
+}
+
+cv::Rect nonZeroBounds(const cv::Mat1b& mask) {
+    int x0 = mask.cols, y0 = mask.rows, x1 = -1, y1 = -1;
+    for (int y = 0; y < mask.rows; ++y) {
+        const uint8_t* m = mask.ptr<uint8_t>(y);
+        for (int x = 0; x < mask.cols; ++x)
+            if (m[x]) {
+                x0 = std::min(x0, x);
+                x1 = std::max(x1, x);
+                y0 = std::min(y0, y);
+                y1 = y;
+            }
+    }
+    if (x1 < 0)
+        return {};
+    return {x0, y0, x1 - x0 + 1, y1 - y0 + 1};
+}
+
+float otsuThreshold(const cv::Mat1f& image, const cv::Mat1b& mask, float* minValue) {
+    float lo = 1e30f, hi = -1e30f;
+    for (int y = 0; y < image.rows; ++y) {
+        const float* v = image.ptr<float>(y);
+        const uint8_t* m = mask.empty() ? nullptr : mask.ptr<uint8_t>(y);
+        for (int x = 0; x < image.cols; ++x)
+            if (!m || m[x]) {
+                lo = std::min(lo, v[x]);
+                hi = std::max(hi, v[x]);
+            }
+    }
+    if (minValue)
+        *minValue = lo;
+    if (!(hi > lo))
+        return lo;
+    const float toBin = 255.f / (hi - lo);
+    int hist[256] = {};
+    int64_t total = 0;
+    for (int y = 0; y < image.rows; ++y) {
+        const float* v = image.ptr<float>(y);
+        const uint8_t* m = mask.empty() ? nullptr : mask.ptr<uint8_t>(y);
+        for (int x = 0; x < image.cols; ++x) {
+            if (m && !m[x])
+                continue;
+            ++hist[std::clamp(static_cast<int>((v[x] - lo) * toBin + 0.5f), 0, 255)];
+            ++total;
+        }
+    }
+    double sumAll = 0;
+    for (int i = 0; i < 256; ++i)
+        sumAll += static_cast<double>(i) * hist[i];
+    double sumB = 0, wB = 0, best = -1;
+    int bestT = 0;
+    for (int t = 0; t < 256; ++t) {
+        wB += hist[t];
+        if (wB == 0)
+            continue;
+        const double wF = static_cast<double>(total) - wB;
+        if (wF == 0)
+            break;
+        sumB += static_cast<double>(t) * hist[t];
+        const double mB = sumB / wB;
+        const double mF = (sumAll - sumB) / wF;
+        const double between = wB * wF * (mB - mF) * (mB - mF);
+        if (between > best) {
+            best = between;
+            bestT = t;
+        }
+    }
+    return lo + (static_cast<float>(bestT) + 0.5f) / toBin;
+}
+
+float sampleQuantile(const cv::Mat1f& image, const cv::Mat1b& mask, int step, double q,
+                     bool absolute, std::vector<float>& samples) {
+    samples.clear();
+    step = std::max(1, step);
+    for (int y = 0; y < image.rows; y += step) {
+        const float* v = image.ptr<float>(y);
+        const uint8_t* m = mask.empty() ? nullptr : mask.ptr<uint8_t>(y);
+        for (int x = (y / step) % step; x < image.cols; x += step)
+            if (!m || m[x])
+                samples.push_back(absolute ? std::abs(v[x]) : v[x]);
+    }
+    if (samples.empty())
+        return 0.f;
+    const size_t k =
+        std::min(samples.size() - 1, static_cast<size_t>(q * static_cast<double>(samples.size())));
+    std::nth_element(samples.begin(), samples.begin() + static_cast<std::ptrdiff_t>(k),
+                     samples.end());
+    return samples[k];
+}
+
+void nearestSeed(cv::Mat1i& seedId, cv::Mat1f& distance) {
+    const int w = seedId.cols;
+    const int h = seedId.rows;
+    distance.create(h, w);
+    constexpr float kBig = 1e9f;
+    for (int y = 0; y < h; ++y) {
+        const int* s = seedId.ptr<int>(y);
+        float* d = distance.ptr<float>(y);
+        for (int x = 0; x < w; ++x)
+            d[x] = s[x] >= 0 ? 0.f : kBig;
+    }
+    const auto relax = [&](int y, int x, int yy, int xx, float cost) {
+        if (yy < 0 || yy >= h || xx < 0 || xx >= w)
+            return;
+        const float c = distance(yy, xx) + cost;
+        if (c < distance(y, x)) {
+            distance(y, x) = c;
+            seedId(y, x) = seedId(yy, xx);
+        }
+    };
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x) {
+            relax(y, x, y, x - 1, 3.f);
+            relax(y, x, y - 1, x - 1, 4.f);
+            relax(y, x, y - 1, x, 3.f);
+            relax(y, x, y - 1, x + 1, 4.f);
+        }
+    for (int y = h - 1; y >= 0; --y)
+        for (int x = w - 1; x >= 0; --x) {
+            relax(y, x, y, x + 1, 3.f);
+            relax(y, x, y + 1, x + 1, 4.f);
+            relax(y, x, y + 1, x, 3.f);
+            relax(y, x, y + 1, x - 1, 4.f);
+        }
+    for (int y = 0; y < h; ++y) {
+        float* d = distance.ptr<float>(y);
+        for (int x = 0; x < w; ++x)
+            d[x] *= 1.f / 3.f;
+    }
+}
+
+void upsampleBilinear(const cv::Mat1f& src, int factor, cv::Rect roi, cv::Mat1f& dst,
+                      std::vector<float>& scratch) {
+    CV_Assert(!dst.empty());
+    dst.setTo(0);
+    roi &= cv::Rect(0, 0, dst.cols, dst.rows);
+    if (roi.empty() || src.empty())
+        return;
+    upsampleRows(src, factor, roi, dst.size(), scratch, [&](int y, auto sample, int x0, int x1) {
+        float* d = dst.ptr<float>(y);
+        for (int x = x0; x < x1; ++x)
+            d[x] = sample(x);
+    });
+}
+
+void upsampleThreshold(const cv::Mat1f& src, int factor, cv::Rect roi, float threshold, uint8_t on,
+                       cv::Mat1b& dst, std::vector<float>& scratch) {
+    CV_Assert(!dst.empty());
+    dst.setTo(0);
+    roi &= cv::Rect(0, 0, dst.cols, dst.rows);
+    if (roi.empty() || src.empty())
+        return;
+    upsampleRows(src, factor, roi, dst.size(), scratch, [&](int y, auto sample, int x0, int x1) {
+        uint8_t* d = dst.ptr<uint8_t>(y);
+        for (int x = x0; x < x1; ++x)
+            d[x] = sample(x) >= threshold ? on : 0;
+    });
+}
+
+} // namespace vl::segmentation::kernels

@@ -1,0 +1,117 @@
+// segmentation_params.h - every parameter of the vein segmentation, with its default.
+//
+// The defaults are for the device: 1280x1024 NIR frames of the back of a hand, veins 15-40 px
+// wide and darker than the skin. config/drive.toml holds the values chosen for retinal
+// fundus images (DRIVE training set). Lengths and areas are in pixels of the INPUT image, so
+// that changing `downsample` does not change what a value means; the segmenter converts them
+// to its working resolution. The daemon binds every field in
+// daemon/config/segmentation_section.cpp and config/veinlight.toml documents them.
+#pragma once
+
+namespace vl::segmentation {
+
+// Hand (or field-of-view) mask from the NIR image itself: the lit hand against the dark
+// background. Used when the caller gives no FOV mask.
+struct HandMaskParams {
+    bool enabled = true;           // false: the whole frame is analysed
+    double smoothPx = 12.0;        // box blur before the threshold, px
+    double thresholdScale = 1.0;   // Otsu's threshold, scaled from the darkest value (< 1 takes
+                                   // in darker skin)
+    double borderPx = 8.0;         // the mask is eroded by this much: the silhouette's dark rim
+                                   // is an edge, not a vein, px
+    double minAreaFraction = 0.03; // a bright region smaller than this share of the frame is
+                                   // no hand (empty mask, nothing segmented)
+
+    bool operator==(const HandMaskParams&) const = default;
+};
+
+// Isotropic undecimated wavelet transform (a trous, B3-spline). Level j has a scale of about
+// 2^j working pixels; the enhanced image is the sum of the wavelet planes firstLevel..lastLevel.
+struct IuwtParams {
+    int firstLevel = 2; // finer planes hold noise, 1..6
+    int lastLevel = 3;  // coarser planes hold illumination, firstLevel..6
+
+    bool operator==(const IuwtParams&) const = default;
+};
+
+// Multi-scale Hessian eigen-analysis (the four feature images of the IAS paper).
+struct HessianParams {
+    double sigmaMinPx = 4.0;  // smallest Gaussian scale, px (about a third of the thinnest vein)
+    double sigmaMaxPx = 12.0; // largest scale, px
+    int scales = 3;           // scales, geometrically spaced in [sigmaMin, sigmaMax], 1..8
+    double gamma = 1.5;       // scale normalisation: response = -sigma^gamma * lambda2
+    // Rough segmentation: a pixel is vein when at some scale the normalised response exceeds
+    // `threshold` times that scale's noise level (the per-scale threshold t2 of the paper,
+    // made relative to a robust noise estimate so that it holds across exposures).
+    double threshold = 3.0;
+    // Hysteresis level used to extend centrelines and bridge gaps along the direction image.
+    double lowThreshold = 1.5;
+    // A vein is darker than the skin on both sides: a centreline branch is dropped when most
+    // of its pixels are not darker than the image this many of their scales away on both
+    // sides (0 = no test). Removes the one-sided edges at the hand's silhouette.
+    double sideSigmas = 2.0;
+
+    bool operator==(const HessianParams&) const = default;
+};
+
+// Centrelines: thinning, branch tracing, gap repair, spline fitting, widths.
+struct CenterlineParams {
+    double minSpurPx = 12.0;        // end branches shorter than this are pruned, px
+    double minBranchPx = 24.0;      // isolated branches shorter than this are dropped, px
+    double holeAreaPx2 = 64.0;      // holes in the rough segmentation up to this area are filled
+    double minAreaPx2 = 64.0;       // rough components below this area are dropped before thinning
+    double gapMaxPx = 48.0;         // longest walk from a vein end along the direction image, px
+    double gapMaxWeakPx = 16.0;     // longest stretch below lowThreshold a bridge may cross, px
+    double knotSpacingPx = 24.0;    // spline piece length, px
+    double sampleSpacingPx = 2.0;   // spacing of the output centreline points, px
+    double smoothness = 0.05;       // spline roughness penalty (0 = plain least squares)
+    double widthEdgeFraction = 0.5; // vein edge where the IUWT profile falls to this fraction
+                                    // of its centre value
+    double maxWidthPx = 64.0;       // widths are clamped to this, px
+
+    bool operator==(const CenterlineParams&) const = default;
+};
+
+// Refinement of the mask around the fitted branches: per-pixel features (vein similarity V,
+// IUWT response) clustered by k-means into vein / fuzzy / background.
+struct RefineParams {
+    bool enabled = true;                // false: the mask is the rough segmentation
+    double regionWidthFactor = 2.0;     // region = pixels within this many half-widths of a branch
+    double regionMarginPx = 4.0;        // ... plus this margin, px
+    int kmeansIterations = 8;           // Lloyd iterations (warm-started from the last frame)
+    double fuzzyWidthFactor = 1.0;      // fuzzy pixels count as vein within this many half-widths
+    double closingRadiusPx = 4.0;       // morphological closing, px
+    double minComponentAreaPx2 = 400.0; // smaller vein components are removed, px^2
+
+    bool operator==(const RefineParams&) const = default;
+};
+
+// Gaussian matched filter (Chaudhuri et al. 1989), the baseline the IAS paper compares with.
+struct GmfParams {
+    double sigmaPx = 8.0;   // Gaussian cross-section, px
+    double lengthPx = 36.0; // kernel length along the vessel, px
+    int angles = 12;        // orientations over 180 degrees
+    double threshold = 2.5; // vessel where response > mean + threshold * std (inside the mask)
+    double minComponentAreaPx2 = 400.0; // smaller components are removed, px^2
+
+    bool operator==(const GmfParams&) const = default;
+};
+
+struct SegmentationParams {
+    bool darkVessels = true;  // vessels darker than the background (NIR skin, fundus green)
+    bool logIntensity = true; // analyse log(intensity): a vein's contrast then does not
+                              // depend on how much light falls on it
+    int downsample = 4;       // working resolution = input / downsample (integer, 1..8)
+    double fovBorderPx = 0.0; // a given FOV mask is eroded by this much (fundus masks include
+                              // the dark rim of the illuminated field), px
+    HandMaskParams hand;
+    IuwtParams iuwt;
+    HessianParams hessian;
+    CenterlineParams centerline;
+    RefineParams refine;
+    GmfParams gmf;
+
+    bool operator==(const SegmentationParams&) const = default;
+};
+
+} // namespace vl::segmentation

@@ -1,0 +1,378 @@
+// segmenter.cpp - see segmenter.h.
+#include "pipeline/segmentation/segmenter.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include "pipeline/segmentation/image_kernels.h"
+
+namespace vl::segmentation {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+class StageClock {
+public:
+    explicit StageClock(StageTimes& t)
+        : times_(t)
+        , start_(Clock::now())
+        , last_(start_) {
+        times_ = {};
+    }
+    void lap(Stage s) {
+        const auto now = Clock::now();
+        times_.ms[static_cast<size_t>(s)] +=
+            std::chrono::duration<double, std::milli>(now - last_).count();
+        last_ = now;
+    }
+    void finish() {
+        times_.totalMs = std::chrono::duration<double, std::milli>(Clock::now() - start_).count();
+    }
+
+private:
+    StageTimes& times_;
+    Clock::time_point start_, last_;
+};
+
+int toWork(double px, int f) {
+    return std::max(0, static_cast<int>(std::lround(px / f)));
+}
+
+float bilinear(const cv::Mat1f& img, float x, float y) {
+    const int x0 = std::clamp(static_cast<int>(std::floor(x)), 0, img.cols - 1);
+    const int y0 = std::clamp(static_cast<int>(std::floor(y)), 0, img.rows - 1);
+    const int x1 = std::min(x0 + 1, img.cols - 1), y1 = std::min(y0 + 1, img.rows - 1);
+    const float fx = std::clamp(x - static_cast<float>(x0), 0.f, 1.f);
+    const float fy = std::clamp(y - static_cast<float>(y0), 0.f, 1.f);
+    const float a = img(y0, x0) + fx * (img(y0, x1) - img(y0, x0));
+    const float b = img(y1, x0) + fx * (img(y1, x1) - img(y1, x0));
+    return a + fy * (b - a);
+}
+
+} // namespace
+
+const char* stageName(Stage s) {
+    switch (s) {
+    case Stage::Prepare:
+        return "prepare";
+    case Stage::Iuwt:
+        return "iuwt";
+    case Stage::Hessian:
+        return "hessian";
+    case Stage::Thinning:
+        return "thinning";
+    case Stage::Graph:
+        return "graph";
+    case Stage::Spline:
+        return "spline";
+    case Stage::Refine:
+        return "refine";
+    case Stage::Output:
+        return "output";
+    case Stage::kCount:
+        break;
+    }
+    return "?";
+}
+
+Segmenter::Segmenter(const SegmentationParams& params)
+    : params_(params) {
+    // Room for a busy frame, so that the graph's vectors do not grow during the first frames.
+    workGraph_.points.reserve(32768);
+    workGraph_.branches.reserve(2048);
+    workGraph_.nodes.reserve(2048);
+    skeleton_.pixels.reserve(32768);
+    skeleton_.branches.reserve(2048);
+    skeleton_.nodes.reserve(2048);
+    skeleton_.nodePixels.reserve(8192);
+    nodeMap_.reserve(2048);
+    branchPts_.reserve(8192);
+}
+
+void Segmenter::clearOutputs(const cv::Mat& image, SegmentationResult& out,
+                             const SegmentationOutputs& what) {
+    out.graph.clear();
+    out.graph.imageSize = image.size();
+    out.analysedBox = {};
+    if (what.mask) {
+        out.mask.create(image.size());
+        out.mask.setTo(0);
+    }
+    if (what.vesselness) {
+        out.vesselness.create(image.size());
+        out.vesselness.setTo(0);
+    }
+}
+
+bool Segmenter::dropOneSidedBranches(cv::Mat1b& skel, float sideSigmas) {
+    bool changed = false;
+    for (const SkeletonBranch& b : skeleton_.branches) {
+        int pass = 0;
+        for (int i = 0; i < b.count; ++i) {
+            const cv::Point& q = skeleton_.pixels[static_cast<size_t>(b.first + i)];
+            pass += darkerThanBothSides(features_, q.x, q.y, sideSigmas);
+        }
+        if (2 * pass >= b.count)
+            continue;
+        for (int i = 0; i < b.count; ++i) {
+            const cv::Point& q = skeleton_.pixels[static_cast<size_t>(b.first + i)];
+            skel(q.y, q.x) = 0;
+        }
+        changed = true;
+    }
+    return changed;
+}
+
+Status Segmenter::run(const cv::Mat& image, const cv::Mat& fov, SegmentationResult& out,
+                      const SegmentationOutputs& what) {
+    if (image.empty())
+        return Error::badInput("image is empty");
+    if (image.channels() != 1)
+        return Error::badInput("image has " + std::to_string(image.channels()) +
+                               " channels, expected one");
+    if (image.depth() != CV_8U && image.depth() != CV_16U && image.depth() != CV_32F)
+        return Error::badInput("image: unsupported depth (8-bit, 16-bit or float expected)");
+    if (!fov.empty() && fov.size() != image.size())
+        return Error::badInput("FOV mask is " + std::to_string(fov.cols) + "x" +
+                               std::to_string(fov.rows) + ", the image " +
+                               std::to_string(image.cols) + "x" + std::to_string(image.rows));
+    if (!fov.empty() && fov.type() != CV_8UC1)
+        return Error::badInput("FOV mask: an 8-bit single-channel image expected");
+    const SegmentationParams& p = params_;
+    const int f = std::clamp(p.downsample, 1, 8);
+    if (image.cols < 16 * f || image.rows < 16 * f)
+        return Error::badInput("image is " + std::to_string(image.cols) + "x" +
+                               std::to_string(image.rows) + ", too small for downsample " +
+                               std::to_string(f));
+    StageClock clock(out.timing);
+    const double toW = 1.0 / f;
+
+    // --- prepare ---------------------------------------------------------------------------
+    kernels::downsampleBox(image, f, p.darkVessels, p.logIntensity, work_, scratch_);
+    const cv::Size ws = work_.size();
+    region_.create(ws);
+    if (!fov.empty()) {
+        kernels::downsampleMask(fov, f, region_);
+        if (const int e = toWork(p.fovBorderPx, f); e > 0) {
+            cv::Mat1b tmp = kernels::viewOf(visited_, ws);
+            kernels::erodeSquare(region_, e, tmp, region_);
+        }
+    } else if (p.hand.enabled) {
+        hand_.compute(work_, p.darkVessels, p.hand, toW, region_);
+    } else {
+        region_.setTo(1);
+    }
+    maskF_.create(ws);
+    maskF_.setTo(0);
+    softFull_.create(ws);
+    softFull_.setTo(0);
+    const cv::Rect box = kernels::nonZeroBounds(region_);
+    if (box.empty()) {
+        roi_ = {};
+        clearOutputs(image, out, what);
+        clock.lap(Stage::Prepare);
+        clock.finish();
+        return {};
+    }
+    const double sigmaMax = std::max(p.hessian.sigmaMinPx, p.hessian.sigmaMaxPx) * toW;
+    const int iuwtReach = 2 << std::clamp(p.iuwt.lastLevel, 1, 8);
+    const int margin = static_cast<int>(std::ceil(std::max(3.0 * sigmaMax, double(iuwtReach)))) + 2;
+    roi_ =
+        cv::Rect(box.x - margin, box.y - margin, box.width + 2 * margin, box.height + 2 * margin) &
+        cv::Rect(0, 0, ws.width, ws.height);
+    const cv::Size rs = roi_.size();
+    cv::Mat1f img = work_(roi_);
+    cv::Mat1b region = region_(roi_);
+    cv::Mat1b state = kernels::viewOf(state_, rs);
+    kernels::fillOutsideMask(img, region, margin, state, queue_);
+    clock.lap(Stage::Prepare);
+
+    // --- IUWT ------------------------------------------------------------------------------
+    cv::Mat1f enhanced = kernels::viewOf(iuwt_, rs);
+    wavelet_.compute(img, p.iuwt, enhanced);
+    clock.lap(Stage::Iuwt);
+
+    // --- Hessian features ------------------------------------------------------------------
+    HessianFeatures& hf = features_;
+    hf.rough = kernels::viewOf(featureStore_.rough, rs);
+    hf.similarity = kernels::viewOf(featureStore_.similarity, rs);
+    hf.scale = kernels::viewOf(featureStore_.scale, rs);
+    hf.dirX = kernels::viewOf(featureStore_.dirX, rs);
+    hf.dirY = kernels::viewOf(featureStore_.dirY, rs);
+    hf.ratio = kernels::viewOf(featureStore_.ratio, rs);
+    hf.fine = kernels::viewOf(featureStore_.fine, rs);
+    hessian_.analyze(img, region, p.hessian, toW, hf);
+    clock.lap(Stage::Hessian);
+
+    // --- thinning of the cleaned rough segmentation ---------------------------------------
+    cv::Mat1b skel = kernels::viewOf(skel_, rs);
+    hf.rough.copyTo(skel);
+    cv::Mat1b visited = kernels::viewOf(visited_, rs);
+    const double area = 1.0 / (f * f);
+    kernels::removeSmallComponents(skel,
+                                   static_cast<int>(std::lround(p.centerline.minAreaPx2 * area)),
+                                   visited, stack_, members_);
+    kernels::fillHoles(skel, static_cast<int>(std::lround(p.centerline.holeAreaPx2 * area)),
+                       visited, stack_, members_);
+    thinning_.thin(skel);
+    clock.lap(Stage::Thinning);
+
+    // --- graph: trace, prune, repair gaps along the direction image ---------------------
+    cv::Mat1i label = kernels::viewOf(label_, rs);
+    const int minSpur = toWork(p.centerline.minSpurPx, f);
+    const int minBranch = toWork(p.centerline.minBranchPx, f);
+    tracer_.trace(skel, skeleton_, label);
+    if (SkeletonTracer::prune(skel, skeleton_, minSpur, minBranch))
+        tracer_.trace(skel, skeleton_, label);
+    GapRepairSettings gs;
+    gs.maxSteps = toWork(p.centerline.gapMaxPx, f);
+    gs.maxWeakSteps = toWork(p.centerline.gapMaxWeakPx, f);
+    gs.lowThreshold = static_cast<float>(p.hessian.lowThreshold);
+    if (gs.maxSteps > 0 && gaps_.repair(skel, skeleton_, label, hf, region, gs) > 0) {
+        thinning_.thin(skel);
+        tracer_.trace(skel, skeleton_, label);
+        if (SkeletonTracer::prune(skel, skeleton_, minSpur, minBranch))
+            tracer_.trace(skel, skeleton_, label);
+    }
+    if (p.hessian.sideSigmas > 0 &&
+        dropOneSidedBranches(skel, static_cast<float>(p.hessian.sideSigmas)))
+        tracer_.trace(skel, skeleton_, label);
+    clock.lap(Stage::Graph);
+
+    // --- spline fitting (working, ROI coordinates) -----------------------------------------
+    SplineSettings ss;
+    ss.knotSpacing = std::max(2.f, static_cast<float>(p.centerline.knotSpacingPx * toW));
+    ss.sampleSpacing = std::max(0.25f, static_cast<float>(p.centerline.sampleSpacingPx * toW));
+    ss.smoothness = static_cast<float>(p.centerline.smoothness);
+    ss.widthEdgeFraction = static_cast<float>(p.centerline.widthEdgeFraction);
+    ss.maxWidth = std::max(1.f, static_cast<float>(p.centerline.maxWidthPx * toW));
+    scaleWidth_.resize(static_cast<size_t>(hf.scales));
+    for (int k = 0; k < hf.scales; ++k) // a bar of width w answers best near sigma = w / 2.5
+        scaleWidth_[static_cast<size_t>(k)] = 2.5f * hf.sigma[static_cast<size_t>(k)];
+    workGraph_.clear();
+    workGraph_.imageSize = rs;
+    nodeMap_.assign(skeleton_.nodes.size(), -1);
+    const auto mapNode = [&](int n) {
+        int& m = nodeMap_[static_cast<size_t>(n)];
+        if (m < 0) {
+            m = static_cast<int>(workGraph_.nodes.size());
+            CenterlineNode node;
+            node.position = skeleton_.nodes[static_cast<size_t>(n)].position;
+            workGraph_.nodes.push_back(node);
+        }
+        return m;
+    };
+    for (const SkeletonBranch& b : skeleton_.branches) {
+        if (b.startNode == b.endNode && b.count < 3)
+            continue; // a speck of a loop at a junction
+        const SkeletonNode& sn = skeleton_.nodes[static_cast<size_t>(b.startNode)];
+        const SkeletonNode& en = skeleton_.nodes[static_cast<size_t>(b.endNode)];
+        branchPts_.clear();
+        branchPts_.push_back(sn.position);
+        for (int i = 0; i < b.count; ++i)
+            branchPts_.emplace_back(skeleton_.pixels[static_cast<size_t>(b.first + i)]);
+        branchPts_.push_back(en.position);
+        BranchSpline::refineToRidge(branchPts_, hf.ratio, hf.dirX, hf.dirY);
+        CenterlineBranch cb = spline_.fit(branchPts_, !sn.end, !en.end, enhanced, hf.scale,
+                                          scaleWidth_, ss, workGraph_);
+        if (cb.pointCount < 2)
+            continue;
+        cb.startNode = mapNode(b.startNode);
+        cb.endNode = mapNode(b.endNode);
+        ++workGraph_.nodes[static_cast<size_t>(cb.startNode)].degree;
+        ++workGraph_.nodes[static_cast<size_t>(cb.endNode)].degree;
+        workGraph_.branches.push_back(cb);
+    }
+    for (CenterlineNode& n : workGraph_.nodes)
+        n.kind =
+            n.degree == 1 ? NodeKind::End : (n.degree == 2 ? NodeKind::Joint : NodeKind::Junction);
+    clock.lap(Stage::Spline);
+
+    // --- refinement ------------------------------------------------------------------------
+    cv::Mat1b refined = kernels::viewOf(refined_, rs);
+    cv::Mat1f soft = kernels::viewOf(soft_, rs);
+    if (p.refine.enabled) {
+        RefineSettings rset;
+        rset.regionWidthFactor = static_cast<float>(p.refine.regionWidthFactor);
+        rset.regionMargin = static_cast<float>(p.refine.regionMarginPx * toW);
+        rset.iterations = p.refine.kmeansIterations;
+        rset.fuzzyWidthFactor = static_cast<float>(p.refine.fuzzyWidthFactor);
+        rset.closingRadius = toWork(p.refine.closingRadiusPx, f);
+        rset.minComponentArea = static_cast<int>(std::lround(p.refine.minComponentAreaPx2 * area));
+        refiner_.refine(workGraph_, hf.similarity, enhanced, region, rset, refined, soft);
+    } else {
+        hf.rough.copyTo(refined);
+        const float scale = 1.f / static_cast<float>(2.0 * std::max(1e-3, p.hessian.threshold));
+        for (int y = 0; y < rs.height; ++y)
+            for (int x = 0; x < rs.width; ++x)
+                soft(y, x) = region(y, x) ? std::clamp(hf.ratio(y, x) * scale, 0.f, 1.f) : 0.f;
+    }
+    for (int y = 0; y < rs.height; ++y) {
+        const uint8_t* r = refined.ptr<uint8_t>(y);
+        float* m = maskF_.ptr<float>(roi_.y + y) + roi_.x;
+        for (int x = 0; x < rs.width; ++x)
+            m[x] = r[x] ? 1.f : 0.f;
+    }
+    soft.copyTo(softFull_(roi_));
+    clock.lap(Stage::Refine);
+
+    // --- outputs at the input resolution ---------------------------------------------------
+    const float half = 0.5f * static_cast<float>(f - 1);
+    const float ff = static_cast<float>(f);
+    out.graph.clear();
+    out.graph.imageSize = image.size();
+    out.analysedBox = cv::Rect(box.x * f, box.y * f, box.width * f, box.height * f) &
+                      cv::Rect(0, 0, image.cols, image.rows);
+    for (const CenterlineNode& n : workGraph_.nodes) {
+        CenterlineNode m = n;
+        m.position = {(n.position.x + static_cast<float>(roi_.x)) * ff + half,
+                      (n.position.y + static_cast<float>(roi_.y)) * ff + half};
+        out.graph.nodes.push_back(m);
+    }
+    for (const CenterlineBranch& b : workGraph_.branches) {
+        CenterlineBranch c = b;
+        c.length *= ff;
+        c.meanWidth *= ff;
+        out.graph.branches.push_back(c);
+    }
+    for (const CenterlinePoint& q : workGraph_.points) {
+        CenterlinePoint c = q;
+        c.strength = bilinear(soft, q.position.x, q.position.y);
+        c.position = {(q.position.x + static_cast<float>(roi_.x)) * ff + half,
+                      (q.position.y + static_cast<float>(roi_.y)) * ff + half};
+        c.width *= ff;
+        out.graph.points.push_back(c);
+    }
+    const cv::Rect inRoi =
+        cv::Rect(roi_.x * f, roi_.y * f, roi_.width * f + f, roi_.height * f + f) &
+        cv::Rect(0, 0, image.cols, image.rows);
+    if (what.mask) {
+        out.mask.create(image.size());
+        kernels::upsampleThreshold(maskF_, f, inRoi, 0.5f, 255, out.mask, scratch_);
+        if (!fov.empty())
+            for (int y = inRoi.y; y < inRoi.y + inRoi.height; ++y) {
+                uint8_t* m = out.mask.ptr<uint8_t>(y);
+                const uint8_t* v = fov.ptr<uint8_t>(y);
+                for (int x = inRoi.x; x < inRoi.x + inRoi.width; ++x)
+                    m[x] = v[x] ? m[x] : 0;
+            }
+    }
+    if (what.vesselness) {
+        out.vesselness.create(image.size());
+        kernels::upsampleBilinear(softFull_, f, inRoi, out.vesselness, scratch_);
+        if (!fov.empty())
+            for (int y = inRoi.y; y < inRoi.y + inRoi.height; ++y) {
+                float* m = out.vesselness.ptr<float>(y);
+                const uint8_t* v = fov.ptr<uint8_t>(y);
+                for (int x = inRoi.x; x < inRoi.x + inRoi.width; ++x)
+                    m[x] = v[x] ? m[x] : 0.f;
+            }
+    }
+    clock.lap(Stage::Output);
+    clock.finish();
+    return {};
+}
+
+} // namespace vl::segmentation

@@ -1,0 +1,126 @@
+// segmenter.h - vein segmentation of one NIR frame (IAS paper, section 3.1): the reusable
+// per-view object the daemon's worker runs on every frame.
+//
+// Stages: prepare (box-downsample to the working resolution, invert so veins are bright, mask
+// of the hand or the given FOV, smooth continuation outside it) -> IUWT enhancement ->
+// multi-scale Hessian features -> thinning of the rough segmentation -> skeleton graph with
+// spur pruning and gap repair along the direction image -> spline-fitted branches with widths
+// -> refined mask and soft map (k-means) -> outputs at the input resolution.
+//
+// Real time: all stages run at 1/downsample of the input (the veins of a hand are 15-40 px
+// wide at 1280x1024; 1/4 keeps them 4-10 px wide, plenty for the Hessian and the centreline,
+// which is sub-pixel after the spline fit), and only inside the bounding box of the hand. All
+// buffers are members sized on the first frame: a steady stream of frames of one size does
+// not allocate. The k-means centroids are carried from frame to frame. `downsample = 1` is
+// the full-accuracy path (used for retinal images).
+//
+// Not thread-safe: one Segmenter per camera view.
+#pragma once
+
+#include <array>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "pipeline/base/expected.h"
+#include "pipeline/segmentation/branch_spline.h"
+#include "pipeline/segmentation/centerline_graph.h"
+#include "pipeline/segmentation/gap_repair.h"
+#include "pipeline/segmentation/hand_mask.h"
+#include "pipeline/segmentation/hessian_features.h"
+#include "pipeline/segmentation/iuwt.h"
+#include "pipeline/segmentation/mask_refiner.h"
+#include "pipeline/segmentation/segmentation_params.h"
+#include "pipeline/segmentation/skeleton_tracer.h"
+#include "pipeline/segmentation/thinning.h"
+
+namespace vl::segmentation {
+
+enum class Stage : int {
+    Prepare,  // downsample, hand mask / FOV, continuation outside it
+    Iuwt,     // wavelet enhancement
+    Hessian,  // four feature images
+    Thinning, // rough segmentation cleaned and thinned
+    Graph,    // tracing, pruning, gap repair
+    Spline,   // branch fitting and widths
+    Refine,   // clustering, closing, small components, soft map
+    Output,   // input-resolution mask / soft map, graph in input pixels
+    kCount
+};
+[[nodiscard]] const char* stageName(Stage s);
+
+struct StageTimes {
+    std::array<double, static_cast<size_t>(Stage::kCount)> ms{};
+    double totalMs = 0;
+    [[nodiscard]] double operator[](Stage s) const { return ms[static_cast<size_t>(s)]; }
+};
+
+// What run() renders at the input resolution (the graph is always produced).
+struct SegmentationOutputs {
+    bool mask = true;        // SegmentationResult::mask
+    bool vesselness = false; // SegmentationResult::vesselness
+};
+
+struct SegmentationResult {
+    cv::Mat1b mask;        // 0/255, input size (when requested)
+    cv::Mat1f vesselness;  // soft map 0..1, input size (when requested)
+    CenterlineGraph graph; // input pixels
+    cv::Rect analysedBox;  // input pixels: the bounding box of the hand / FOV; empty = no hand
+    StageTimes timing;
+};
+
+class Segmenter {
+public:
+    explicit Segmenter(const SegmentationParams& params = {});
+
+    void setParams(const SegmentationParams& params) { params_ = params; }
+    [[nodiscard]] const SegmentationParams& params() const { return params_; }
+
+    // image: CV_8UC1, CV_16UC1 or CV_32FC1 (0..1). fov: empty (then the hand mask, or the
+    // whole frame when params.hand.enabled is false) or CV_8UC1 of the image's size, non-zero
+    // = analyse. Bad input is reported as ErrorKind::BadInput and leaves `out` untouched.
+    Status run(const cv::Mat& image, const cv::Mat& fov, SegmentationResult& out,
+               const SegmentationOutputs& what = {});
+
+    // Forgets what is carried between frames (the clustering's centroids).
+    void reset() { refiner_.reset(); }
+
+    // Working-resolution images of the last run (full working size, valid until the next
+    // run), for inspection and tests.
+    [[nodiscard]] const cv::Mat1b& workRegion() const { return region_; } // hand / FOV, 0/1
+    [[nodiscard]] const cv::Mat1f& workMask() const { return maskF_; }    // refined, 0/1
+    [[nodiscard]] const cv::Mat1f& workVesselness() const { return softFull_; }
+    [[nodiscard]] cv::Rect workRoi() const { return roi_; }
+    // The Hessian feature images of the last run, as views of size workRoi().size().
+    [[nodiscard]] const HessianFeatures& features() const { return features_; }
+    [[nodiscard]] cv::Mat1f iuwtImage() const { return iuwt_(cv::Rect(cv::Point(), roi_.size())); }
+
+private:
+    // Erases the skeleton branches most of whose pixels fail darkerThanBothSides.
+    bool dropOneSidedBranches(cv::Mat1b& skel, float sideSigmas);
+    void clearOutputs(const cv::Mat& image, SegmentationResult& out,
+                      const SegmentationOutputs& what);
+
+    SegmentationParams params_;
+    Iuwt wavelet_;
+    HessianAnalyzer hessian_;
+    Thinning thinning_;
+    SkeletonTracer tracer_;
+    GapRepairer gaps_;
+    BranchSpline spline_;
+    MaskRefiner refiner_;
+    HandMasker hand_;
+
+    cv::Mat1f work_, iuwt_, contrast_, soft_, softFull_, maskF_;
+    cv::Mat1b region_, fovSmall_, skel_, refined_, visited_, state_;
+    cv::Mat1i label_;
+    HessianFeatures features_, featureStore_;
+    SkeletonGraph skeleton_;
+    CenterlineGraph workGraph_;
+    std::vector<cv::Point2f> branchPts_;
+    std::vector<int> nodeMap_, stack_, members_, queue_;
+    std::vector<float> scratch_, scaleWidth_;
+    cv::Rect roi_;
+};
+
+} // namespace vl::segmentation

@@ -1,0 +1,14 @@
+# Vein segmentation (IAS paper section 3.1): see segmenter.h for the stages.
+set(VL_SEGMENTATION_SOURCES
+    ${CMAKE_CURRENT_LIST_DIR}/branch_spline.cpp
+    ${CMAKE_CURRENT_LIST_DIR}/gap_repair.cpp
+    ${CMAKE_CURRENT_LIST_DIR}/gaussian_matched_filter.cpp
+    ${CMAKE_CURRENT_LIST_DIR}/hand_mask.cpp
+    ${CMAKE_CURRENT_LIST_DIR}/hessian_features.cpp
+    ${CMAKE_CURRENT_LIST_DIR}/image_kernels.cpp
+    ${CMAKE_CURRENT_LIST_DIR}/iuwt.cpp
+    ${CMAKE_CURRENT_LIST_DIR}/mask_refiner.cpp
+    ${CMAKE_CURRENT_LIST_DIR}/segmenter.cpp
+    ${CMAKE_CURRENT_LIST_DIR}/skeleton_tracer.cpp
+    ${CMAKE_CURRENT_LIST_DIR}/thinning.cpp)
+list(APPEND VL_PIPELINE_SOURCES ${VL_SEGMENTATION_SOURCES})

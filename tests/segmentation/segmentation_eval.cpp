@@ -1,0 +1,374 @@
+// segmentation_eval.cpp - scores the segmentation on a data set and prints per-image and mean
+// figures: the tool behind the numbers in the tests and the issue notes, and for tuning on
+// training images.
+//
+//   segmentation_eval drive [--split training|test] [--config FILE] [--set k=v]... [--gmf]
+//   segmentation_eval nir [--split train|val|all] [--config FILE] [--set k=v]... [--gmf]
+//   segmentation_eval observer          (DRIVE test: 2nd observer against the 1st)
+//   --dump DIR writes mask / soft map per image; --quiet prints only the means.
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "daemon/config/config_loader.h"
+#include "pipeline/segmentation/gaussian_matched_filter.h"
+#include "pipeline/segmentation/segmenter.h"
+#include "tests/segmentation/eval_data.h"
+#include "tests/segmentation/segmentation_metrics.h"
+#include "tests/support/test_support.h"
+
+namespace fs = std::filesystem;
+using namespace vl::segmentation;
+
+namespace {
+
+struct Options {
+    std::string dataset;
+    std::string split;
+    std::string config;
+    std::vector<vl::config::Override> overrides;
+    bool gmf = false;
+    bool quiet = false;
+    std::string dump;
+};
+
+int usage() {
+    std::fprintf(stderr, "usage: segmentation_eval drive|nir|observer [--split S] [--config F] "
+                         "[--set section.key=v]... [--gmf] [--dump DIR] [--quiet]\n");
+    return 2;
+}
+
+} // namespace
+
+int main(int argc, char** argv) {
+    if (argc < 2)
+        return usage();
+    Options o;
+    o.dataset = argv[1];
+    for (int i = 2; i < argc; ++i) {
+        const std::string a = argv[i];
+        const auto next = [&]() -> std::string { return i + 1 < argc ? argv[++i] : ""; };
+        if (a == "--split")
+            o.split = next();
+        else if (a == "--config")
+            o.config = next();
+        else if (a == "--set") {
+            auto ov = vl::config::parseOverride(next());
+            if (!ov) {
+                std::fprintf(stderr, "%s\n", ov.error().message.c_str());
+                return 2;
+            }
+            o.overrides.push_back(*ov);
+        } else if (a == "--gmf")
+            o.gmf = true;
+        else if (a == "--quiet")
+            o.quiet = true;
+        else if (a == "--dump")
+            o.dump = next();
+        else
+            return usage();
+    }
+    const auto report = o.config.empty() ? vl::config::loadConfigText("", "defaults", o.overrides)
+                                         : vl::config::loadConfig(o.config, o.overrides);
+    if (!report.ok()) {
+        std::fprintf(stderr, "%s\n", report.errors[0].c_str());
+        return 2;
+    }
+    const SegmentationParams params = report.config.segmentation;
+    if (!o.dump.empty())
+        fs::create_directories(o.dump);
+
+    if (o.dataset == "drive" || o.dataset == "observer") {
+        const std::string split =
+            o.dataset == "observer" ? "test" : (o.split.empty() ? "training" : o.split);
+        const auto images = vl::segmentation::eval::loadDrive(split);
+        if (images.empty()) {
+            std::fprintf(stderr, "DRIVE not found under %s\n",
+                         vl::test::sharedDataDir().string().c_str());
+            return 1;
+        }
+        double acc = 0, se = 0, sp = 0, auc = 0, ms = 0;
+        double err[5] = {};
+        Segmenter seg(params);
+        for (const auto& im : images) {
+            metrics::BinaryScores s;
+            double a = 0;
+            const auto t0 = std::chrono::steady_clock::now();
+            if (o.dataset == "observer") {
+                s = metrics::compare(im.second, im.manual, im.fov);
+                cv::Mat1f second;
+                im.second.convertTo(second, CV_32F);
+                a = metrics::auc(second, im.manual, im.fov); // binary: (Se + Sp) / 2
+            } else if (o.gmf) {
+                GaussianMatchedFilter gmf;
+                GmfResult r;
+                if (auto st = gmf.run(im.green, im.fov, params, r); !st) {
+                    std::fprintf(stderr, "%s\n", st.error().message.c_str());
+                    return 1;
+                }
+                s = metrics::compare(r.mask, im.manual, im.fov);
+                a = metrics::auc(r.response, im.manual, im.fov);
+            } else {
+                SegmentationResult r;
+                if (auto st = seg.run(im.green, im.fov, r, {true, true}); !st) {
+                    std::fprintf(stderr, "%s\n", st.error().message.c_str());
+                    return 1;
+                }
+                s = metrics::compare(r.mask, im.manual, im.fov);
+                a = metrics::auc(r.vesselness, im.manual, im.fov);
+                {
+                    // error breakdown: near (<= 2 px from the other's boundary) vs far
+                    cv::Mat1f dm, dt;
+                    cv::distanceTransform(r.mask == 0, dm, cv::DIST_L2, 3);
+                    cv::distanceTransform(im.manual == 0, dt, cv::DIST_L2, 3);
+                    for (int y = 0; y < im.fov.rows; ++y)
+                        for (int x = 0; x < im.fov.cols; ++x) {
+                            if (!im.fov(y, x))
+                                continue;
+                            const bool pv = r.mask(y, x), tv = im.manual(y, x);
+                            if (tv && !pv)
+                                (dm(y, x) <= 2 ? err[0] : err[1]) += 1;
+                            if (pv && !tv)
+                                (dt(y, x) <= 2 ? err[2] : err[3]) += 1;
+                            err[4] += 1;
+                        }
+                }
+                if (!o.dump.empty()) {
+                    cv::imwrite(o.dump + "/" + im.name + "_mask.png", r.mask);
+                    cv::Mat prob;
+                    r.vesselness.convertTo(prob, CV_8U, 255);
+                    cv::imwrite(o.dump + "/" + im.name + "_prob.png", prob);
+                    cv::Mat3b cmp(im.green.size(), cv::Vec3b(0, 0, 0));
+                    for (int y = 0; y < cmp.rows; ++y)
+                        for (int x = 0; x < cmp.cols; ++x) {
+                            const bool pv = r.mask(y, x), tv = im.manual(y, x);
+                            const uint8_t g = im.green(y, x) / 3;
+                            cmp(y, x) = pv && tv ? cv::Vec3b(255, 255, 255)
+                                        : pv     ? cv::Vec3b(0, 0, 255)
+                                        : tv     ? cv::Vec3b(255, 128, 0)
+                                                 : cv::Vec3b(g, g, g);
+                        }
+                    cv::imwrite(o.dump + "/" + im.name + "_cmp.png", cmp);
+                }
+            }
+            const double t =
+                std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0)
+                    .count();
+            if (!o.quiet)
+                std::printf("%s acc %.4f se %.4f sp %.4f auc %.4f  %.0f ms\n", im.name.c_str(),
+                            s.accuracy, s.sensitivity, s.specificity, a, t);
+            acc += s.accuracy;
+            se += s.sensitivity;
+            sp += s.specificity;
+            auc += a;
+            ms += t;
+        }
+        const double n = static_cast<double>(images.size());
+        std::printf("DRIVE %s (%zu images%s): acc %.4f se %.4f sp %.4f auc %.4f  (%.0f ms/image)\n",
+                    split.c_str(), images.size(),
+                    o.dataset == "observer" ? ", 2nd observer" : (o.gmf ? ", GMF" : ", IAS"),
+                    acc / n, se / n, sp / n, auc / n, ms / n);
+        if (err[4] > 0)
+            std::printf("errors (share of FOV): FN near %.4f far %.4f  FP near %.4f far %.4f\n",
+                        err[0] / err[4], err[1] / err[4], err[2] / err[4], err[3] / err[4]);
+        return 0;
+    }
+    if (o.dataset == "features") {
+        // AUC of the raw feature images, and accuracy when the top `q` of the FOV is vessel.
+        const auto images =
+            vl::segmentation::eval::loadDrive(o.split.empty() ? "training" : o.split);
+        Segmenter seg(params);
+        const char* names[] = {"iuwt", "ratio", "similarity", "soft"};
+        double aucs[4] = {}, accs[4][5] = {};
+        const double qs[5] = {0.10, 0.11, 0.12, 0.13, 0.14};
+        const int erodeFov = std::getenv("ERODE_FOV") ? std::atoi(std::getenv("ERODE_FOV")) : 0;
+        for (const auto& im : images) {
+            SegmentationResult r;
+            cv::Mat1b fov = im.fov;
+            if (erodeFov > 0)
+                cv::erode(im.fov, fov,
+                          cv::getStructuringElement(cv::MORPH_ELLIPSE,
+                                                    cv::Size(2 * erodeFov + 1, 2 * erodeFov + 1)));
+            if (!seg.run(im.green, fov, r, {true, true}))
+                return 1;
+            const cv::Rect roi = seg.workRoi();
+            cv::Mat1f maps[4];
+            for (auto& m : maps)
+                m = cv::Mat1f(im.green.size(), -1e9f);
+            seg.iuwtImage().copyTo(maps[0](roi));
+            seg.features().ratio.copyTo(maps[1](roi));
+            seg.features().similarity.copyTo(maps[2](roi));
+            maps[3] = r.vesselness;
+            if (!o.dump.empty()) {
+                for (int k = 0; k < 4; ++k) {
+                    cv::Mat1f m = maps[k].clone();
+                    m.setTo(0, im.fov == 0);
+                    cv::Mat u;
+                    cv::normalize(m, u, 0, 255, cv::NORM_MINMAX, CV_8U, im.fov);
+                    cv::imwrite(o.dump + "/" + im.name + "_" + names[k] + ".png", u);
+                }
+                cv::imwrite(o.dump + "/" + im.name + "_mask.png", r.mask);
+                cv::Mat1b rough(im.green.size(), uint8_t{0});
+                cv::Mat1b rr = seg.features().rough * 255;
+                rr.copyTo(rough(roi));
+                cv::imwrite(o.dump + "/" + im.name + "_rough.png", rough);
+                cv::Mat3b g;
+                cv::cvtColor(rough / 3, g, cv::COLOR_GRAY2BGR);
+                for (const auto& b : r.graph.branches) {
+                    const auto pts = r.graph.pointsOf(b);
+                    for (size_t i = 1; i < pts.size(); ++i)
+                        cv::line(g, pts[i - 1].position, pts[i].position, cv::Scalar(0, 255, 0));
+                }
+                for (const auto& n : r.graph.nodes)
+                    g(cvRound(n.position.y), cvRound(n.position.x)) =
+                        n.kind == NodeKind::End ? cv::Vec3b(0, 0, 255) : cv::Vec3b(255, 0, 0);
+                cv::imwrite(o.dump + "/" + im.name + "_graph.png", g);
+            }
+            for (int k = 0; k < 4; ++k) {
+                aucs[k] += metrics::auc(maps[k], im.manual, im.fov);
+                std::vector<float> v;
+                for (int y = 0; y < im.fov.rows; ++y)
+                    for (int x = 0; x < im.fov.cols; ++x)
+                        if (im.fov(y, x))
+                            v.push_back(maps[k](y, x));
+                std::sort(v.begin(), v.end());
+                for (int j = 0; j < 5; ++j) {
+                    const float t =
+                        v[static_cast<size_t>((1 - qs[j]) * static_cast<double>(v.size()))];
+                    accs[k][j] += metrics::compare(maps[k] > t, im.manual, im.fov).accuracy;
+                }
+            }
+        }
+        const double n = static_cast<double>(images.size());
+        for (int k = 0; k < 4; ++k) {
+            std::printf("%-10s auc %.4f  acc@top", names[k], aucs[k] / n);
+            for (int j = 0; j < 5; ++j)
+                std::printf(" %.2f:%.4f", qs[j], accs[k][j] / n);
+            std::printf("\n");
+        }
+        return 0;
+    }
+    if (o.dataset == "sim") {
+        // o.split: a folder holding capture directories (hand_NNN/).
+        std::vector<fs::path> dirs;
+        for (const auto& e : fs::directory_iterator(o.split))
+            if (e.is_directory())
+                dirs.push_back(e.path());
+        std::sort(dirs.begin(), dirs.end());
+        double dice[2] = {}, rec[2] = {}, prec[2] = {}, rec5[2] = {}, ms = 0;
+        int n = 0;
+        Segmenter seg(params);
+        for (const fs::path& d : dirs) {
+            const auto views = vl::segmentation::eval::loadSimCapture(d.string());
+            for (size_t v = 0; v < views.size(); ++v) {
+                const auto& sv = views[v];
+                SegmentationResult r;
+                seg.reset();
+                if (auto st = seg.run(sv.nir, cv::Mat(), r); !st) {
+                    std::fprintf(stderr, "%s\n", st.error().message.c_str());
+                    return 1;
+                }
+                const auto s = metrics::compare(r.mask, sv.veins, sv.hand);
+                const cv::Mat1b lines = metrics::drawCenterlines(r.graph, sv.nir.size());
+                const double rc = metrics::recallWithin(sv.centreline, lines, 2.0);
+                const double pr = metrics::recallWithin(lines, sv.centreline, 2.0, sv.hand);
+                rec5[v] += metrics::recallWithin(sv.centreline, lines, 5.0);
+                if (!o.quiet)
+                    std::printf(
+                        "%-16s dice %.3f  centreline recall@2px %.3f precision@2px %.3f  %.1f ms\n",
+                        sv.name.c_str(), s.dice, rc, pr, r.timing.totalMs);
+                dice[v] += s.dice;
+                rec[v] += rc;
+                prec[v] += pr;
+                ms += r.timing.totalMs;
+                if (!o.dump.empty()) {
+                    cv::Mat3b vis;
+                    cv::cvtColor(sv.nir, vis, cv::COLOR_GRAY2BGR);
+                    for (int y = 0; y < vis.rows; ++y)
+                        for (int x = 0; x < vis.cols; ++x) {
+                            const bool pv = r.mask(y, x), tv = sv.veins(y, x);
+                            if (pv && !tv)
+                                vis(y, x) = cv::Vec3b(0, 0, 200);
+                            if (!pv && tv)
+                                vis(y, x) = cv::Vec3b(200, 100, 0);
+                            if (pv && tv)
+                                vis(y, x) = cv::Vec3b(200, 200, 200);
+                        }
+                    vis.setTo(cv::Scalar(0, 255, 0), lines);
+                    vis.setTo(cv::Scalar(0, 255, 255), sv.centreline);
+                    std::string name = sv.name;
+                    std::replace(name.begin(), name.end(), '/', '_');
+                    cv::imwrite(o.dump + "/" + name + ".png", vis);
+                }
+            }
+            ++n;
+        }
+        for (int v = 0; v < 2; ++v)
+            std::printf("sim %s (%d captures): dice %.3f  centreline recall@2px %.3f  "
+                        "precision@2px %.3f  (recall@5px %.3f)\n",
+                        v == 0 ? "left " : "right", n, dice[v] / n, rec[v] / n, prec[v] / n,
+                        rec5[v] / n);
+        std::printf("mean segmentation time %.2f ms\n", ms / (2.0 * n));
+        return 0;
+    }
+    if (o.dataset == "nir") {
+        const auto images =
+            vl::segmentation::eval::loadNirForearms(o.split.empty() ? "all" : o.split);
+        if (images.empty()) {
+            std::fprintf(stderr, "veincv_nir_forearm not found\n");
+            return 1;
+        }
+        double recall = 0, precision = 0, area = 0;
+        Segmenter seg(params);
+        for (const auto& im : images) {
+            cv::Mat1b mask;
+            if (o.gmf) {
+                GaussianMatchedFilter gmf;
+                GmfResult r;
+                if (auto st = gmf.run(im.gray, cv::Mat(), params, r); !st)
+                    return 1;
+                mask = r.mask;
+            } else {
+                SegmentationResult r;
+                seg.reset();
+                if (auto st = seg.run(im.gray, cv::Mat(), r); !st) {
+                    std::fprintf(stderr, "%s\n", st.error().message.c_str());
+                    return 1;
+                }
+                mask = r.mask;
+            }
+            const cv::Mat1b ref = metrics::centerlineOf(im.lines);
+            const double rc = metrics::recallWithin(ref, mask, 5.0);
+            const double pr = metrics::recallWithin(metrics::centerlineOf(mask), im.lines, 5.0);
+            const double ar =
+                static_cast<double>(cv::countNonZero(mask)) / static_cast<double>(mask.total());
+            if (!o.quiet)
+                std::printf("%-40s recall %.3f precision %.3f area %.3f\n", im.name.c_str(), rc, pr,
+                            ar);
+            if (!o.dump.empty()) {
+                cv::Mat3b vis;
+                cv::cvtColor(im.gray, vis, cv::COLOR_GRAY2BGR);
+                vis.setTo(cv::Scalar(0, 0, 255), mask);
+                vis.setTo(cv::Scalar(0, 255, 0), ref);
+                cv::imwrite(o.dump + "/" + im.name + ".png", vis);
+            }
+            recall += rc;
+            precision += pr;
+            area += ar;
+        }
+        const double n = static_cast<double>(images.size());
+        std::printf("NIR forearms %s (%zu images, %s): recall@5px %.3f  precision@5px %.3f  "
+                    "mask area %.3f\n",
+                    o.split.empty() ? "all" : o.split.c_str(), images.size(), o.gmf ? "GMF" : "IAS",
+                    recall / n, precision / n, area / n);
+        return 0;
+    }
+    return usage();
+}
