@@ -5,9 +5,9 @@
 
 namespace vl::service {
 
-PlaneOverlayPipeline::PlaneOverlayPipeline(cv::Size frameSize, render::PlaneWarp warp)
-    : detector_(frameSize)
-    , warp_(std::move(warp)) {
+PlaneOverlayPipeline::PlaneOverlayPipeline(const segmentation::SegmentationParams& params,
+                                           render::PlaneWarp warp)
+    : segmenter_(params), warp_(std::move(warp)) {
     scratch_.create(warp_.projectorSize, CV_8UC1);
 }
 
@@ -16,9 +16,10 @@ Expected<OverlayResult> PlaneOverlayPipeline::process(const cv::Mat& left, const
     const auto t0 = std::chrono::steady_clock::now();
     OverlayResult r;
     try {
-        const cv::Mat& mask = detector_.detect(left);
-        render::drawWarped(warp_, mask, cv::Scalar(0, 255, 0), scratch_, projectorFrame);
-        r.veinsFound = cv::countNonZero(scratch_) > 0;
+        if (auto s = segmenter_.run(left, cv::Mat(), result_); !s)
+            return s.error();
+        render::drawWarped(warp_, result_.mask, cv::Scalar(0, 255, 0), scratch_, projectorFrame);
+        r.veinsFound = !result_.graph.branches.empty();
     } catch (const cv::Exception& e) {
         return Error::failed(std::string("2d overlay: ") + e.what());
     }

@@ -1,25 +1,26 @@
-// plane_overlay_pipeline.h - the 2D overlay: veins found in the left view, drawn into the
-// projector frame through the plane homography at the working distance. The worker's first
-// pipeline, and the fallback when stereo fails.
+// plane_overlay_pipeline.h - the 2D overlay: veins segmented in the left view (IAS method,
+// pipeline/segmentation), drawn into the projector frame through the plane homography at the
+// working distance. The worker's first pipeline, and the fallback when stereo fails.
 #pragma once
 
 #include "daemon/service/overlay_pipeline.h"
-#include "daemon/service/ridge_stand_in.h"
 #include "pipeline/render/plane_warp.h"
+#include "pipeline/segmentation/segmenter.h"
 
 namespace vl::service {
 
 class PlaneOverlayPipeline final : public OverlayPipeline {
 public:
-    // `warp` must read a half-resolution left image (sourceScale 0.5).
-    PlaneOverlayPipeline(cv::Size frameSize, render::PlaneWarp warp);
+    // `warp` reads the left image at full resolution (sourceScale 1).
+    PlaneOverlayPipeline(const segmentation::SegmentationParams& params, render::PlaneWarp warp);
 
-    [[nodiscard]] const char* name() const override { return "2d-plane (ridge stand-in)"; }
+    [[nodiscard]] const char* name() const override { return "2d-plane"; }
     Expected<OverlayResult> process(const cv::Mat& left, const cv::Mat& right, double budgetMs,
                                     cv::Mat& projectorFrame) override;
 
 private:
-    RidgeStandIn detector_;
+    segmentation::Segmenter segmenter_;
+    segmentation::SegmentationResult result_;
     render::PlaneWarp warp_;
     cv::Mat scratch_;
 };

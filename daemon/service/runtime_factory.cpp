@@ -31,12 +31,11 @@ Expected<std::unique_ptr<Runtime>> Runtime::create(const config::Config& config,
 
     // The worker's pipeline: the 2D plane overlay until stereo reconstruction lands.
     std::unique_ptr<OverlayPipeline> pipeline;
-    const cv::Size frameSize = backends->left->size();
     if (backends->calibrated) {
-        auto warp = render::buildPlaneWarp(backends->rig, config.pipeline.workingDistanceMm, 0.5);
+        auto warp = render::buildPlaneWarp(backends->rig, config.pipeline.workingDistanceMm, 1.0);
         if (!warp)
             return warp.error().in("pipeline.calibration");
-        pipeline = std::make_unique<PlaneOverlayPipeline>(frameSize, std::move(*warp));
+        pipeline = std::make_unique<PlaneOverlayPipeline>(config.segmentation, std::move(*warp));
     }
     return std::make_unique<Runtime>(std::move(*backends), std::move(pipeline), config, clock);
 }

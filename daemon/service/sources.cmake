@@ -4,7 +4,6 @@ list(APPEND VL_CORE_SOURCES
     ${CMAKE_CURRENT_LIST_DIR}/notifier.cpp
     ${CMAKE_CURRENT_LIST_DIR}/output_thread.cpp
     ${CMAKE_CURRENT_LIST_DIR}/plane_overlay_pipeline.cpp
-    ${CMAKE_CURRENT_LIST_DIR}/ridge_stand_in.cpp
     ${CMAKE_CURRENT_LIST_DIR}/scan_collector.cpp
     ${CMAKE_CURRENT_LIST_DIR}/scan_processor.cpp
     ${CMAKE_CURRENT_LIST_DIR}/stereo_pairer.cpp
