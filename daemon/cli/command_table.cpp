@@ -8,11 +8,13 @@ namespace vl::cli {
 
 int runStatus(int argc, char** argv);
 int runSimulate(int argc, char** argv);
+int runProcess(int argc, char** argv);
 
 namespace {
 constexpr std::array kCommands{
     Command{"status", "print the running daemon's mode, rates and faults", runStatus},
     Command{"simulate", "render a simulated capture directory with ground truth", runSimulate},
+    Command{"process", "run the pipeline on a capture directory (skin.ply, ...)", runProcess},
 };
 } // namespace
 

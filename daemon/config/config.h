@@ -7,6 +7,7 @@
 #include <string>
 
 #include "pipeline/segmentation/segmentation_params.h"
+#include "pipeline/structured_light/structured_light_params.h"
 
 namespace vl::config {
 
@@ -116,6 +117,7 @@ struct Config {
     LogConfig log;
     MetricsConfig metrics;
     segmentation::SegmentationParams segmentation;
+    structured_light::StructuredLightParams structuredLight;
 
     bool operator==(const Config&) const = default;
 };

@@ -3,6 +3,7 @@
 #include "daemon/config/config_schema.h"
 
 #include "daemon/config/segmentation_section.h"
+#include "daemon/config/structured_light_section.h"
 
 namespace vl::config {
 
@@ -103,6 +104,8 @@ Schema buildSchema(Config& c) {
     bindLog(schema.section("log", "logging"), c.log);
     bindMetrics(schema.section("metrics", "metrics and status"), c.metrics);
     bindSegmentation(schema.section("segmentation", "vein segmentation"), c.segmentation);
+    bindStructuredLight(schema.section("structured_light", "skin scans (Gray codes)"),
+                        c.structuredLight);
     return schema;
 }
 

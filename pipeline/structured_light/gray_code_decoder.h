@@ -54,6 +54,8 @@ struct DecoderParams {
     // Pixels without a crossing on both sides: extrapolated from the neighbouring stripe's width
     // (within this many pixels), else given the stripe centre and not flagged precise.
     int extrapolationReachPx = 8;
+
+    bool operator==(const DecoderParams&) const = default;
 };
 
 class GrayCodeDecoder {

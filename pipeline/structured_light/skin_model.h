@@ -34,6 +34,8 @@ struct SkinModelParams {
     double nodeOutlierMm = 2.0;
     // skinAbove answers for points at most this far from the surface, mm.
     double maxQueryDistanceMm = 30.0;
+
+    bool operator==(const SkinModelParams&) const = default;
 };
 
 struct SurfacePoint {

@@ -61,6 +61,8 @@ struct ReconstructionParams {
     // the weights of the projector and stereo depths in the fusion.
     double projectorNoisePx = 0.05;
     double cameraNoisePx = 0.05;
+
+    bool operator==(const ReconstructionParams&) const = default;
 };
 
 struct ReconstructionStats {

@@ -10,3 +10,22 @@ veinlight_add_gtest(structured_light_test
 add_library(structured_light_synthetic STATIC synthetic_scan.cpp)
 veinlight_target(structured_light_synthetic)
 target_link_libraries(structured_light_synthetic PUBLIC veinlight_pipeline)
+
+# `veinlight process` in-process on simulated captures (hal/sim renders them).
+veinlight_add_gtest(structured_light_cli_test
+    SOURCES process_command_test.cpp
+    LIBS veinlight_cli
+    LABELS integration)
+
+veinlight_add_gtest(structured_light_io_test
+    SOURCES ply_file_test.cpp
+    LIBS veinlight_hal)
+
+# Real captures: ../shared/data/procam_graycode_kamino410 against OpenCV's decoder.
+add_library(structured_light_kamino STATIC kamino410.cpp)
+veinlight_target(structured_light_kamino)
+target_link_libraries(structured_light_kamino PUBLIC veinlight_pipeline)
+veinlight_add_gtest(structured_light_data_test
+    SOURCES kamino410_test.cpp
+    LIBS structured_light_kamino
+    LABELS data)

@@ -1,0 +1,106 @@
+// skin_scanner.cpp
+#include "pipeline/structured_light/skin_scanner.h"
+
+#include <chrono>
+#include <cstdio>
+#include <string>
+
+namespace vl::structured_light {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double msSince(Clock::time_point start) {
+    return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
+}
+
+const char* viewName(ScanView v) {
+    return v == ScanView::Left ? "left" : "right";
+}
+
+std::string percent(double share) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.1f %%", 100.0 * share);
+    return buf;
+}
+
+} // namespace
+
+SkinScanner::SkinScanner(const geometry::Rig& rig, const GrayCodeLayout& layout,
+                         const StructuredLightParams& params)
+    : rig_(rig)
+    , layout_(layout)
+    , params_(params)
+    , leftDecoder_(layout, params.decoder)
+    , rightDecoder_(layout, params.decoder)
+    , reconstructor_(rig, layout.columns(), layout.rows(), params.reconstruction) {}
+
+Status SkinScanner::decode(ScanView view, std::span<const cv::Mat> images) {
+    const bool isLeft = view == ScanView::Left;
+    bool& have = isLeft ? haveLeft_ : haveRight_;
+    have = false;
+    if (images.empty())
+        return {};
+    const Clock::time_point start = Clock::now();
+    const cv::Size expected = isLeft ? rig_.left.size : rig_.right.size;
+    if (images.front().size() != expected)
+        return Error::badInput(std::string(viewName(view)) + " view: images are " +
+                               std::to_string(images.front().cols) + "x" +
+                               std::to_string(images.front().rows) + ", the camera is " +
+                               std::to_string(expected.width) + "x" +
+                               std::to_string(expected.height));
+    DecodedView& out = isLeft ? left_ : right_;
+    GrayCodeDecoder& decoder = isLeft ? leftDecoder_ : rightDecoder_;
+    if (auto s = decoder.decode(images, out); !s)
+        return s.error().in(std::string(viewName(view)) + " view");
+    if (out.stats.litPixels == 0)
+        return Error::badInput(std::string(viewName(view)) +
+                               " view: no lit pixels (white - black below " +
+                               std::to_string(params_.decoder.litMinContrast) + " everywhere)");
+    const double share =
+        static_cast<double>(out.stats.decodedPixels) / static_cast<double>(out.stats.litPixels);
+    if (share < params_.minDecodedShare)
+        return Error::badInput(std::string(viewName(view)) + " view: only " + percent(share) +
+                               " of the lit pixels decode: the images do not show this layout's "
+                               "patterns (or the scene moved during the scan)");
+    (isLeft ? leftMs_ : rightMs_) = msSince(start);
+    have = true;
+    return {};
+}
+
+Expected<std::shared_ptr<const SkinModel>> SkinScanner::finish() {
+    if (!haveLeft_ && !haveRight_)
+        return Error::badInput("scan: no view decoded");
+    report_ = {};
+    report_.left = haveLeft_ ? left_.stats : DecodeStats{};
+    report_.right = haveRight_ ? right_.stats : DecodeStats{};
+    report_.decodeMs = (haveLeft_ ? leftMs_ : 0.0) + (haveRight_ ? rightMs_ : 0.0);
+    Clock::time_point start = Clock::now();
+    if (auto s = reconstructor_.reconstruct(haveLeft_ ? &left_ : nullptr,
+                                            haveRight_ ? &right_ : nullptr, cloud_);
+        !s)
+        return s.error();
+    report_.reconstruction = cloud_.stats;
+    report_.reconstructMs = msSince(start);
+    if (cloud_.points.empty())
+        return Error::failed("scan: no skin point could be triangulated");
+    start = Clock::now();
+    auto model =
+        std::make_shared<const SkinModel>(SkinModel::build(cloud_, rig_.left, params_.model));
+    report_.modelNodes = model->validNodes();
+    report_.modelMs = msSince(start);
+    haveLeft_ = haveRight_ = false; // the next scan starts from scratch
+    return std::shared_ptr<const SkinModel>(std::move(model));
+}
+
+Expected<std::shared_ptr<const SkinModel>> SkinScanner::scan(std::span<const cv::Mat> left,
+                                                             std::span<const cv::Mat> right) {
+    if (auto s = decode(ScanView::Left, left); !s)
+        return s.error();
+    if (auto s = decode(ScanView::Right, right); !s)
+        return s.error();
+    return finish();
+}
+
+} // namespace vl::structured_light
