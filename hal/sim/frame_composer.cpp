@@ -64,7 +64,7 @@ void FrameComposer::Kernel::set(double s) {
     if (s == sigma)
         return;
     sigma = s;
-    radius = s <= 0.05 ? 0 : std::min(4, static_cast<int>(std::ceil(3 * s)));
+    radius = s <= 0.05 ? 0 : std::min(8, static_cast<int>(std::ceil(3 * s)));
     double sum = 0;
     for (int k = -radius; k <= radius; ++k) {
         const double v = radius == 0 ? 1.0 : std::exp(-0.5 * k * k / (s * s));
@@ -82,6 +82,8 @@ FrameComposer::FrameComposer(cv::Size cameraSize, cv::Size projectorSize)
     tmp_.create(cam_, CV_32F);
     projector_.create(proj_, CV_32F);
     projTmp_.create(proj_, CV_32F);
+    scatter_.create((proj_.height + 1) / 2, (proj_.width + 1) / 2, CV_32F);
+    scatterTmp_.create(scatter_.size(), CV_32F);
     (void)normalTable(); // build the table now, not in the first frame
 }
 
@@ -158,6 +160,19 @@ bool FrameComposer::projectorLight(const ProjectorOptics& p, const Illumination&
             o[x] += d;
     }
     blur(projector_, projTmp_, defocus_);
+    // The light scattered under the skin: a wide blur, done at half resolution (it has no fine
+    // detail left to lose).
+    for (int y = 0; y < scatter_.rows; ++y) {
+        const float* r0 = projector_.ptr<float>(std::min(2 * y, proj_.height - 1));
+        const float* r1 = projector_.ptr<float>(std::min(2 * y + 1, proj_.height - 1));
+        float* o = scatter_.ptr<float>(y);
+        for (int x = 0; x < scatter_.cols; ++x) {
+            const int x0 = std::min(2 * x, proj_.width - 1);
+            const int x1 = std::min(2 * x + 1, proj_.width - 1);
+            o[x] = 0.25f * (r0[x0] + r0[x1] + r1[x0] + r1[x1]);
+        }
+    }
+    blur(scatter_, scatterTmp_, scatterKernel_);
     return true;
 }
 
@@ -166,10 +181,14 @@ void FrameComposer::addProjector(const ViewMaps& maps) {
         const float* g = maps.projGain.ptr<float>(y);
         const float* u = maps.projU.ptr<float>(y);
         const float* v = maps.projV.ptr<float>(y);
+        const float* sg = maps.projScatterGain.ptr<float>(y);
         float* r = radiance_.ptr<float>(y);
-        for (int x = 0; x < cam_.width; ++x)
+        for (int x = 0; x < cam_.width; ++x) {
             if (g[x] > 0)
                 r[x] += g[x] * bilinear(projector_, u[x], v[x]);
+            if (sg[x] > 0)
+                r[x] += sg[x] * bilinear(scatter_, 0.5f * (u[x] - 0.5f), 0.5f * (v[x] - 0.5f));
+        }
     }
 }
 
@@ -194,7 +213,7 @@ void FrameComposer::blur(cv::Mat& image, cv::Mat& tmp, const Kernel& k) {
     }
     for (int y = 0; y < h; ++y) {
         float* o = image.ptr<float>(y);
-        const float* rows[9];
+        const float* rows[17];
         for (int j = -r; j <= r; ++j)
             rows[j + r] = tmp.ptr<float>(std::clamp(y + j, 0, h - 1));
         for (int x = 0; x < w; ++x) {
@@ -253,6 +272,7 @@ void FrameComposer::compose(const ViewMaps& maps, const SensorParams& sensor,
     out.create(cam_, CV_8UC1);
     lens_.set(sensor.lensBlurPx);
     defocus_.set(projector.defocusPx);
+    scatterKernel_.set(0.5 * projector.skinScatterPx);
     baseLight(maps, std::clamp(light.nirLedFraction, 0.0, 1.0), request);
     if (projectorLight(projector, light)) {
         addProjector(maps);
@@ -260,9 +280,10 @@ void FrameComposer::compose(const ViewMaps& maps, const SensorParams& sensor,
         const auto d = static_cast<float>(uniformProjector_);
         for (int y = 0; y < cam_.height; ++y) {
             const float* g = maps.projGain.ptr<float>(y);
+            const float* sg = maps.projScatterGain.ptr<float>(y);
             float* r = radiance_.ptr<float>(y);
             for (int x = 0; x < cam_.width; ++x)
-                r[x] += d * g[x];
+                r[x] += d * (g[x] + sg[x]);
         }
     }
     blur(radiance_, tmp_, lens_);

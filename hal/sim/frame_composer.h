@@ -43,9 +43,9 @@ private:
     void baseLight(const ViewMaps& maps, double ledFraction, const ExposureRequest& request);
     bool projectorLight(const ProjectorOptics& projector, const Illumination& light);
     void addProjector(const ViewMaps& maps);
-    // Separable Gaussian, radius <= 4, replicated borders.
+    // Separable Gaussian, radius <= 8, replicated borders.
     struct Kernel {
-        std::array<float, 9> w{};
+        std::array<float, 17> w{};
         int radius = 0;
         double sigma = -1;
         void set(double s);
@@ -55,9 +55,10 @@ private:
                   cv::Mat& out);
 
     cv::Size cam_, proj_;
-    cv::Mat radiance_, tmp_;      // camera size, CV_32F
-    cv::Mat projector_, projTmp_; // projector size, CV_32F
-    Kernel lens_, defocus_;
+    cv::Mat radiance_, tmp_;       // camera size, CV_32F
+    cv::Mat projector_, projTmp_;  // projector size, CV_32F
+    cv::Mat scatter_, scatterTmp_; // half projector size: light scattered under the skin
+    Kernel lens_, defocus_, scatterKernel_;
     double uniformProjector_ = 0; // projector level when every frame was dark
 };
 

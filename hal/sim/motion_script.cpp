@@ -4,8 +4,6 @@
 #include <cmath>
 #include <numbers>
 
-#include <opencv2/calib3d.hpp>
-
 #include "hal/sim/sim_random.h"
 
 namespace vl::sim {
@@ -41,8 +39,15 @@ Expected<MotionScript> MotionScript::make(const MotionOptions& o) {
 }
 
 geometry::RigidTransform MotionScript::toTransform(const Displacement& d) {
-    cv::Matx33d R;
-    cv::Rodrigues(cv::Vec3d(d.roll, 0, d.yaw), R); // yaw about the hand's z, roll about u
+    // Rodrigues by hand: cv::Rodrigues allocates, and this runs for every live frame.
+    const cv::Vec3d w(d.roll, 0, d.yaw); // roll about u, yaw about the hand's z
+    const double angle = cv::norm(w);
+    cv::Matx33d R = cv::Matx33d::eye();
+    if (angle > 1e-15) {
+        const cv::Vec3d k = w / angle;
+        const cv::Matx33d K(0, -k[2], k[1], k[2], 0, -k[0], -k[1], k[0], 0);
+        R += std::sin(angle) * K + (1 - std::cos(angle)) * (K * K);
+    }
     // Rotate about the middle of the dorsum (the hand frame's origin, on the table).
     return {R, {d.du, d.dv, d.dz}};
 }

@@ -41,6 +41,10 @@ Scene commonScene(SceneKind kind, uint64_t seed, const SceneOptions& options) {
     s.projector.blackLevel = rng.uniform(0.001, 0.004);
     s.projector.defocusPx = rng.uniform(0.5, 0.9);
     s.projector.falloff = rng.uniform(0.1, 0.25);
+    // Subsurface scattering of visible light in skin: 70-85 % of the light, 0.4-0.8 mm.
+    s.projector.skinScatterShare = rng.uniform(0.7, 0.85);
+    const double scatterMm = rng.uniform(0.4, 0.8);
+    s.projector.skinScatterPx = scatterMm * s.rig().projector->fx() / s.layout.workingDistanceMm;
     return s;
 }
 

@@ -38,6 +38,12 @@ struct ProjectorOptics {
     double falloff = 0.15;     // brightness loss at the corners of its image
     // Response of the (unfiltered) cameras to the projector's B, G, R primaries.
     cv::Vec3d bgrResponse{0.30, 0.36, 0.34};
+    // Skin is translucent: most of the projected light re-emerges after scattering under the
+    // skin, spread over about a millimetre, which washes out fine stripes (the classic trouble of
+    // structured light on skin). `skinScatterShare` of the light on skin takes that path, blurred
+    // by `skinScatterPx` projector pixels (Gaussian sigma); the rest is reflected directly.
+    double skinScatterShare = 0.7;
+    double skinScatterPx = 3.5;
 };
 
 struct SceneOptions {

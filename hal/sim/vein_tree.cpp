@@ -11,6 +11,10 @@ namespace {
 
 constexpr double kDeg = std::numbers::pi / 180.0;
 constexpr double kSpacing = 0.5; // mm between centreline samples
+// Design depths below the smoothed skin; the true depth (to the real, bumpier skin) then stays
+// within 1-5 mm but for rare corrections.
+constexpr double kMinDesignDepth = 1.3;
+constexpr double kMaxDesignDepth = 4.7;
 
 struct Control {
     cv::Vec2d uv;
@@ -46,8 +50,36 @@ std::vector<Control> smoothPath(const std::vector<Control>& c) {
     }
     out.push_back(c.back());
     for (Control& p : out) // Catmull-Rom may overshoot the depth range slightly
-        p.depth = std::clamp(p.depth, 1.0, 5.0);
+        p.depth = std::clamp(p.depth, kMinDesignDepth, kMaxDesignDepth);
     return out;
+}
+
+// The skin averaged over about 6 mm (a 5x5 stencil, 1.5 mm apart).
+cv::Vec3d smoothSkin(const HeightField& skin, double u, double v) {
+    double h = 0;
+    for (int j = -2; j <= 2; ++j)
+        for (int i = -2; i <= 2; ++i)
+            h += skin.height(u + 1.5 * i, v + 1.5 * j);
+    return {u, v, -h / 25};
+}
+
+cv::Vec3d smoothSkinNormal(const HeightField& skin, double u, double v) {
+    constexpr double e = 0.5;
+    const double hu = (smoothSkin(skin, u + e, v)[2] - smoothSkin(skin, u - e, v)[2]) / (2 * e);
+    const double hv = (smoothSkin(skin, u, v + e)[2] - smoothSkin(skin, u, v - e)[2]) / (2 * e);
+    // z = -h, so dz/du = -dh/du; the outward normal is (-h_u, -h_v, -1) normalised.
+    return cv::normalize(cv::Vec3d(hu, hv, -1.0));
+}
+
+double trueDepth(const HeightField& skin, const cv::Vec3d& p) {
+    const cv::Vec2d cp = skin.closestUv(p);
+    return cv::norm(p - skin.point(cp[0], cp[1]));
+}
+
+// x inside [lo, hi], smoothly: ~x well inside, saturating over about k at either end.
+double softClamp(double x, double lo, double hi, double k) {
+    const double upper = hi - k * std::log1p(std::exp((hi - x) / k));
+    return lo + k * std::log1p(std::exp((upper - lo) / k));
 }
 
 double boxGauss(double rho, double r, double sigma) {
@@ -70,6 +102,16 @@ VeinTree::VeinTree(std::vector<Vein> veins, const VeinOptics& optics)
 
 VeinTree VeinTree::generate(const HandShape& hand, const HeightField& skin,
                             const VeinOptics& optics, SimRandom& rng) {
+    // A tree that lost veins where they ended early may fall below three: draw again (the
+    // stream continues, so this stays deterministic).
+    std::vector<Vein> veins;
+    for (int attempt = 0; attempt < 20 && veins.size() < 3; ++attempt)
+        veins = growVeins(hand, skin, optics, rng);
+    return VeinTree(std::move(veins), optics);
+}
+
+std::vector<Vein> VeinTree::growVeins(const HandShape& hand, const HeightField& skin,
+                                      const VeinOptics& optics, SimRandom& rng) {
     const int wanted = rng.uniformInt(3, 8);
     const double side = hand.side();
     const double b = hand.halfWidth();
@@ -113,7 +155,7 @@ VeinTree VeinTree::generate(const HandShape& hand, const HeightField& skin,
                 (1 - blend) * start.depth +
                 blend * (ownDepth +
                          amplitude * std::sin(2 * std::numbers::pi * length / wavelength + phase));
-            c.push_back({next, std::clamp(d, 1.0, 5.0)});
+            c.push_back({next, std::clamp(d, kMinDesignDepth, kMaxDesignDepth)});
         }
         return c;
     };
@@ -126,7 +168,7 @@ VeinTree VeinTree::generate(const HandShape& hand, const HeightField& skin,
         int parent = -1, parentIndex = -1;
         double radius = 0;
         // Most dorsal hand veins run 1-3 mm deep; some branches dive deeper.
-        double ownDepth = trunk ? rng.uniform(1.2, 3.0) : rng.uniform(1.2, 4.5);
+        double ownDepth = trunk ? rng.uniform(1.3, 3.0) : rng.uniform(1.3, 4.5);
         if (trunk) {
             // Cephalic (thumb side) or basilic (little-finger side) vein, up from the wrist.
             const double sideSign = paths.empty() ? side : -side;
@@ -172,6 +214,7 @@ VeinTree VeinTree::generate(const HandShape& hand, const HeightField& skin,
     }
 
     std::vector<Vein> veins;
+    std::vector<int> remap; // path index -> vein id (-1: dropped)
     for (size_t i = 0; i < paths.size(); ++i) {
         const Path& p = paths[i];
         Vein v;
@@ -181,25 +224,66 @@ VeinTree VeinTree::generate(const HandShape& hand, const HeightField& skin,
         const auto n = static_cast<double>(p.points.size());
         for (size_t k = 0; k < p.points.size(); ++k) {
             const Control& c = p.points[k];
-            const SurfaceSample s = skin.sample(c.uv[0], c.uv[1]);
-            const cv::Vec3d surface(c.uv[0], c.uv[1], -s.h);
+            // Veins follow the skin's broad shape, not its small bumps: place them below a
+            // smoothed skin (so a vein stays smooth where it crosses a tendon ridge), then measure
+            // the true depth, the distance to the nearest point of the real skin, and keep it in
+            // 1..5 mm by a nudge along that skin's normal.
+            const cv::Vec3d smoothPoint = smoothSkin(skin, c.uv[0], c.uv[1]);
+            const cv::Vec3d smoothNormal = smoothSkinNormal(skin, c.uv[0], c.uv[1]);
             VeinSample vs;
-            vs.point = surface - c.depth * HeightField::normalOf(s);
+            vs.point = smoothPoint - c.depth * smoothNormal;
             vs.radius = std::max(0.75, p.radius0 * (1 - 0.15 * static_cast<double>(k) / n));
-            // The true depth is the distance to the nearest skin point, measured, not assumed.
-            const cv::Vec2d cp = skin.closestUv(vs.point);
-            vs.depth = cv::norm(vs.point - skin.point(cp[0], cp[1]));
+            // Where a bump of the real skin (a tendon, a knuckle) still takes the true depth out
+            // of 1-5 mm, a soft clamp brings it back, moving along the smooth normal (a hard
+            // clamp would put a kink in the vein where it starts to act).
+            vs.depth = trueDepth(skin, vs.point);
+            if (vs.depth < 1.25 || vs.depth > 4.75) {
+                const double target = softClamp(vs.depth, 1.0, 5.0, 0.1);
+                for (int it = 0; it < 6; ++it) {
+                    vs.depth = trueDepth(skin, vs.point);
+                    if (std::abs(vs.depth - target) < 1e-9)
+                        break;
+                    vs.point += (vs.depth - target) * smoothNormal; // outward: shallower
+                }
+                vs.depth = trueDepth(skin, vs.point);
+            }
             vs.contrast = veinContrast(optics, vs.radius, vs.depth);
             vs.sigma = optics.blurBaseMm + optics.blurPerMm * vs.depth;
+            // Where the skin above is too uneven for that (the true depth jumps where the
+            // nearest skin point changes side in a hollow), the vein ends: it dives out of sight.
+            bool ends = vs.depth < 1.0 - 1e-6 || vs.depth > 5.0 + 1e-6;
+            if (!ends && v.samples.size() >= 2) {
+                const cv::Vec3d before =
+                    v.samples.back().point - v.samples[v.samples.size() - 2].point;
+                const cv::Vec3d after = vs.point - v.samples.back().point;
+                ends = before.dot(after) < std::cos(12 * kDeg) * cv::norm(before) * cv::norm(after);
+            }
+            if (ends)
+                break;
             v.samples.push_back(vs);
         }
-        // A branch starts exactly at its parent's sample.
-        if (p.parent >= 0)
+        // A branch starts exactly at its parent's sample, which must still exist.
+        if (p.parent >= 0) {
+            const int parent = remap[static_cast<size_t>(p.parent)];
+            if (parent < 0 ||
+                p.parentIndex >=
+                    static_cast<int>(veins[static_cast<size_t>(parent)].samples.size())) {
+                remap.push_back(-1);
+                continue;
+            }
+            v.parent = parent;
             v.samples.front() =
-                veins[static_cast<size_t>(p.parent)].samples[static_cast<size_t>(p.parentIndex)];
+                veins[static_cast<size_t>(parent)].samples[static_cast<size_t>(p.parentIndex)];
+        }
+        if (v.samples.size() < 10) {
+            remap.push_back(-1);
+            continue;
+        }
+        v.id = static_cast<int>(veins.size());
+        remap.push_back(v.id);
         veins.push_back(std::move(v));
     }
-    return VeinTree(std::move(veins), optics);
+    return veins;
 }
 
 void VeinTree::buildGrid() {

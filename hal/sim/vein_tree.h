@@ -80,6 +80,8 @@ private:
         int vein;
         int first, last; // segment indices
     };
+    static std::vector<Vein> growVeins(const HandShape& hand, const HeightField& skin,
+                                       const VeinOptics& optics, SimRandom& rng);
     void buildGrid();
     [[nodiscard]] double segmentDistance(int vein, int k, const cv::Vec3d& p0, const cv::Vec3d& p1,
                                          double& s) const;

@@ -85,7 +85,8 @@ ViewMaps computeViewMaps(const Scene& scene, const Viewpoint& vp, const ViewRays
     const bool gt = request.groundTruth;
     m.range.create(size, CV_32F);
     if (shading) {
-        for (cv::Mat* map : {&m.nir, &m.ambient, &m.projGain, &m.projU, &m.projV, &m.offset})
+        for (cv::Mat* map :
+             {&m.nir, &m.ambient, &m.projGain, &m.projScatterGain, &m.projU, &m.projV, &m.offset})
             map->create(size, CV_32F);
     }
     if (gt) {
@@ -140,7 +141,7 @@ ViewMaps computeViewMaps(const Scene& scene, const Viewpoint& vp, const ViewRays
                 }
                 if (!shading)
                     continue;
-                double nir = 0, amb = 0, pgain = 0, pu = -1, pv = -1, lit = 0;
+                double nir = 0, amb = 0, pgain = 0, scatter = 0, pu = -1, pv = -1, lit = 0;
                 if (hit.material != Material::None) {
                     const cv::Vec3d& n = hit.normal;
                     const double cosView = std::max(0.25, -n.dot(d));
@@ -241,6 +242,10 @@ ViewMaps computeViewMaps(const Scene& scene, const Viewpoint& vp, const ViewRays
                                               (dist * dist) * (1 - scene.projector.falloff * rp2) *
                                               cosP;
                             pgain = a.visible * tVis * e2 * lit;
+                            if (hit.material == Material::Skin) {
+                                scatter = pgain * scene.projector.skinScatterShare;
+                                pgain -= scatter;
+                            }
                             pu = pp.x;
                             pv = pp.y;
                         }
@@ -256,6 +261,7 @@ ViewMaps computeViewMaps(const Scene& scene, const Viewpoint& vp, const ViewRays
                 m.nir.at<float>(y, x) = static_cast<float>(nir * gain);
                 m.ambient.at<float>(y, x) = static_cast<float>(amb * gain);
                 m.projGain.at<float>(y, x) = static_cast<float>(pgain * gain);
+                m.projScatterGain.at<float>(y, x) = static_cast<float>(scatter * gain);
                 m.projU.at<float>(y, x) = static_cast<float>(pu);
                 m.projV.at<float>(y, x) = static_cast<float>(pv);
                 m.offset.at<float>(y, x) = static_cast<float>(

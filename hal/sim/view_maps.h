@@ -48,11 +48,12 @@ struct ViewMapsRequest {
 struct ViewMaps {
     cv::Size size;
     // Light maps, CV_32F, sensor fixed-pattern gain (vignetting, PRNU) included:
-    cv::Mat nir;          // radiance with the LED ring fully on
-    cv::Mat ambient;      // radiance under the room light
-    cv::Mat projGain;     // radiance per unit of projector level at (projU, projV); 0 = unlit
-    cv::Mat projU, projV; // projector pixel coordinates of the surface point
-    cv::Mat offset;       // fixed-pattern offset, DN (DSNU and hot pixels)
+    cv::Mat nir;             // radiance with the LED ring fully on
+    cv::Mat ambient;         // radiance under the room light
+    cv::Mat projGain;        // radiance per unit of projector level at (projU, projV); 0 = unlit
+    cv::Mat projScatterGain; // the same for the light scattered under the skin (skin only)
+    cv::Mat projU, projV;    // projector pixel coordinates of the surface point
+    cv::Mat offset;          // fixed-pattern offset, DN (DSNU and hot pixels)
     // Ground truth:
     cv::Mat range;        // CV_32F distance along the ray (mm); NaN where nothing is hit
     cv::Mat handMask;     // CV_8U 255 where the ray meets skin

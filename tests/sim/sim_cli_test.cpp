@@ -1,0 +1,70 @@
+// `veinlight simulate`: the options, their errors and exit codes.
+#include <cstdio>
+#include <cstring>
+#include <initializer_list>
+#include <iterator>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "hal/io/capture_dir.h"
+#include "pipeline/base/expected.h"
+#include "tests/support/test_support.h"
+
+namespace vl::cli {
+int runSimulate(int argc, char** argv);
+// fail() lives in the CLI's main.cpp, not in veinlight_cli; the same one-liner for the tests.
+int fail(std::string_view command, const Error& error) {
+    std::fprintf(stderr, "veinlight %.*s: %s\n", static_cast<int>(command.size()), command.data(),
+                 error.message.c_str());
+    return error.exitStatus();
+}
+} // namespace vl::cli
+
+namespace {
+
+int simulate(std::initializer_list<const char*> args) {
+    // argv as a C program gets it: writable copies of the strings.
+    std::vector<std::vector<char>> storage;
+    storage.emplace_back(std::begin("simulate"), std::end("simulate"));
+    for (const char* a : args)
+        storage.emplace_back(a, a + std::strlen(a) + 1);
+    std::vector<char*> argv;
+    for (auto& a : storage)
+        argv.push_back(a.data());
+    return vl::cli::runSimulate(static_cast<int>(argv.size()), argv.data());
+}
+
+TEST(SimulateCommand, BadInputExitsWithTwo) {
+    const std::string outPath = (vl::test::scratchDir("sim_cli_bad") / "c").string();
+    const char* out = outPath.c_str();
+    EXPECT_EQ(simulate({"--out", out}), 2);                   // no kind
+    EXPECT_EQ(simulate({"--kind", "hand"}), 2);               // no out
+    EXPECT_EQ(simulate({"--kind", "foot", "--out", out}), 2); // unknown kind
+    EXPECT_EQ(simulate({"--kind", "hand", "--out", out, "--seed", "x"}), 2);
+    EXPECT_EQ(simulate({"--kind", "hand", "--out", out, "--frames", "0"}), 2);
+    EXPECT_EQ(simulate({"--kind", "hand", "--out", out, "--tilt", "10"}), 2); // plane only
+    EXPECT_EQ(simulate({"--kind", "plane", "--out", out, "--tilt", "80"}), 2);
+    EXPECT_EQ(simulate({"--kind", "calib", "--out", out, "--frames", "2"}), 2);
+    EXPECT_EQ(simulate({"--kind", "calib", "--out", out, "--poses", "2"}), 2);
+    EXPECT_EQ(simulate({"--kind", "hand", "--out", out, "--motion", "dance"}), 2);
+    EXPECT_EQ(simulate({"--kind", "hand", "--out", out, "--camera-size", "640by480"}), 2);
+    EXPECT_EQ(simulate({"--kind", "hand", "--out", out, "--bogus"}), 2);
+    EXPECT_FALSE(std::filesystem::exists(outPath));
+}
+
+TEST(SimulateCommand, WritesAPlaneCaptureAndRefusesToOverwriteIt) {
+    const auto out = vl::test::scratchDir("sim_cli_plane") / "c";
+    const std::string o = out.string();
+    ASSERT_EQ(simulate({"--kind", "plane", "--out", o.c_str(), "--tilt", "30", "--seed", "4",
+                        "--camera-size", "320x256", "--projector-size", "320x180"}),
+              0);
+    auto c = vl::io::openCapture(out);
+    ASSERT_TRUE(c.ok()) << c.error().message;
+    EXPECT_TRUE(std::filesystem::is_regular_file(out / "gt" / "scene.json"));
+    EXPECT_EQ(simulate({"--kind", "plane", "--out", o.c_str()}), 2);
+}
+
+} // namespace

@@ -1,0 +1,150 @@
+// The live SimRig: the projector's light reaches the NIR frames when it shows something during
+// an exposure; renders are safe for the two views at once; the live frame is the capture's frame.
+#include <thread>
+
+#include <gtest/gtest.h>
+#include <opencv2/imgproc.hpp>
+
+#include "hal/io/capture_dir.h"
+#include "hal/sim/capture_renderer.h"
+#include "hal/sim/live_sim_rig.h"
+#include "tests/support/test_support.h"
+
+namespace vl::sim {
+namespace {
+
+SimRigOptions smallRig(const std::string& motion = "still") {
+    SimRigOptions o;
+    o.seed = 3;
+    o.motion = motion;
+    o.cameraSize = {320, 256};
+    o.projectorSize = {640, 360};
+    return o;
+}
+
+class LiveRig : public ::testing::Test {
+protected:
+    static void SetUpTestSuite() {
+        auto r = SimRig::tryCreate(smallRig("demo"));
+        ASSERT_TRUE(r.ok()) << r.error().message;
+        rig_ = std::move(*r).release();
+    }
+    static void TearDownTestSuite() {
+        delete rig_;
+        rig_ = nullptr;
+    }
+    static SimRig* rig_;
+};
+SimRig* LiveRig::rig_ = nullptr;
+
+cv::Mat render(SimRig& rig, io::View view, double t, const Illumination& light) {
+    cv::Mat out(rig.cameraSize(), CV_8UC1);
+    rig.render(view, t, 0.008, 2.0, light, out);
+    return out;
+}
+
+TEST_F(LiveRig, ProjectorLightDuringAnExposurePollutesTheFrame) {
+    Illumination nir; // LEDs on, projector dark
+    const cv::Mat clean = render(*rig_, io::View::Left, 1.0, nir);
+    // The overlay: green vein lines on black, on screen for half the exposure.
+    cv::Mat overlay(360, 640, CV_8UC3, cv::Scalar(0, 0, 0));
+    for (int k = 0; k < 6; ++k)
+        cv::line(overlay, {100 + 80 * k, 60}, {140 + 70 * k, 300}, cv::Scalar(40, 255, 40), 6);
+    Illumination polluted = nir;
+    polluted.projectorCount = 1;
+    polluted.projector[0] = {&overlay, 0.5};
+    const cv::Mat dirty = render(*rig_, io::View::Left, 1.0, polluted);
+    cv::Mat diff;
+    cv::absdiff(dirty, clean, diff);
+    double maxDiff = 0;
+    cv::minMaxLoc(diff, nullptr, &maxDiff);
+    EXPECT_GT(maxDiff, 60); // the overlay lines show in the NIR frame
+    EXPECT_GT(cv::countNonZero(diff > 20), 500);
+    // A projector showing black during the exposure adds only its faint black level.
+    Illumination black = nir;
+    black.projectorCount = 1;
+    black.projector[0] = {nullptr, 1.0};
+    cv::absdiff(render(*rig_, io::View::Left, 1.0, black), clean, diff);
+    EXPECT_LT(cv::mean(diff)[0], 0.5);
+    // The same exposure renders the same frame; another time, other noise.
+    EXPECT_EQ(cv::countNonZero(render(*rig_, io::View::Left, 1.0, nir) != clean), 0);
+    EXPECT_GT(cv::countNonZero(render(*rig_, io::View::Left, 1.1, nir) != clean), 1000);
+}
+
+TEST_F(LiveRig, BothViewsRenderConcurrentlyAsTheyDoAlone) {
+    Illumination light;
+    std::vector<cv::Mat> alone;
+    for (int i = 0; i < 6; ++i)
+        alone.push_back(
+            render(*rig_, i % 2 ? io::View::Right : io::View::Left, 0.1 * i + 3.2, light));
+    std::vector<cv::Mat> together(6);
+    std::thread right([&] {
+        for (int i = 1; i < 6; i += 2)
+            together[static_cast<size_t>(i)] = render(*rig_, io::View::Right, 0.1 * i + 3.2, light);
+    });
+    for (int i = 0; i < 6; i += 2)
+        together[static_cast<size_t>(i)] = render(*rig_, io::View::Left, 0.1 * i + 3.2, light);
+    right.join();
+    for (int i = 0; i < 6; ++i)
+        EXPECT_EQ(
+            cv::countNonZero(alone[static_cast<size_t>(i)] != together[static_cast<size_t>(i)]), 0)
+            << i;
+}
+
+TEST_F(LiveRig, MovingHandMovesInTheImage) {
+    EXPECT_FALSE(rig_->isMoving(1.0));
+    EXPECT_TRUE(rig_->isMoving(3.5));
+    Illumination light;
+    // Mean images (the noise would hide a small shift): compare by phase correlation.
+    const cv::Mat a = render(*rig_, io::View::Left, 0.5, light);
+    const cv::Mat b = render(*rig_, io::View::Left, 5.0, light); // after the first move
+    cv::Mat fa, fb;
+    a.convertTo(fa, CV_32F);
+    b.convertTo(fb, CV_32F);
+    const cv::Point2d shift = cv::phaseCorrelate(fa, fb);
+    auto* live = dynamic_cast<LiveSimRig*>(rig_);
+    ASSERT_NE(live, nullptr);
+    const cv::Matx33d H = live->motionWarp(io::View::Left, 5.0 + 0.004);
+    // The warp maps this frame's pixel to the rest pixel: the image moved by minus that.
+    const cv::Vec3d c = H * cv::Vec3d(160, 128, 1);
+    const cv::Point2d expected(160 - c[0] / c[2], 128 - c[1] / c[2]);
+    EXPECT_GT(cv::norm(expected), 1.0);
+    EXPECT_LT(cv::norm(shift - expected), 1.0) << shift << " vs " << expected;
+}
+
+TEST(LiveRigVsCapture, TheLiveFrameIsTheCapturedFrame) {
+    // Same seed, same size, same exposure: the live render and the capture's NIR frame are the
+    // same image up to noise.
+    auto rig = SimRig::tryCreate(smallRig("still"));
+    ASSERT_TRUE(rig.ok());
+    CaptureSpec spec;
+    spec.seed = 3;
+    spec.cameraSize = {320, 256};
+    spec.projectorSize = {640, 360};
+    spec.writeGray = false;
+    spec.writeGroundTruth = false;
+    const auto dir = vl::test::scratchDir("sim_live_vs_capture") / "c";
+    ASSERT_TRUE(renderCapture(spec, dir).ok());
+    auto captured = io::readImage(dir / "nir" / "left_0000.png");
+    ASSERT_TRUE(captured.ok());
+    cv::Mat live(spec.cameraSize, CV_8UC1);
+    (*rig)->render(io::View::Left, 0, 0.008, 2.0, Illumination{}, live);
+    cv::Mat a, b;
+    cv::GaussianBlur(live, a, {0, 0}, 2);
+    cv::GaussianBlur(*captured, b, {0, 0}, 2);
+    cv::Mat diff;
+    cv::absdiff(a, b, diff);
+    EXPECT_LT(cv::mean(diff)[0], 1.0);
+    EXPECT_EQ((*rig)->calibration().left.K, cv::Matx33d((*rig)->calibration().left.K));
+}
+
+TEST(LiveRigOptions, BadOptionsAreRefused) {
+    auto o = smallRig("sideways");
+    auto r = SimRig::tryCreate(o);
+    ASSERT_FALSE(r.ok());
+    EXPECT_NE(r.error().message.find("sideways"), std::string::npos);
+    EXPECT_EQ(SimRig::create(o), nullptr);
+}
+
+} // namespace
+} // namespace vl::sim
