@@ -29,3 +29,10 @@ veinlight_add_gtest(structured_light_data_test
     SOURCES kamino410_test.cpp
     LIBS structured_light_kamino
     LABELS data)
+
+# Full-size simulated captures with ground truth: plane tilts and a hand (minutes).
+veinlight_add_gtest(structured_light_accuracy_test
+    SOURCES skin_accuracy_test.cpp
+    LIBS veinlight_hal
+    LABELS slow
+    TIMEOUT 1200)
