@@ -13,6 +13,15 @@
 
 namespace vl::service {
 
+struct SkinState;
+
+// What the worker knows beyond the images.
+struct OverlayContext {
+    double budgetMs = 25.0;          // what is left of the frame's budget
+    const SkinState* skin = nullptr; // the newest skin scan, or null
+    bool skinMatchesHand = false;    // the hand has not moved since that scan
+};
+
 struct OverlayResult {
     bool veinsFound = false; // false = nothing worth projecting (the frame is black)
     bool fallback = false;   // drawn by a lower degradation level than the pipeline's best
@@ -24,9 +33,10 @@ public:
     virtual ~OverlayPipeline() = default;
     [[nodiscard]] virtual const char* name() const = 0;
     // Draws the overlay for the pair into `projectorFrame` (CV_8UC3 at projector size,
-    // preallocated). `budgetMs` is what is left of the frame's budget.
+    // preallocated).
     virtual Expected<OverlayResult> process(const cv::Mat& left, const cv::Mat& right,
-                                            double budgetMs, cv::Mat& projectorFrame) = 0;
+                                            const OverlayContext& context,
+                                            cv::Mat& projectorFrame) = 0;
 };
 
 } // namespace vl::service

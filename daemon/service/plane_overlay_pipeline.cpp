@@ -3,22 +3,33 @@
 
 #include <chrono>
 
+#include "daemon/service/skin_state.h"
+
 namespace vl::service {
 
 PlaneOverlayPipeline::PlaneOverlayPipeline(const segmentation::SegmentationParams& params,
                                            render::PlaneWarp warp)
-    : segmenter_(params), warp_(std::move(warp)) {
+    : segmenter_(params)
+    , warp_(std::move(warp)) {
     scratch_.create(warp_.projectorSize, CV_8UC1);
 }
 
-Expected<OverlayResult> PlaneOverlayPipeline::process(const cv::Mat& left, const cv::Mat&, double,
+Expected<OverlayResult> PlaneOverlayPipeline::process(const cv::Mat& left, const cv::Mat&,
+                                                      const OverlayContext& context,
                                                       cv::Mat& projectorFrame) {
     const auto t0 = std::chrono::steady_clock::now();
     OverlayResult r;
     try {
         if (auto s = segmenter_.run(left, cv::Mat(), result_); !s)
             return s.error();
-        render::drawWarped(warp_, result_.mask, cv::Scalar(0, 255, 0), scratch_, projectorFrame);
+        const render::PlaneWarp* warp = &warp_;
+        if (context.skin) {
+            if (context.skinMatchesHand && context.skin->surfaceWarp)
+                warp = context.skin->surfaceWarp.get();
+            else if (context.skin->planeWarp)
+                warp = context.skin->planeWarp.get();
+        }
+        render::drawWarped(*warp, result_.mask, cv::Scalar(0, 255, 0), scratch_, projectorFrame);
         r.veinsFound = !result_.graph.branches.empty();
     } catch (const cv::Exception& e) {
         return Error::failed(std::string("2d overlay: ") + e.what());

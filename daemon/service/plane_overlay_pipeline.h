@@ -1,6 +1,9 @@
 // plane_overlay_pipeline.h - the 2D overlay: veins segmented in the left view (IAS method,
-// pipeline/segmentation), drawn into the projector frame through the plane homography at the
-// working distance. The worker's first pipeline, and the fallback when stereo fails.
+// pipeline/segmentation), drawn into the projector frame through a warp from the left view:
+//  - through the scanned skin, while the hand is where it was scanned (exact on the skin);
+//  - else through the plane at the scanned skin's median depth;
+//  - else (no scan yet) through the plane at the configured working distance.
+// The worker's first pipeline, and the fallback when stereo fails.
 #pragma once
 
 #include "daemon/service/overlay_pipeline.h"
@@ -15,7 +18,8 @@ public:
     PlaneOverlayPipeline(const segmentation::SegmentationParams& params, render::PlaneWarp warp);
 
     [[nodiscard]] const char* name() const override { return "2d-plane"; }
-    Expected<OverlayResult> process(const cv::Mat& left, const cv::Mat& right, double budgetMs,
+    Expected<OverlayResult> process(const cv::Mat& left, const cv::Mat& right,
+                                    const OverlayContext& context,
                                     cv::Mat& projectorFrame) override;
 
 private:

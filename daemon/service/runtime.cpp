@@ -1,7 +1,10 @@
 // runtime.cpp
 #include "daemon/service/runtime.h"
 
+#include <fmt/format.h>
 #include <spdlog/spdlog.h>
+
+#include "pipeline/render/surface_warp.h"
 
 namespace vl::service {
 
@@ -80,18 +83,18 @@ Runtime::Runtime(Backends backends, std::unique_ptr<OverlayPipeline> pipeline,
     , nirExposure_(nirExposure(config)) {
     const cv::Size frameSize = backends_.left->size();
     const bool canProject = pipeline != nullptr;
+    workingDistanceMm_ = config.pipeline.workingDistanceMm;
+    if (backends_.calibrated)
+        scanner_ = std::make_unique<structured_light::SkinScanner>(backends_.rig, plan_.layout(),
+                                                                   config.structuredLight);
     scans_ = std::make_unique<ScanProcessor>(
-        [](const ScanImages& images) -> Expected<std::string> {
-            // Decoding into a skin model lands with the skin-scanning issue (5); until then
-            // a completed acquisition is reported as such.
-            return "acquired " + std::to_string(images.left.size()) + " pattern pairs";
-        },
+        [this](const ScanImages& images) { return decodeScan(images); },
         static_cast<size_t>(plan_.patternCount()), frameSize);
     scans_->onResult([this](uint32_t id, const Expected<std::string>& r, double ms) {
         metrics_.lastScanProcessingMs.store(ms, std::memory_order_relaxed);
         if (r) {
             metrics_.scansCompleted.fetch_add(1, std::memory_order_relaxed);
-            spdlog::info("scan {}: {} ({:.0f} ms)", id, *r, ms);
+            spdlog::info("scan {}: {} in {:.0f} ms", id, *r, ms);
         } else {
             metrics_.scansFailed.fetch_add(1, std::memory_order_relaxed);
             spdlog::warn("scan {}: decoding failed, keeping the previous skin model: {}", id,
@@ -105,7 +108,7 @@ Runtime::Runtime(Backends backends, std::unique_ptr<OverlayPipeline> pipeline,
     rightCapture_ = std::make_unique<CaptureThread>(
         "camera R", *backends_.right, rightRing_, metrics_.camera[1], frameSignal_, clock, timeout);
     worker_ = std::make_unique<Worker>(leftRing_, rightRing_, overlayRing_, std::move(pipeline),
-                                       plan_, frameSize, scans_.get(), timeline_, metrics_,
+                                       plan_, frameSize, scans_.get(), timeline_, skin_, metrics_,
                                        control_, frameSignal_, clock, workerSettings(config));
     OutputDevices dev;
     dev.display = backends_.display.get();
@@ -120,6 +123,33 @@ Runtime::Runtime(Backends backends, std::unique_ptr<OverlayPipeline> pipeline,
 
 Runtime::~Runtime() {
     stop();
+}
+
+Expected<std::string> Runtime::decodeScan(const ScanImages& images) {
+    if (!scanner_)
+        return Error::failed("no calibration: the scan cannot be decoded");
+    auto model = scanner_->scan(images.left, images.right);
+    if (!model)
+        return model.error();
+    auto state = std::make_shared<SkinState>();
+    state->scanId = images.scanId;
+    state->model = *model;
+    render::SurfaceWarpStats st;
+    auto surface = render::buildSurfaceWarp(backends_.rig, **model, workingDistanceMm_, 8, &st);
+    if (surface)
+        state->surfaceWarp = std::make_shared<const render::PlaneWarp>(std::move(*surface));
+    state->medianDepthMm = st.medianDepthMm > 0 ? st.medianDepthMm : workingDistanceMm_;
+    auto plane = render::buildPlaneWarp(backends_.rig, state->medianDepthMm, 1.0);
+    if (plane)
+        state->planeWarp = std::make_shared<const render::PlaneWarp>(std::move(*plane));
+    skin_.publish(state);
+    const structured_light::ScanReport& rep = scanner_->report();
+    return fmt::format("skin model of {} nodes from {} points (left decoded {}), skin under "
+                       "{:.0f} % of the projector, median depth {:.1f} mm; decode {:.0f} ms, "
+                       "reconstruct {:.0f} ms",
+                       rep.modelNodes, scanner_->cloud().points.size(),
+                       rep.reconstruction.leftDecoded, st.skinShare * 100.0,
+                       state->medianDepthMm, rep.decodeMs, rep.reconstructMs);
 }
 
 void Runtime::start() {

@@ -19,7 +19,9 @@
 #include "daemon/service/overlay_pipeline.h"
 #include "daemon/service/runtime_metrics.h"
 #include "daemon/service/scan_processor.h"
+#include "daemon/service/skin_state.h"
 #include "daemon/service/worker.h"
+#include "pipeline/structured_light/skin_scanner.h"
 
 namespace vl::service {
 
@@ -39,6 +41,7 @@ public:
     [[nodiscard]] const ControlState& control() const { return control_; }
     [[nodiscard]] const Backends& backends() const { return backends_; }
     [[nodiscard]] const char* pipelineName() const { return pipelineName_; }
+    [[nodiscard]] const SkinStore& skin() const { return skin_; }
 
     // Whether `next` can be applied by applyHot() (true) or needs a new Runtime (false).
     static bool isHotChange(const config::Config& current, const config::Config& next);
@@ -47,6 +50,7 @@ public:
             const config::Config& config, hal::Clock& clock);
 
 private:
+    Expected<std::string> decodeScan(const ScanImages& images);
     static OutputSettings outputSettings(const config::Config& c, bool calibrated);
     static WorkerSettings workerSettings(const config::Config& c);
 
@@ -58,6 +62,10 @@ private:
     std::atomic<uint32_t> frameSignal_{0};
     ScanPlan plan_;
     PatternTimeline timeline_;
+    SkinStore skin_;
+    // Decodes completed scans (on the scan processor's thread); null without a calibration.
+    std::unique_ptr<structured_light::SkinScanner> scanner_;
+    double workingDistanceMm_ = 350.0;
     SpscRing<hal::FrameSlot> leftRing_, rightRing_;
     SpscRing<OverlayFrame> overlayRing_;
     std::unique_ptr<ScanProcessor> scans_;

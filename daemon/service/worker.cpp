@@ -9,9 +9,9 @@ namespace vl::service {
 
 Worker::Worker(FrameRing& left, FrameRing& right, OverlayRing& overlays,
                std::unique_ptr<OverlayPipeline> pipeline, const ScanPlan& plan, cv::Size frameSize,
-               ScanProcessor* scans, const PatternTimeline& timeline, RuntimeMetrics& metrics,
-               ControlState& control, std::atomic<uint32_t>& frameSignal, hal::Clock& clock,
-               const WorkerSettings& settings)
+               ScanProcessor* scans, const PatternTimeline& timeline, const SkinStore& skin,
+               RuntimeMetrics& metrics, ControlState& control, std::atomic<uint32_t>& frameSignal,
+               hal::Clock& clock, const WorkerSettings& settings)
     : left_(left)
     , right_(right)
     , overlays_(overlays)
@@ -19,6 +19,8 @@ Worker::Worker(FrameRing& left, FrameRing& right, OverlayRing& overlays,
     , scan_(plan, frameSize, settings.motionThresholdPx)
     , scans_(scans)
     , timeline_(timeline)
+    , skin_(skin)
+    , sinceScan_(frameSize)
     , metrics_(metrics)
     , control_(control)
     , frameSignal_(frameSignal)
@@ -141,10 +143,26 @@ void Worker::handleNir(const hal::FrameSlot& left, const hal::FrameSlot& right) 
         metrics_.overlayRingFull.fetch_add(1, std::memory_order_relaxed);
         return;
     }
+    // The newest skin scan, and whether the hand is still where it was scanned.
+    const std::shared_ptr<const SkinState> skin = skin_.load();
+    if (skin && skin->scanId != skinScanId_) {
+        skinScanId_ = skin->scanId;
+        skinReference_ = false;
+    }
+    if (skin && !skinReference_) {
+        sinceScan_.setReference(left.image);
+        skinReference_ = true;
+        skinMatches_ = true;
+    } else if (skin && skinMatches_) {
+        const tracking::GlobalMotion drift = sinceScan_.compareToReference(left.image);
+        skinMatches_ = drift.valid && drift.magnitudePx <= kSkinMotionPx;
+    }
     const double budget = budgetMs_.load(std::memory_order_relaxed);
-    auto r =
-        pipeline_->process(left.image, right.image,
-                           budget - static_cast<double>(clock_.nowNs() - t0) * 1e-6, out->image);
+    OverlayContext context;
+    context.budgetMs = budget - static_cast<double>(clock_.nowNs() - t0) * 1e-6;
+    context.skin = skin.get();
+    context.skinMatchesHand = skin && skinMatches_;
+    auto r = pipeline_->process(left.image, right.image, context, out->image);
     const int64_t t1 = clock_.nowNs();
     metrics_.workerUs.record(static_cast<double>(t1 - t0) * 1e-3);
     metrics_.processed.fetch_add(1, std::memory_order_relaxed);

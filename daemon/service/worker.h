@@ -17,6 +17,7 @@
 #include "daemon/service/runtime_metrics.h"
 #include "daemon/service/scan_collector.h"
 #include "daemon/service/scan_processor.h"
+#include "daemon/service/skin_state.h"
 #include "daemon/service/spsc_ring.h"
 #include "daemon/service/stereo_pairer.h"
 #include "hal/core/clock.h"
@@ -39,9 +40,9 @@ public:
 
     Worker(FrameRing& left, FrameRing& right, OverlayRing& overlays,
            std::unique_ptr<OverlayPipeline> pipeline, const ScanPlan& plan, cv::Size frameSize,
-           ScanProcessor* scans, const PatternTimeline& timeline, RuntimeMetrics& metrics,
-           ControlState& control, std::atomic<uint32_t>& frameSignal, hal::Clock& clock,
-           const WorkerSettings& settings);
+           ScanProcessor* scans, const PatternTimeline& timeline, const SkinStore& skin,
+           RuntimeMetrics& metrics, ControlState& control, std::atomic<uint32_t>& frameSignal,
+           hal::Clock& clock, const WorkerSettings& settings);
     ~Worker();
     Worker(const Worker&) = delete;
     Worker& operator=(const Worker&) = delete;
@@ -64,6 +65,15 @@ private:
     ScanCollector scan_;
     ScanProcessor* scans_;
     const PatternTimeline& timeline_;
+    const SkinStore& skin_;
+    // Whether the hand is still where the newest skin scan saw it: the first NIR frame after
+    // the scan is the reference; a shift beyond kSkinMotionPx (or an unmeasurable frame) makes
+    // the scan stale until the next one.
+    static constexpr double kSkinMotionPx = 3.0;
+    tracking::GlobalMotionEstimator sinceScan_;
+    uint32_t skinScanId_ = 0;
+    bool skinReference_ = false;
+    bool skinMatches_ = false;
     RuntimeMetrics& metrics_;
     ControlState& control_;
     std::atomic<uint32_t>& frameSignal_;

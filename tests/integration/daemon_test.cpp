@@ -65,7 +65,7 @@ TEST(Daemon, RunsOnTheSimulatedRigReloadsAndStopsCleanly) {
 
     const fs::path log = dir / "log" / "veinlightd.log";
     ASSERT_TRUE(
-        waitFor([&] { return readFile(log).find("scan 1: acquired") != std::string::npos; }, 60s))
+        waitFor([&] { return readFile(log).find("scan 1: skin model") != std::string::npos; }, 60s))
         << "no skin scan in the idle window; log:\n" << readFile(log);
 
     // A good reload (a hot key) and a bad one (an unknown section).

@@ -1,7 +1,6 @@
 // fake_devices.cpp
 #include "tests/runtime/fake_devices.h"
 
-
 namespace vl::test {
 
 FakeCamera::FakeCamera(cv::Size size, hal::Clock& clock)
@@ -104,7 +103,8 @@ std::vector<Flip> RecordingDisplay::flips() const {
 }
 
 Expected<service::OverlayResult> FixedOverlayPipeline::process(const cv::Mat&, const cv::Mat&,
-                                                               double, cv::Mat& frame) {
+                                                               const service::OverlayContext&,
+                                                               cv::Mat& frame) {
     // By hand: cv::Mat::setTo allocates a scalar buffer on every call.
     for (int y = 0; y < frame.rows; ++y) {
         auto* row = frame.ptr<cv::Vec3b>(y);

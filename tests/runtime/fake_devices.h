@@ -77,7 +77,8 @@ private:
 class FixedOverlayPipeline final : public service::OverlayPipeline {
 public:
     [[nodiscard]] const char* name() const override { return "fixed"; }
-    Expected<service::OverlayResult> process(const cv::Mat&, const cv::Mat&, double,
+    Expected<service::OverlayResult> process(const cv::Mat&, const cv::Mat&,
+                                             const service::OverlayContext&,
                                              cv::Mat& frame) override;
 };
 

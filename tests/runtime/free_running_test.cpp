@@ -17,7 +17,10 @@ using namespace std::chrono_literals;
 class FreeCamera final : public hal::Camera {
 public:
     FreeCamera(cv::Size size, hal::Clock& clock, int64_t phaseNs, int64_t periodNs)
-        : size_(size), clock_(clock), next_(clock.nowNs() + phaseNs), period_(periodNs) {
+        : size_(size)
+        , clock_(clock)
+        , next_(clock.nowNs() + phaseNs)
+        , period_(periodNs) {
         image_.create(size, CV_8UC1);
         for (int y = 0; y < size.height; ++y)
             for (int x = 0; x < size.width; ++x)

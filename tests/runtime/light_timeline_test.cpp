@@ -33,7 +33,8 @@ TEST(LightTimeline, ExposureInADarkRefreshSeesNoProjector) {
     t.illuminationFor(16'700'000, 16'700'000 + 8 * kMs, il, scratch);
     EXPECT_EQ(il.projectorCount, 0u) << "an 8 ms exposure in the dark refresh";
     t.illuminationFor(16'700'000 + 10 * kMs, 16'700'000 + 20 * kMs, il, scratch);
-    ASSERT_EQ(il.projectorCount, 1u) << "a 10 ms exposure from 26.7 ms runs into the overlay at 33.3 ms";
+    ASSERT_EQ(il.projectorCount, 1u)
+        << "a 10 ms exposure from 26.7 ms runs into the overlay at 33.3 ms";
     EXPECT_NEAR(il.projector[0].fraction, 0.34, 0.01);
     EXPECT_EQ(il.projector[0].image->at<cv::Vec3b>(0, 0), cv::Vec3b(0, 255, 0));
 }

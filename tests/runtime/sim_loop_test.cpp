@@ -24,7 +24,8 @@ using namespace std::chrono_literals;
 // sees a hand (and the counts come from the real SimCamera/LightTimeline path).
 class FlatSimRig final : public sim::SimRig {
 public:
-    explicit FlatSimRig(cv::Size size) : size_(size) {}
+    explicit FlatSimRig(cv::Size size)
+        : size_(size) {}
     [[nodiscard]] const geometry::Rig& calibration() const override { return rig_; }
     [[nodiscard]] cv::Size cameraSize() const override { return size_; }
     void render(io::View, double, double, double, const sim::Illumination& light,
@@ -32,8 +33,8 @@ public:
         for (int y = 0; y < out.rows; ++y) {
             auto* row = out.ptr<uint8_t>(y);
             for (int x = 0; x < out.cols; ++x)
-                row[x] = static_cast<uint8_t>(
-                    (120 + 40 * ((x / 7 + y / 9) % 2)) * std::max(0.2, light.nirLedFraction));
+                row[x] = static_cast<uint8_t>((120 + 40 * ((x / 7 + y / 9) % 2)) *
+                                              std::max(0.2, light.nirLedFraction));
         }
     }
     [[nodiscard]] bool isMoving(double) const override { return false; }
