@@ -103,6 +103,7 @@ struct LogConfig {
 struct MetricsConfig {
     double intervalS = 5.0;
     std::string stateDir = "/var/lib/veinlight";
+    bool recordScans = true; // keep the last skin scan as a capture directory in state_dir
 
     bool operator==(const MetricsConfig&) const = default;
 };

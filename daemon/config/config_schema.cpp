@@ -89,6 +89,7 @@ void bindLog(SectionSchema& s, LogConfig& c) {
 void bindMetrics(SectionSchema& s, MetricsConfig& c) {
     s.add("interval_s", c.intervalS).range(0.2, 3600.0).unit("s").doc("metrics period");
     s.add("state_dir", c.stateDir).nonEmpty().doc("folder of status.json");
+    s.add("record_scans", c.recordScans).doc("keep the last scan as a capture in state_dir");
 }
 
 } // namespace

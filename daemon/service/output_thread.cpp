@@ -11,13 +11,15 @@ constexpr uint32_t kSeqMask = 0xffffff; // the tag's trigger counter has 24 bits
 } // namespace
 
 OutputThread::OutputThread(const OutputDevices& devices, OverlayRing& overlays,
-                           const ScanPlan& plan, PatternTimeline& timeline, ControlState& control,
+                           const ScanPlan& plan, PatternTimeline& timeline,
+                           PatternTimeline& litTimeline, ControlState& control,
                            RuntimeMetrics& metrics, hal::Clock& clock,
                            const OutputSettings& settings)
     : dev_(devices)
     , overlays_(overlays)
     , plan_(plan)
     , timeline_(timeline)
+    , lit_(litTimeline)
     , control_(control)
     , metrics_(metrics)
     , clock_(clock)
@@ -157,6 +159,9 @@ void OutputThread::recordFlip(const Expected<hal::FlipInfo>& flip) {
     metrics_.refreshes.fetch_add(1, std::memory_order_relaxed);
     if (flip) {
         lastVblankNs_ = flip->vblankNs;
+        if (lastFlipLit_)
+            lit_.end(flip->vblankNs); // the lit refresh ended with this flip
+        lastFlipLit_ = false;
         if (!displayOk_)
             spdlog::info("output: {} is back", dev_.display->describe());
         displayOk_ = true;
@@ -208,6 +213,8 @@ void OutputThread::showOverlayOrBlank(Mode mode, int64_t now) {
         auto flip = dev_.display->show(current_.image);
         recordFlip(flip);
         if (flip) {
+            lit_.begin(0, hal::TriggerTag::Kind::None, 0, flip->vblankNs);
+            lastFlipLit_ = true;
             metrics_.overlaysShown.fetch_add(1, std::memory_order_relaxed);
             metrics_.latencyUs.record(static_cast<double>(flip->vblankNs - current_.captureNs) *
                                       1e-3);

@@ -65,8 +65,8 @@ public:
     using OverlayRing = SpscRing<OverlayFrame>;
 
     OutputThread(const OutputDevices& devices, OverlayRing& overlays, const ScanPlan& plan,
-                 PatternTimeline& timeline, ControlState& control, RuntimeMetrics& metrics,
-                 hal::Clock& clock, const OutputSettings& settings);
+                 PatternTimeline& timeline, PatternTimeline& litTimeline, ControlState& control,
+                 RuntimeMetrics& metrics, hal::Clock& clock, const OutputSettings& settings);
     ~OutputThread();
     OutputThread(const OutputThread&) = delete;
     OutputThread& operator=(const OutputThread&) = delete;
@@ -98,6 +98,8 @@ private:
     OverlayRing& overlays_;
     ScanPlan plan_;
     PatternTimeline& timeline_;
+    PatternTimeline& lit_;
+    bool lastFlipLit_ = false;
     ControlState& control_;
     RuntimeMetrics& metrics_;
     hal::Clock& clock_;

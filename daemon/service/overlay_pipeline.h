@@ -18,6 +18,7 @@ struct SkinState;
 // What the worker knows beyond the images.
 struct OverlayContext {
     double budgetMs = 25.0;          // what is left of the frame's budget
+    int64_t captureNs = 0;           // exposure start of the pair (left camera)
     const SkinState* skin = nullptr; // the newest skin scan, or null
     bool skinMatchesHand = false;    // the hand has not moved since that scan
 };

@@ -1,9 +1,13 @@
-// pattern_timeline.h - when each scan image was on the projector, for free-running cameras.
+// pattern_timeline.h - when each scan image (or lit overlay) was on the projector, for
+// free-running cameras.
 //
 // Triggered cameras carry the pattern in their trigger tag. Free-running ones do not, so the
 // output thread records here the interval each scan step was on screen, and the worker looks
 // a frame's exposure window up: a frame belongs to step s only if its whole exposure lies
-// inside step s's interval. One writer (the output thread), one reader (the worker); each
+// inside step s's interval. A second timeline records the refreshes that showed the overlay:
+// a NIR frame whose exposure overlaps one saw the projector's light and is not used (the
+// safety net behind the exposure prediction, which a late thread can miss).
+// One writer (the output thread), one reader (the worker); each
 // entry is guarded by a sequence counter (odd = being written) so a reader never sees a torn
 // entry, and nothing allocates.
 #pragma once
@@ -45,6 +49,26 @@ public:
     void end(int64_t endNs) {
         if (count_ > 0)
             setEnd(count_ - 1, endNs);
+    }
+
+    // Worker: whether any recorded interval overlaps [t0, t1).
+    [[nodiscard]] bool overlaps(int64_t t0, int64_t t1) const {
+        for (const Entry& e : entries_) {
+            for (int attempt = 0; attempt < 3; ++attempt) {
+                const uint32_t s0 = e.seq.load(std::memory_order_acquire);
+                if (s0 == 0 || (s0 & 1u))
+                    break;
+                const int64_t start = e.start.load(std::memory_order_relaxed);
+                const int64_t end = e.end.load(std::memory_order_relaxed);
+                std::atomic_thread_fence(std::memory_order_acquire);
+                if (e.seq.load(std::memory_order_relaxed) != s0)
+                    continue;
+                if (start < t1 && end > t0)
+                    return true;
+                break;
+            }
+        }
+        return false;
     }
 
     // Worker: the step whose on-screen interval contains [t0, t1], if any.

@@ -1,9 +1,12 @@
 // runtime.cpp
 #include "daemon/service/runtime.h"
 
+#include <filesystem>
+
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
+#include "hal/io/capture_dir.h"
 #include "pipeline/render/surface_warp.h"
 
 namespace vl::service {
@@ -84,17 +87,21 @@ Runtime::Runtime(Backends backends, std::unique_ptr<OverlayPipeline> pipeline,
     const cv::Size frameSize = backends_.left->size();
     const bool canProject = pipeline != nullptr;
     workingDistanceMm_ = config.pipeline.workingDistanceMm;
+    if (config.metrics.recordScans)
+        recordDir_ = (std::filesystem::path(config.metrics.stateDir) / "last-scan").string();
     if (backends_.calibrated)
         scanner_ = std::make_unique<structured_light::SkinScanner>(backends_.rig, plan_.layout(),
                                                                    config.structuredLight);
     scans_ = std::make_unique<ScanProcessor>(
         [this](const ScanImages& images) { return decodeScan(images); },
         static_cast<size_t>(plan_.patternCount()), frameSize);
-    scans_->onResult([this](uint32_t id, const Expected<std::string>& r, double ms) {
+    scans_->onResult([this](const ScanImages& images, const Expected<std::string>& r, double ms) {
+        const uint32_t id = images.scanId;
         metrics_.lastScanProcessingMs.store(ms, std::memory_order_relaxed);
         if (r) {
             metrics_.scansCompleted.fetch_add(1, std::memory_order_relaxed);
             spdlog::info("scan {}: {} in {:.0f} ms", id, *r, ms);
+            recordScan(images); // after the log line: the PNGs take a while
         } else {
             metrics_.scansFailed.fetch_add(1, std::memory_order_relaxed);
             spdlog::warn("scan {}: decoding failed, keeping the previous skin model: {}", id,
@@ -107,9 +114,10 @@ Runtime::Runtime(Backends backends, std::unique_ptr<OverlayPipeline> pipeline,
         "camera L", *backends_.left, leftRing_, metrics_.camera[0], frameSignal_, clock, timeout);
     rightCapture_ = std::make_unique<CaptureThread>(
         "camera R", *backends_.right, rightRing_, metrics_.camera[1], frameSignal_, clock, timeout);
-    worker_ = std::make_unique<Worker>(leftRing_, rightRing_, overlayRing_, std::move(pipeline),
-                                       plan_, frameSize, scans_.get(), timeline_, skin_, metrics_,
-                                       control_, frameSignal_, clock, workerSettings(config));
+    worker_ =
+        std::make_unique<Worker>(leftRing_, rightRing_, overlayRing_, std::move(pipeline), plan_,
+                                 frameSize, scans_.get(), timeline_, litTimeline_, skin_, metrics_,
+                                 control_, frameSignal_, clock, workerSettings(config));
     OutputDevices dev;
     dev.display = backends_.display.get();
     dev.cameras = {backends_.left.get(), backends_.right.get()};
@@ -117,12 +125,56 @@ Runtime::Runtime(Backends backends, std::unique_ptr<OverlayPipeline> pipeline,
     dev.gpio = backends_.gpio.get();
     dev.ledLine = backends_.ledLine;
     dev.triggerLine = backends_.triggerLine;
-    output_ = std::make_unique<OutputThread>(dev, overlayRing_, plan_, timeline_, control_,
-                                             metrics_, clock, outputSettings(config, canProject));
+    output_ =
+        std::make_unique<OutputThread>(dev, overlayRing_, plan_, timeline_, litTimeline_, control_,
+                                       metrics_, clock, outputSettings(config, canProject));
 }
 
 Runtime::~Runtime() {
     stop();
+}
+
+void Runtime::recordScan(const ScanImages& images) const {
+    if (recordDir_.empty())
+        return;
+    // Written beside the old one and swapped in, so that last-scan is always a whole capture.
+    namespace fs = std::filesystem;
+    const fs::path target(recordDir_);
+    const fs::path fresh = target.string() + ".new";
+    const fs::path old = target.string() + ".old";
+    std::error_code ec;
+    fs::remove_all(fresh, ec);
+    io::CaptureWriter w(fresh);
+    io::CalibFile calib;
+    calib.left = backends_.rig.left;
+    calib.right = backends_.rig.right;
+    calib.leftToRight = backends_.rig.leftToRight;
+    calib.projector = backends_.rig.projector;
+    calib.leftToProjector = backends_.rig.leftToProjector;
+    Status s = w.writeCalib(calib);
+    if (s)
+        s = w.writePatterns(plan_.layout());
+    for (int i = 0; s && i < plan_.patternCount() && !scans_->cancelled(); ++i) {
+        const auto id = plan_.layout().patternAt(i);
+        s = w.writeGray(io::View::Left, id, images.left[static_cast<size_t>(i)]);
+        if (s)
+            s = w.writeGray(io::View::Right, id, images.right[static_cast<size_t>(i)]);
+    }
+    if (!s || scans_->cancelled()) {
+        if (!s)
+            spdlog::warn("scan {}: not recorded: {}", images.scanId, s.error().message);
+        fs::remove_all(fresh, ec);
+        return;
+    }
+    fs::remove_all(old, ec);
+    fs::rename(target, old, ec);
+    ec.clear();
+    fs::rename(fresh, target, ec);
+    if (ec)
+        spdlog::warn("scan {}: not recorded: {}: {}", images.scanId, target.string(), ec.message());
+    else
+        spdlog::info("scan {}: recorded as {}", images.scanId, target.string());
+    fs::remove_all(old, ec);
 }
 
 Expected<std::string> Runtime::decodeScan(const ScanImages& images) {
@@ -148,8 +200,8 @@ Expected<std::string> Runtime::decodeScan(const ScanImages& images) {
                        "{:.0f} % of the projector, median depth {:.1f} mm; decode {:.0f} ms, "
                        "reconstruct {:.0f} ms",
                        rep.modelNodes, scanner_->cloud().points.size(),
-                       rep.reconstruction.leftDecoded, st.skinShare * 100.0,
-                       state->medianDepthMm, rep.decodeMs, rep.reconstructMs);
+                       rep.reconstruction.leftDecoded, st.skinShare * 100.0, state->medianDepthMm,
+                       rep.decodeMs, rep.reconstructMs);
 }
 
 void Runtime::start() {
@@ -171,6 +223,10 @@ void Runtime::stop() {
     leftCapture_->stop();
     rightCapture_->stop();
     worker_->stop();
+    if (!scans_->finish(std::chrono::milliseconds(1000))) {
+        abandoned_ = true;
+        spdlog::warn("stop: a skin scan is still being decoded; abandoned");
+    }
 }
 
 void Runtime::applyHot(const config::Config& config) {

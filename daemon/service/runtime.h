@@ -34,7 +34,11 @@ public:
     Runtime& operator=(const Runtime&) = delete;
 
     void start();
+    // Stops every thread; the projector is blanked and the LEDs switched off first. A skin scan
+    // still being decoded is given one second; after that it is abandoned and
+    // hasAbandonedWork() is true (the owner must then exit without destroying the runtime).
     void stop();
+    [[nodiscard]] bool hasAbandonedWork() const { return abandoned_; }
     void applyHot(const config::Config& config);
 
     [[nodiscard]] RuntimeMetrics& metrics() { return metrics_; }
@@ -51,6 +55,7 @@ public:
 
 private:
     Expected<std::string> decodeScan(const ScanImages& images);
+    void recordScan(const ScanImages& images) const;
     static OutputSettings outputSettings(const config::Config& c, bool calibrated);
     static WorkerSettings workerSettings(const config::Config& c);
 
@@ -62,10 +67,12 @@ private:
     std::atomic<uint32_t> frameSignal_{0};
     ScanPlan plan_;
     PatternTimeline timeline_;
+    PatternTimeline litTimeline_;
     SkinStore skin_;
     // Decodes completed scans (on the scan processor's thread); null without a calibration.
     std::unique_ptr<structured_light::SkinScanner> scanner_;
     double workingDistanceMm_ = 350.0;
+    std::string recordDir_; // where the last scan is kept as a capture; empty = not kept
     SpscRing<hal::FrameSlot> leftRing_, rightRing_;
     SpscRing<OverlayFrame> overlayRing_;
     std::unique_ptr<ScanProcessor> scans_;
@@ -74,6 +81,7 @@ private:
     std::unique_ptr<OutputThread> output_;
     hal::ExposureSettings nirExposure_;
     bool running_ = false;
+    bool abandoned_ = false;
 };
 
 } // namespace vl::service

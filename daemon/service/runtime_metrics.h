@@ -39,7 +39,9 @@ struct RuntimeMetrics {
     std::atomic<uint64_t> overlayRingFull{0};
     std::atomic<uint64_t> fallbackPlane{0}; // frames shown with the 2D plane overlay
     std::atomic<uint64_t> pipelineErrors{0};
-    std::atomic<uint64_t> scansCompleted{0};
+    std::atomic<uint64_t> nirFramesLitByProjector{0}; // free-running: dropped, overlay in them
+    std::atomic<uint64_t> scansAcquired{0};           // every pattern of both views in (worker)
+    std::atomic<uint64_t> scansCompleted{0}; // ... and decoded into a skin model (scan thread)
     std::atomic<uint64_t> scansAbandoned{0};
     std::atomic<uint64_t> scansFailed{0};
     std::atomic<double> lastScanAcquisitionMs{0.0};

@@ -3,6 +3,8 @@
 
 #include <chrono>
 #include <exception>
+#include <sys/resource.h>
+#include <unistd.h>
 
 namespace vl::service {
 
@@ -18,12 +20,22 @@ ScanProcessor::ScanProcessor(Work work, size_t patternCount, cv::Size frameSize)
 }
 
 ScanProcessor::~ScanProcessor() {
-    {
-        std::lock_guard lock(mutex_);
-        stop_ = true;
-    }
+    if (thread_.joinable() && finish(std::chrono::hours(1)))
+        return;
+}
+
+bool ScanProcessor::finish(std::chrono::milliseconds timeout) {
+    if (!thread_.joinable())
+        return true;
+    cancelled_ = true;
+    std::unique_lock lock(mutex_);
+    stop_ = true;
     cv_.notify_all();
+    if (!cv_.wait_for(lock, timeout, [this] { return exited_; }))
+        return false;
+    lock.unlock();
     thread_.join();
+    return true;
 }
 
 bool ScanProcessor::submit(ScanImages& images) {
@@ -39,12 +51,18 @@ bool ScanProcessor::submit(ScanImages& images) {
 }
 
 void ScanProcessor::run() {
+    // Decoding a scan takes a few hundred milliseconds of CPU: this thread yields to the
+    // frame threads (nice is per thread on Linux).
+    ::setpriority(PRIO_PROCESS, static_cast<id_t>(::gettid()), 10);
     for (;;) {
         {
             std::unique_lock lock(mutex_);
             cv_.wait(lock, [this] { return busy_ || stop_; });
-            if (stop_)
+            if (stop_) {
+                exited_ = true;
+                cv_.notify_all();
                 return;
+            }
         }
         const auto t0 = std::chrono::steady_clock::now();
         Expected<std::string> result = Error::failed("not run");
@@ -59,9 +77,14 @@ void ScanProcessor::run() {
             std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0)
                 .count();
         if (callback_)
-            callback_(job_.scanId, result, ms);
+            callback_(job_, result, ms);
         std::lock_guard lock(mutex_);
         busy_ = false;
+        if (stop_) {
+            exited_ = true;
+            cv_.notify_all();
+            return;
+        }
     }
 }
 

@@ -7,6 +7,8 @@
 // through a callback on this thread.
 #pragma once
 
+#include <atomic>
+#include <chrono>
 #include <condition_variable>
 #include <functional>
 #include <mutex>
@@ -30,20 +32,28 @@ public:
 
     // Takes the images (by swapping buffers with `images`); false if still busy.
     bool submit(ScanImages& images);
-    // Completed results: called on the processor's thread with (scanId, result, ms).
-    void onResult(std::function<void(uint32_t, const Expected<std::string>&, double)> callback) {
-        callback_ = std::move(callback);
-    }
+    // Asks the work to stop and waits for the thread to end, at most `timeout`. False if it
+    // is still busy then (a decode cannot be interrupted): the processor, and everything the
+    // work uses, must then be left alone until the process exits.
+    bool finish(std::chrono::milliseconds timeout);
+    // For long work (writing a recording): whether to give up early.
+    [[nodiscard]] bool cancelled() const { return cancelled_.load(std::memory_order_relaxed); }
+    // Completed results: called on the processor's thread with the scan's images (valid during
+    // the call), the result and the time it took.
+    using Callback = std::function<void(const ScanImages&, const Expected<std::string>&, double)>;
+    void onResult(Callback callback) { callback_ = std::move(callback); }
 
 private:
     void run();
     Work work_;
-    std::function<void(uint32_t, const Expected<std::string>&, double)> callback_;
+    Callback callback_;
     ScanImages job_;
     std::mutex mutex_;
     std::condition_variable cv_;
     bool busy_ = false;
     bool stop_ = false;
+    bool exited_ = false;
+    std::atomic<bool> cancelled_{false};
     std::thread thread_;
 };
 

@@ -1,6 +1,7 @@
 // service.cpp
 #include "daemon/service/service.h"
 
+#include <cstdlib>
 #include <filesystem>
 #include <poll.h>
 #include <signal.h>
@@ -198,6 +199,13 @@ int Service::run() {
         runtime_->stop(); // blanks the projector and switches the LEDs off
         spdlog::info("{}", MetricsReporter::logLine(s));
         writeStatus(s);
+        if (runtime_->hasAbandonedWork()) {
+            // A decode is still running on the runtime's memory: leave without destroying it
+            // (everything on disk is complete, files are written atomically).
+            spdlog::info("veinlightd stopped");
+            logging::shutDown();
+            std::_Exit(0);
+        }
         runtime_.reset();
     }
     spdlog::info("veinlightd stopped");

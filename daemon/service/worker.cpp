@@ -9,9 +9,10 @@ namespace vl::service {
 
 Worker::Worker(FrameRing& left, FrameRing& right, OverlayRing& overlays,
                std::unique_ptr<OverlayPipeline> pipeline, const ScanPlan& plan, cv::Size frameSize,
-               ScanProcessor* scans, const PatternTimeline& timeline, const SkinStore& skin,
-               RuntimeMetrics& metrics, ControlState& control, std::atomic<uint32_t>& frameSignal,
-               hal::Clock& clock, const WorkerSettings& settings)
+               ScanProcessor* scans, const PatternTimeline& timeline,
+               const PatternTimeline& litTimeline, const SkinStore& skin, RuntimeMetrics& metrics,
+               ControlState& control, std::atomic<uint32_t>& frameSignal, hal::Clock& clock,
+               const WorkerSettings& settings)
     : left_(left)
     , right_(right)
     , overlays_(overlays)
@@ -19,6 +20,7 @@ Worker::Worker(FrameRing& left, FrameRing& right, OverlayRing& overlays,
     , scan_(plan, frameSize, settings.motionThresholdPx)
     , scans_(scans)
     , timeline_(timeline)
+    , lit_(litTimeline)
     , skin_(skin)
     , sinceScan_(frameSize)
     , metrics_(metrics)
@@ -99,8 +101,14 @@ void Worker::handleFreeRunning(const hal::FrameSlot& l, const hal::FrameSlot& r)
         return f.meta.timestampNs + int64_t{f.meta.exposureUs} * hal::kNsPerUs + readout;
     };
     if (control_.mode.load(std::memory_order_relaxed) != Mode::Scan) {
-        if (l.meta.timestampNs >= control_.nirValidFromNs.load(std::memory_order_relaxed))
-            handleNir(l, r);
+        if (l.meta.timestampNs < control_.nirValidFromNs.load(std::memory_order_relaxed))
+            return; // exposed while the LEDs were switching
+        if (lit_.overlaps(l.meta.timestampNs, end(l)) ||
+            lit_.overlaps(r.meta.timestampNs, end(r))) {
+            metrics_.nirFramesLitByProjector.fetch_add(1, std::memory_order_relaxed);
+            return; // the projector's overlay reached this exposure: never analyse it
+        }
+        handleNir(l, r);
         return;
     }
     const auto ml = timeline_.lookup(l.meta.timestampNs, end(l));
@@ -160,6 +168,7 @@ void Worker::handleNir(const hal::FrameSlot& left, const hal::FrameSlot& right) 
     const double budget = budgetMs_.load(std::memory_order_relaxed);
     OverlayContext context;
     context.budgetMs = budget - static_cast<double>(clock_.nowNs() - t0) * 1e-6;
+    context.captureNs = left.meta.timestampNs;
     context.skin = skin.get();
     context.skinMatchesHand = skin && skinMatches_;
     auto r = pipeline_->process(left.image, right.image, context, out->image);
@@ -198,7 +207,9 @@ void Worker::handleScanFrame(const hal::TriggerTag& tag, const hal::FrameSlot& l
         metrics_.lastScanAcquisitionMs.store(
             static_cast<double>(images.lastFrameNs - images.firstFrameNs) * 1e-6,
             std::memory_order_relaxed);
-        if (!scans_ || !scans_->submit(images)) {
+        if (scans_ && scans_->submit(images)) {
+            metrics_.scansAcquired.fetch_add(1, std::memory_order_relaxed);
+        } else {
             outcome = kScanFailed;
             metrics_.scansFailed.fetch_add(1, std::memory_order_relaxed);
             spdlog::warn("scan {}: acquired but {}", tag.scan,

@@ -40,9 +40,10 @@ public:
 
     Worker(FrameRing& left, FrameRing& right, OverlayRing& overlays,
            std::unique_ptr<OverlayPipeline> pipeline, const ScanPlan& plan, cv::Size frameSize,
-           ScanProcessor* scans, const PatternTimeline& timeline, const SkinStore& skin,
-           RuntimeMetrics& metrics, ControlState& control, std::atomic<uint32_t>& frameSignal,
-           hal::Clock& clock, const WorkerSettings& settings);
+           ScanProcessor* scans, const PatternTimeline& timeline,
+           const PatternTimeline& litTimeline, const SkinStore& skin, RuntimeMetrics& metrics,
+           ControlState& control, std::atomic<uint32_t>& frameSignal, hal::Clock& clock,
+           const WorkerSettings& settings);
     ~Worker();
     Worker(const Worker&) = delete;
     Worker& operator=(const Worker&) = delete;
@@ -65,6 +66,7 @@ private:
     ScanCollector scan_;
     ScanProcessor* scans_;
     const PatternTimeline& timeline_;
+    const PatternTimeline& lit_;
     const SkinStore& skin_;
     // Whether the hand is still where the newest skin scan saw it: the first NIR frame after
     // the scan is the reference; a shift beyond kSkinMotionPx (or an unmeasurable frame) makes

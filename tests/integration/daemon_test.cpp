@@ -11,6 +11,7 @@
 #include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
 
+#include "hal/io/capture_dir.h"
 #include "tests/support/notify_socket.h"
 #include "tests/support/process.h"
 #include "tests/support/test_support.h"
@@ -67,6 +68,10 @@ TEST(Daemon, RunsOnTheSimulatedRigReloadsAndStopsCleanly) {
     ASSERT_TRUE(
         waitFor([&] { return readFile(log).find("scan 1: skin model") != std::string::npos; }, 60s))
         << "no skin scan in the idle window; log:\n" << readFile(log);
+
+    // The scan is kept as a capture directory (written at low priority after decoding).
+    ASSERT_TRUE(
+        waitFor([&] { return readFile(log).find("scan 1: recorded") != std::string::npos; }, 60s));
 
     // A good reload (a hot key) and a bad one (an unknown section).
     {
@@ -130,6 +135,11 @@ TEST(Daemon, RunsOnTheSimulatedRigReloadsAndStopsCleanly) {
     EXPECT_LT(ledsOff, scanEnd);
     EXPECT_NE(text.find("NIR LEDs on", scanEnd), std::string::npos);
     EXPECT_TRUE(fs::exists(dir / "state" / "status.json"));
+    // The scan was kept as a capture directory of the spec's format.
+    auto capture = io::openCapture(dir / "state" / "last-scan");
+    ASSERT_TRUE(capture.ok()) << capture.error().message;
+    EXPECT_TRUE(capture->gray.has_value());
+    EXPECT_EQ(capture->grayViews.size(), 2u);
 }
 
 TEST(Daemon, CheckConfigReportsLineAndExitsNonZero) {

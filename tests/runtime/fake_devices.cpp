@@ -102,9 +102,14 @@ std::vector<Flip> RecordingDisplay::flips() const {
     return flips_;
 }
 
-Expected<service::OverlayResult> FixedOverlayPipeline::process(const cv::Mat&, const cv::Mat&,
-                                                               const service::OverlayContext&,
-                                                               cv::Mat& frame) {
+Expected<service::OverlayResult>
+FixedOverlayPipeline::process(const cv::Mat&, const cv::Mat&,
+                              const service::OverlayContext& context, cv::Mat& frame) {
+    {
+        std::lock_guard lock(mutex_);
+        if (processed_.size() < processed_.capacity())
+            processed_.push_back(context.captureNs);
+    }
     // By hand: cv::Mat::setTo allocates a scalar buffer on every call.
     for (int y = 0; y < frame.rows; ++y) {
         auto* row = frame.ptr<cv::Vec3b>(y);

@@ -76,10 +76,20 @@ private:
 
 class FixedOverlayPipeline final : public service::OverlayPipeline {
 public:
+    FixedOverlayPipeline() { processed_.reserve(100000); }
+    // Exposure starts of the pairs it was given.
+    std::vector<int64_t> processed() const {
+        std::lock_guard lock(mutex_);
+        return processed_;
+    }
     [[nodiscard]] const char* name() const override { return "fixed"; }
     Expected<service::OverlayResult> process(const cv::Mat&, const cv::Mat&,
                                              const service::OverlayContext&,
                                              cv::Mat& frame) override;
+
+private:
+    mutable std::mutex mutex_;
+    std::vector<int64_t> processed_;
 };
 
 } // namespace vl::test

@@ -96,31 +96,40 @@ TEST(FreeRunning, ProjectorStaysDarkDuringEveryExposureAndScansStillWork) {
     b.display = std::move(d);
     b.calibrated = true;
     b.scanLayout = structured_light::GrayCodeLayout(proj, 8);
-    service::Runtime rt(std::move(b), std::make_unique<FixedOverlayPipeline>(), c, clock);
+    auto pipeline = std::make_unique<FixedOverlayPipeline>();
+    FixedOverlayPipeline* fixed = pipeline.get();
+    service::Runtime rt(std::move(b), std::move(pipeline), c, clock);
     rt.start();
-    for (int i = 0; i < 120 && rt.metrics().scansCompleted.load() == 0; ++i)
+    for (int i = 0; i < 120 && rt.metrics().scansAcquired.load() == 0; ++i)
         std::this_thread::sleep_for(50ms);
-    std::this_thread::sleep_for(500ms);
+    std::this_thread::sleep_for(800ms);
     rt.stop();
 
     EXPECT_GT(rt.metrics().overlaysShown.load(), 5u) << "the overlay still gets refreshes";
-    EXPECT_EQ(rt.metrics().scansCompleted.load(), 1u) << "scan frames found their patterns";
+    EXPECT_EQ(rt.metrics().scansAcquired.load(), 1u) << "scan frames found their patterns";
 
-    // No lit refresh [vblank, next vblank) overlaps an exposure window of the left camera
-    // outside the scan (in the scan the projector is meant to light the exposures).
+    // No frame the pipeline analysed was exposed while the overlay was on screen. The exposure
+    // prediction keeps nearly every exposure dark; a frame it misses (a late thread on a busy
+    // machine) is caught by the worker against the record of lit refreshes and dropped.
     const auto flips = display->flips();
     const auto windows = left->windows();
-    int overlays = 0;
+    const auto processed = fixed->processed();
+    int overlays = 0, predictionMisses = 0;
     for (size_t i = 0; i + 1 < flips.size(); ++i) {
         if (!flips[i].overlay)
             continue;
         ++overlays;
         const int64_t a = flips[i].vblankNs, z = flips[i + 1].vblankNs;
-        for (const auto& [s, e] : windows)
-            EXPECT_FALSE(s < z && e > a) << "an overlay refresh [" << a << ", " << z
-                                         << ") overlaps the exposure [" << s << ", " << e << ")";
+        for (const auto& [s, e] : windows) {
+            if (!(s < z && e > a))
+                continue;
+            ++predictionMisses;
+            EXPECT_EQ(std::count(processed.begin(), processed.end(), s), 0)
+                << "the pipeline analysed a frame lit by the overlay [" << a << ", " << z << ")";
+        }
     }
     EXPECT_GT(overlays, 0);
+    EXPECT_LE(predictionMisses, 1 + overlays / 10) << "the prediction should rarely miss";
 }
 
 } // namespace

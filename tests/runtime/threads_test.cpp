@@ -57,13 +57,13 @@ TEST_F(ThreadsTest, StillHandIsScannedWithLedsOffAndEveryPatternTagged) {
     c.schedule.scanOnStart = true;
     Harness h = makeHarness(c, clock);
     h.runtime->start();
-    for (int i = 0; i < 60 && h.runtime->metrics().scansCompleted.load() == 0; ++i)
+    for (int i = 0; i < 60 && h.runtime->metrics().scansAcquired.load() == 0; ++i)
         std::this_thread::sleep_for(50ms);
     std::this_thread::sleep_for(300ms); // back in NIR
     h.runtime->stop();
 
     const auto& m = h.runtime->metrics();
-    ASSERT_EQ(m.scansCompleted.load(), 1u);
+    ASSERT_EQ(m.scansAcquired.load(), 1u);
     const service::ScanPlan plan(h.runtime->backends().scanLayout);
     EXPECT_EQ(m.patternsShown.load(), plan.steps().size());
 
