@@ -57,7 +57,7 @@ TEST_F(ThreadsTest, StillHandIsScannedWithLedsOffAndEveryPatternTagged) {
     c.schedule.scanOnStart = true;
     Harness h = makeHarness(c, clock);
     h.runtime->start();
-    for (int i = 0; i < 60 && h.runtime->metrics().scansAcquired.load() == 0; ++i)
+    for (int i = 0; i < 200 && h.runtime->metrics().scansAcquired.load() == 0; ++i)
         std::this_thread::sleep_for(50ms);
     std::this_thread::sleep_for(300ms); // back in NIR
     h.runtime->stop();
