@@ -47,15 +47,73 @@ struct Xorshift {
     }
 };
 
-inline float bilinear(const cv::Mat& m, float x, float y) {
-    const int w = m.cols, h = m.rows;
-    x = std::clamp(x, 0.0f, static_cast<float>(w - 1));
-    y = std::clamp(y, 0.0f, static_cast<float>(h - 1));
-    const int ix = std::min(static_cast<int>(x), w - 2), iy = std::min(static_cast<int>(y), h - 2);
+// A CV_32F image as a pointer and a stride: the per-pixel lookups below stay free of
+// cv::Mat's bookkeeping.
+struct FloatImage {
+    const float* data;
+    int w, h;
+    size_t stride; // floats per row
+    explicit FloatImage(const cv::Mat& m)
+        : data(m.ptr<float>(0))
+        , w(m.cols)
+        , h(m.rows)
+        , stride(m.step1()) {}
+};
+
+inline float bilinear(const FloatImage& m, float x, float y) {
+    x = std::clamp(x, 0.0f, static_cast<float>(m.w - 1));
+    y = std::clamp(y, 0.0f, static_cast<float>(m.h - 1));
+    const int ix = std::min(static_cast<int>(x), m.w - 2),
+              iy = std::min(static_cast<int>(y), m.h - 2);
     const float fx = x - static_cast<float>(ix), fy = y - static_cast<float>(iy);
-    const float* r0 = m.ptr<float>(iy) + ix;
-    const float* r1 = m.ptr<float>(iy + 1) + ix;
+    const float* r0 = m.data + static_cast<size_t>(iy) * m.stride + static_cast<size_t>(ix);
+    const float* r1 = r0 + m.stride;
     return (1 - fy) * ((1 - fx) * r0[0] + fx * r0[1]) + fy * ((1 - fx) * r1[0] + fx * r1[1]);
+}
+
+// Separable Gaussian passes with the radius a template parameter, so that the inner loops unroll
+// and vectorise.
+template <int R>
+void blurRow(const float* s, float* o, int w, const float* k) {
+    const int interiorEnd = std::max(R, w - R);
+    for (int x = 0; x < std::min(R, w); ++x) {
+        float acc = 0;
+        for (int j = -R; j <= R; ++j)
+            acc += k[j + R] * s[std::clamp(x + j, 0, w - 1)];
+        o[x] = acc;
+    }
+    for (int x = R; x < interiorEnd; ++x) {
+        float acc = 0;
+        for (int j = -R; j <= R; ++j)
+            acc += k[j + R] * s[x + j];
+        o[x] = acc;
+    }
+    for (int x = std::max(interiorEnd, R); x < w; ++x) {
+        float acc = 0;
+        for (int j = -R; j <= R; ++j)
+            acc += k[j + R] * s[std::clamp(x + j, 0, w - 1)];
+        o[x] = acc;
+    }
+}
+
+template <int R>
+void blurImage(cv::Mat& image, cv::Mat& tmp, const float* k) {
+    const int w = image.cols, h = image.rows;
+    for (int y = 0; y < h; ++y)
+        blurRow<R>(image.ptr<float>(y), tmp.ptr<float>(y), w, k);
+    // Vertical: one pass per output row over the 2R+1 input rows (the tap loop unrolls).
+    const float* rows[2 * R + 1];
+    for (int y = 0; y < h; ++y) {
+        for (int j = 0; j <= 2 * R; ++j)
+            rows[j] = tmp.ptr<float>(std::clamp(y - R + j, 0, h - 1));
+        float* o = image.ptr<float>(y);
+        for (int x = 0; x < w; ++x) {
+            float acc = 0;
+            for (int j = 0; j <= 2 * R; ++j)
+                acc += k[j] * rows[j][x];
+            o[x] = acc;
+        }
+    }
 }
 
 } // namespace
@@ -84,6 +142,7 @@ FrameComposer::FrameComposer(cv::Size cameraSize, cv::Size projectorSize)
     projTmp_.create(proj_, CV_32F);
     scatter_.create((proj_.height + 1) / 2, (proj_.width + 1) / 2, CV_32F);
     scatterTmp_.create(scatter_.size(), CV_32F);
+    noise_.resize(static_cast<size_t>(cam_.width) + 5);
     (void)normalTable(); // build the table now, not in the first frame
 }
 
@@ -101,13 +160,50 @@ void FrameComposer::baseLight(const ViewMaps& maps, double ledFraction,
         }
         return;
     }
+    // Moved hand: combine the rest maps first (one pass), then warp that once.
+    for (int y = 0; y < cam_.height; ++y) {
+        const float* n = maps.nir.ptr<float>(y);
+        const float* a = maps.ambient.ptr<float>(y);
+        float* t = tmp_.ptr<float>(y);
+        for (int x = 0; x < cam_.width; ++x)
+            t[x] = led * n[x] + amb * a[x];
+    }
+    const FloatImage rest(tmp_);
     const cv::Matx33d& H = *request.warp;
+    // The exact projective position every 16 pixels, linear in between: a hand's motion
+    // homography is nearly affine, the error is far below a thousandth of a pixel.
+    constexpr int kBlock = 16;
+    const float maxX = static_cast<float>(cam_.width - 2),
+                maxY = static_cast<float>(cam_.height - 2);
     for (int y = 0; y < cam_.height; ++y) {
         float* r = radiance_.ptr<float>(y);
-        double X = H(0, 1) * y + H(0, 2), Y = H(1, 1) * y + H(1, 2), W = H(2, 1) * y + H(2, 2);
-        for (int x = 0; x < cam_.width; ++x, X += H(0, 0), Y += H(1, 0), W += H(2, 0)) {
-            const auto sx = static_cast<float>(X / W), sy = static_cast<float>(Y / W);
-            r[x] = led * bilinear(maps.nir, sx, sy) + amb * bilinear(maps.ambient, sx, sy);
+        for (int x0 = 0; x0 < cam_.width; x0 += kBlock) {
+            const int x1 = std::min(x0 + kBlock, cam_.width);
+            auto at = [&](int x) {
+                const double w = H(2, 0) * x + H(2, 1) * y + H(2, 2);
+                return cv::Point2f(static_cast<float>((H(0, 0) * x + H(0, 1) * y + H(0, 2)) / w),
+                                   static_cast<float>((H(1, 0) * x + H(1, 1) * y + H(1, 2)) / w));
+            };
+            const cv::Point2f a = at(x0), b = at(x1);
+            const float dx = (b.x - a.x) / static_cast<float>(x1 - x0);
+            const float dy = (b.y - a.y) / static_cast<float>(x1 - x0);
+            const bool inside = std::min(a.x, b.x) >= 0 && std::max(a.x, b.x) < maxX &&
+                                std::min(a.y, b.y) >= 0 && std::max(a.y, b.y) < maxY;
+            for (int x = x0; x < x1; ++x) {
+                const float sx = a.x + dx * static_cast<float>(x - x0);
+                const float sy = a.y + dy * static_cast<float>(x - x0);
+                if (!inside) {
+                    r[x] = bilinear(rest, sx, sy);
+                    continue;
+                }
+                const int ix = static_cast<int>(sx), iy = static_cast<int>(sy);
+                const float fx = sx - static_cast<float>(ix), fy = sy - static_cast<float>(iy);
+                const float* p =
+                    rest.data + static_cast<size_t>(iy) * rest.stride + static_cast<size_t>(ix);
+                const float top = p[0] + fx * (p[1] - p[0]);
+                const float bottom = p[rest.stride] + fx * (p[rest.stride + 1] - p[rest.stride]);
+                r[x] = top + fy * (bottom - top);
+            }
         }
     }
 }
@@ -177,51 +273,62 @@ bool FrameComposer::projectorLight(const ProjectorOptics& p, const Illumination&
 }
 
 void FrameComposer::addProjector(const ViewMaps& maps) {
+    const float* direct = projector_.ptr<float>(0);
+    const float* scattered = scatter_.ptr<float>(0);
+    const int dw = projector_.cols, sw = scatter_.cols; // both continuous
+    constexpr float kFrac = 1.0f / 65535;
     for (int y = 0; y < cam_.height; ++y) {
         const float* g = maps.projGain.ptr<float>(y);
-        const float* u = maps.projU.ptr<float>(y);
-        const float* v = maps.projV.ptr<float>(y);
         const float* sg = maps.projScatterGain.ptr<float>(y);
+        const int* dt = maps.projTap.ptr<int>(y);
+        const uint16_t* df = maps.projFrac.ptr<uint16_t>(y);
+        const int* st = maps.scatterTap.ptr<int>(y);
+        const uint16_t* sf = maps.scatterFrac.ptr<uint16_t>(y);
         float* r = radiance_.ptr<float>(y);
         for (int x = 0; x < cam_.width; ++x) {
-            if (g[x] > 0)
-                r[x] += g[x] * bilinear(projector_, u[x], v[x]);
-            if (sg[x] > 0)
-                r[x] += sg[x] * bilinear(scatter_, 0.5f * (u[x] - 0.5f), 0.5f * (v[x] - 0.5f));
+            if (dt[x] < 0)
+                continue;
+            float add = 0;
+            if (g[x] > 0) {
+                const float* p = direct + dt[x];
+                const float fx = kFrac * df[2 * x], fy = kFrac * df[2 * x + 1];
+                const float top = p[0] + fx * (p[1] - p[0]);
+                const float bottom = p[dw] + fx * (p[dw + 1] - p[dw]);
+                add += g[x] * (top + fy * (bottom - top));
+            }
+            if (sg[x] > 0) {
+                const float* p = scattered + st[x];
+                const float fx = kFrac * sf[2 * x], fy = kFrac * sf[2 * x + 1];
+                const float top = p[0] + fx * (p[1] - p[0]);
+                const float bottom = p[sw] + fx * (p[sw + 1] - p[sw]);
+                add += sg[x] * (top + fy * (bottom - top));
+            }
+            r[x] += add;
         }
     }
 }
 
 void FrameComposer::blur(cv::Mat& image, cv::Mat& tmp, const Kernel& k) {
-    if (k.radius == 0)
+    const float* w = k.w.data();
+    switch (k.radius) {
+    case 0:
         return;
-    const int w = image.cols, h = image.rows, r = k.radius;
-    for (int y = 0; y < h; ++y) {
-        const float* s = image.ptr<float>(y);
-        float* o = tmp.ptr<float>(y);
-        for (int x = 0; x < w; ++x) {
-            float acc = 0;
-            if (x >= r && x + r < w) {
-                for (int j = -r; j <= r; ++j)
-                    acc += k.w[static_cast<size_t>(j + r)] * s[x + j];
-            } else {
-                for (int j = -r; j <= r; ++j)
-                    acc += k.w[static_cast<size_t>(j + r)] * s[std::clamp(x + j, 0, w - 1)];
-            }
-            o[x] = acc;
-        }
-    }
-    for (int y = 0; y < h; ++y) {
-        float* o = image.ptr<float>(y);
-        const float* rows[17];
-        for (int j = -r; j <= r; ++j)
-            rows[j + r] = tmp.ptr<float>(std::clamp(y + j, 0, h - 1));
-        for (int x = 0; x < w; ++x) {
-            float acc = 0;
-            for (int j = 0; j <= 2 * r; ++j)
-                acc += k.w[static_cast<size_t>(j)] * rows[j][x];
-            o[x] = acc;
-        }
+    case 1:
+        return blurImage<1>(image, tmp, w);
+    case 2:
+        return blurImage<2>(image, tmp, w);
+    case 3:
+        return blurImage<3>(image, tmp, w);
+    case 4:
+        return blurImage<4>(image, tmp, w);
+    case 5:
+        return blurImage<5>(image, tmp, w);
+    case 6:
+        return blurImage<6>(image, tmp, w);
+    case 7:
+        return blurImage<7>(image, tmp, w);
+    default:
+        return blurImage<8>(image, tmp, w);
     }
 }
 
@@ -242,26 +349,26 @@ void FrameComposer::toSensor(const ViewMaps& maps, const SensorParams& s,
         if (!request.noise) {
             for (int x = 0; x < cam_.width; ++x) {
                 const float v = black + scale * r[x] + off[x];
-                o[x] = static_cast<uint8_t>(std::clamp(std::lround(v), 0L, 255L));
+                o[x] = static_cast<uint8_t>(std::clamp(v, 0.0f, 255.0f) + 0.5f);
             }
             continue;
         }
         const float rowOffset =
             static_cast<float>(s.rowNoiseDn * request.gain) * table[rng.next() >> 52];
-        uint64_t bits = 0;
-        int left = 0;
+        // Standard normal samples for the row first (the serial part: the generator), then the
+        // arithmetic in a loop the compiler vectorises.
+        float* z = noise_.data();
+        for (int x = 0; x < cam_.width; x += 5) {
+            uint64_t bits = rng.next();
+            for (int k = 0; k < 5; ++k, bits >>= 12)
+                z[x + k] = table[bits & 4095]; // noise_ has 5 spare entries for the tail
+        }
+        const float base = black + rowOffset;
         for (int x = 0; x < cam_.width; ++x) {
-            if (left == 0) {
-                bits = rng.next();
-                left = 5;
-            }
-            const float z = table[bits & 4095];
-            bits >>= 12;
-            --left;
             const float signal = std::max(0.0f, scale * r[x]);
-            const float v =
-                black + signal + std::sqrt(signal * shot + read2) * z + off[x] + rowOffset;
-            o[x] = static_cast<uint8_t>(std::clamp(std::lround(v), 0L, 255L));
+            const float v = base + signal + std::sqrt(signal * shot + read2) * z[x] + off[x];
+            // Round half up (v >= 0 after the clamp, so truncating v + 0.5 rounds).
+            o[x] = static_cast<uint8_t>(std::clamp(v, 0.0f, 255.0f) + 0.5f);
         }
     }
 }

@@ -11,6 +11,7 @@
 
 #include <array>
 #include <cstdint>
+#include <vector>
 
 #include <opencv2/core.hpp>
 
@@ -59,6 +60,7 @@ private:
     cv::Mat projector_, projTmp_;  // projector size, CV_32F
     cv::Mat scatter_, scatterTmp_; // half projector size: light scattered under the skin
     Kernel lens_, defocus_, scatterKernel_;
+    std::vector<float> noise_;    // one row of standard normal samples
     double uniformProjector_ = 0; // projector level when every frame was dark
 };
 

@@ -1,8 +1,10 @@
 // live_sim_rig.cpp
 #include "hal/sim/live_sim_rig.h"
 
+#include <algorithm>
 #include <bit>
 #include <cmath>
+#include <utility>
 
 namespace vl::sim {
 
@@ -10,38 +12,34 @@ using geometry::RigidTransform;
 
 namespace {
 
-// Least-squares plane through the skin points a camera sees (every 8th pixel).
-void fitPlane(const ViewMaps& maps, const ViewRays& rays, cv::Vec3d& normal, double& d) {
-    cv::Matx33d scatter = cv::Matx33d::zeros();
-    cv::Vec3d mean(0, 0, 0);
-    std::vector<cv::Vec3d> pts;
-    for (int y = 0; y < maps.size.height; y += 8)
-        for (int x = 0; x < maps.size.width; x += 8) {
-            if (maps.handMask.at<uint8_t>(y, x) == 0)
-                continue;
-            const cv::Vec2d n = rays.at(x, y);
-            const cv::Vec3d dir = cv::normalize(cv::Vec3d(n[0], n[1], 1.0));
-            pts.push_back(static_cast<double>(maps.range.at<float>(y, x)) * dir);
+// Solves the 8x8 system A x = b in place (Gaussian elimination with partial pivoting); false if
+// singular. Written out because cv::solve may allocate, and this runs every moving frame.
+bool solve8(double A[8][8], double b[8]) {
+    for (int c = 0; c < 8; ++c) {
+        int pivot = c;
+        for (int r = c + 1; r < 8; ++r)
+            if (std::abs(A[r][c]) > std::abs(A[pivot][c]))
+                pivot = r;
+        if (std::abs(A[pivot][c]) < 1e-12)
+            return false;
+        if (pivot != c) {
+            for (int k = 0; k < 8; ++k)
+                std::swap(A[c][k], A[pivot][k]);
+            std::swap(b[c], b[pivot]);
         }
-    if (pts.size() < 3) {
-        normal = {0, 0, 1};
-        d = 350;
-        return;
+        for (int r = c + 1; r < 8; ++r) {
+            const double f = A[r][c] / A[c][c];
+            for (int k = c; k < 8; ++k)
+                A[r][k] -= f * A[c][k];
+            b[r] -= f * b[c];
+        }
     }
-    for (const cv::Vec3d& p : pts)
-        mean += p;
-    mean /= static_cast<double>(pts.size());
-    for (const cv::Vec3d& p : pts) {
-        const cv::Vec3d q = p - mean;
-        scatter += q * q.t();
+    for (int c = 7; c >= 0; --c) {
+        for (int k = c + 1; k < 8; ++k)
+            b[c] -= A[c][k] * b[k];
+        b[c] /= A[c][c];
     }
-    cv::Matx31d w;
-    cv::Matx33d u, vt;
-    cv::SVD::compute(scatter, w, u, vt);
-    normal = cv::Vec3d(vt(2, 0), vt(2, 1), vt(2, 2));
-    if (normal[2] < 0)
-        normal = -normal;
-    d = normal.dot(mean);
+    return true;
 }
 
 } // namespace
@@ -79,14 +77,24 @@ Expected<std::unique_ptr<LiveSimRig>> LiveSimRig::make(const SimRigOptions& opti
         req.groundTruth = true; // the hand mask and range, for the motion plane
         req.projectorRange = &pmaps.range;
         v.maps = computeViewMaps(s, vp, rays, s.objectToWorld, req);
-        fitPlane(v.maps, rays, v.planeNormal, v.planeD);
+        // Anchors for the motion homography: skin pixels on a coarse grid.
+        const int step = std::max(8, s.options.cameraSize.width / 40);
+        for (int y = step / 2; y < v.maps.size.height; y += step)
+            for (int x = step / 2; x < v.maps.size.width; x += step) {
+                if (v.maps.handMask.at<uint8_t>(y, x) == 0)
+                    continue;
+                const cv::Vec2d n = rays.at(x, y);
+                const cv::Vec3d dir = cv::normalize(cv::Vec3d(n[0], n[1], 1.0));
+                const cv::Vec3d inCamera = static_cast<double>(v.maps.range.at<float>(y, x)) * dir;
+                v.anchors.push_back(vp.worldToView.inverse().apply(inCamera));
+                v.anchorPixels.emplace_back(x, y);
+            }
         // Ground-truth maps are not needed while rendering.
         for (cv::Mat* m : {&v.maps.handMask, &v.maps.veinMask, &v.maps.veinTubeMask,
                            &v.maps.transmission, &v.maps.projLit, &v.maps.range})
             m->release();
         v.composer = std::make_unique<FrameComposer>(s.options.cameraSize, s.options.projectorSize);
-        v.K = vp.model.K;
-        v.Kinv = vp.model.K.inv();
+        v.model = vp.model;
         v.worldToCamera = vp.worldToView;
     }
     return rig;
@@ -98,16 +106,31 @@ RigidTransform LiveSimRig::handPose(double t) const {
 
 cv::Matx33d LiveSimRig::motionWarp(io::View view, double t) const {
     const PerView& v = views_[view == io::View::Left ? 0 : 1];
-    // Motion in this camera's frame: X_now = Rc X_rest + tc.
-    const RigidTransform world = handPose(t).after(scene_.objectToWorld.inverse());
-    const RigidTransform cam = v.worldToCamera.after(world).after(v.worldToCamera.inverse());
-    // Points of the plane n.X = d move by the homography Rc + tc n^T / d (normalised
-    // coordinates); render() needs the inverse, from this frame's pixel to the rest pixel.
-    const cv::Matx33d Hn =
-        cam.R + cv::Matx31d(cam.t) *
-                    cv::Matx13d(v.planeNormal[0], v.planeNormal[1], v.planeNormal[2]) *
-                    (1.0 / v.planeD);
-    return v.K * Hn.inv() * v.Kinv;
+    const RigidTransform motion = handPose(t).after(scene_.objectToWorld.inverse());
+    // Least-squares homography from where the anchors are now to where they were (pixels,
+    // centred and scaled for conditioning): h33 = 1, two equations per anchor.
+    const double c = 0.5 * v.model.size.width, k = 2.0 / v.model.size.width;
+    double A[8][8] = {}, b[8] = {};
+    for (size_t i = 0; i < v.anchors.size(); ++i) {
+        const cv::Point2d now = v.model.project(v.worldToCamera.apply(motion.apply(v.anchors[i])));
+        const double x = (now.x - c) * k, y = (now.y - c) * k;
+        const double u = (v.anchorPixels[i].x - c) * k, w = (v.anchorPixels[i].y - c) * k;
+        const double rows[2][9] = {{x, y, 1, 0, 0, 0, -x * u, -y * u, u},
+                                   {0, 0, 0, x, y, 1, -x * w, -y * w, w}};
+        for (const auto& r : rows)
+            for (int a = 0; a < 8; ++a) {
+                for (int e = 0; e < 8; ++e)
+                    A[a][e] += r[a] * r[e];
+                b[a] += r[a] * r[8];
+            }
+    }
+    if (v.anchors.size() < 8 || !solve8(A, b))
+        return cv::Matx33d::eye();
+    const cv::Matx33d Hn(b[0], b[1], b[2], b[3], b[4], b[5], b[6], b[7], 1);
+    // Undo the normalisation: pixel -> normalised -> homography -> pixel.
+    const cv::Matx33d N(k, 0, -c * k, 0, k, -c * k, 0, 0, 1);
+    const cv::Matx33d Ninv(1 / k, 0, c, 0, 1 / k, c, 0, 0, 1);
+    return Ninv * Hn * N;
 }
 
 void LiveSimRig::render(io::View view, double tSeconds, double exposureS, double gain,

@@ -3,14 +3,15 @@
 // Construction draws the hand scene of the seed (the same scene as `veinlight simulate --kind
 // hand --seed N`) and precomputes, per camera, the light maps of the hand at rest (and the
 // projector's shadow map); render() then only combines them (frame_composer.h). When the motion
-// script has the hand displaced, the LED and room light are warped by the homography the hand's
-// mean plane induces in that camera (an approximation: exact for a plane without lens
-// distortion; the projector's light keeps the rest mapping). Offline sequences
-// (capture_renderer.h) re-render each pose exactly instead.
+// script has the hand displaced, the LED and room light are warped by a homography: the one that
+// best maps where ~500 skin points seen by that camera are now to where they were (through the
+// camera's distortion). That is an approximation (a hand is not a plane); the projector's light
+// keeps the rest mapping. Offline sequences (capture_renderer.h) re-render each pose exactly.
 #pragma once
 
 #include <array>
 #include <memory>
+#include <vector>
 
 #include "hal/sim/frame_composer.h"
 #include "hal/sim/motion_script.h"
@@ -50,9 +51,11 @@ private:
     struct PerView {
         ViewMaps maps;
         std::unique_ptr<FrameComposer> composer;
-        cv::Vec3d planeNormal; // the hand's mean plane n.X = d in this camera's frame, at rest
-        double planeD = 0;
-        cv::Matx33d K, Kinv;
+        // Skin points this camera sees at rest (world frame) and their pixels: the motion
+        // homography is fitted to where they move.
+        std::vector<cv::Vec3d> anchors;
+        std::vector<cv::Point2d> anchorPixels;
+        geometry::CameraModel model;
         geometry::RigidTransform worldToCamera;
     };
 

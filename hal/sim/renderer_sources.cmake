@@ -22,3 +22,7 @@ list(APPEND VL_HAL_SOURCES
     ${CMAKE_CURRENT_LIST_DIR}/vein_tree.cpp
     ${CMAKE_CURRENT_LIST_DIR}/view_maps.cpp)
 list(APPEND VL_HAL_LIBS nlohmann_json::nlohmann_json)
+# The live render's per-pixel loops: let them vectorise (-O2 of GCC 12 rarely does), and keep
+# sqrt inline (no errno).
+set_source_files_properties(${CMAKE_CURRENT_LIST_DIR}/frame_composer.cpp
+    PROPERTIES COMPILE_OPTIONS "-O3;-fno-math-errno")

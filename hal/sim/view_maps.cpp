@@ -270,6 +270,34 @@ ViewMaps computeViewMaps(const Scene& scene, const Viewpoint& vp, const ViewRays
         }
     });
     if (shading) {
+        // Bilinear taps of every lit pixel, full and half projector size.
+        m.projTap.create(size, CV_32S);
+        m.projFrac.create(size, CV_16UC2);
+        m.scatterTap.create(size, CV_32S);
+        m.scatterFrac.create(size, CV_16UC2);
+        const cv::Size half((proj.size.width + 1) / 2, (proj.size.height + 1) / 2);
+        auto tap = [](double x, double y, cv::Size s, int& index, cv::Vec<uint16_t, 2>& frac) {
+            x = std::clamp(x, 0.0, s.width - 1.0);
+            y = std::clamp(y, 0.0, s.height - 1.0);
+            const int ix = std::min(static_cast<int>(x), s.width - 2);
+            const int iy = std::min(static_cast<int>(y), s.height - 2);
+            index = iy * s.width + ix;
+            frac = {static_cast<uint16_t>(std::lround((x - ix) * 65535)),
+                    static_cast<uint16_t>(std::lround((y - iy) * 65535))};
+        };
+        for (int y = 0; y < size.height; ++y)
+            for (int x = 0; x < size.width; ++x) {
+                const double u = m.projU.at<float>(y, x), v = m.projV.at<float>(y, x);
+                if (u < -0.5) {
+                    m.projTap.at<int>(y, x) = -1;
+                    m.scatterTap.at<int>(y, x) = -1;
+                    continue;
+                }
+                tap(u, v, proj.size, m.projTap.at<int>(y, x),
+                    m.projFrac.at<cv::Vec<uint16_t, 2>>(y, x));
+                tap(0.5 * (u - 0.5), 0.5 * (v - 0.5), half, m.scatterTap.at<int>(y, x),
+                    m.scatterFrac.at<cv::Vec<uint16_t, 2>>(y, x));
+            }
         // A few hot pixels.
         SimRandom rng(deriveSeed(sensor.fixedPatternSeed, 77));
         for (int i = 0; i < sensor.hotPixels; ++i) {

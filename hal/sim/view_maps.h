@@ -53,7 +53,11 @@ struct ViewMaps {
     cv::Mat projGain;        // radiance per unit of projector level at (projU, projV); 0 = unlit
     cv::Mat projScatterGain; // the same for the light scattered under the skin (skin only)
     cv::Mat projU, projV;    // projector pixel coordinates of the surface point
-    cv::Mat offset;          // fixed-pattern offset, DN (DSNU and hot pixels)
+    // The same as bilinear taps, ready for the live render: index of the top-left tap in a
+    // continuous projector-size image (CV_32S) and the two weights in 1/65535 (CV_16UC2); and
+    // for the half-size image of the light scattered under the skin.
+    cv::Mat projTap, projFrac, scatterTap, scatterFrac;
+    cv::Mat offset; // fixed-pattern offset, DN (DSNU and hot pixels)
     // Ground truth:
     cv::Mat range;        // CV_32F distance along the ray (mm); NaN where nothing is hit
     cv::Mat handMask;     // CV_8U 255 where the ray meets skin

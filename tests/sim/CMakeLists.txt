@@ -20,3 +20,8 @@ veinlight_add_gtest(sim_full_test
     LIBS sim_checks
     LABELS slow
     TIMEOUT 900)
+
+# Not a test: writes the README figure (docs/images/sim_nir_pair.png), run by hand.
+add_executable(sim_figure sim_figure.cpp)
+veinlight_target(sim_figure)
+target_link_libraries(sim_figure PRIVATE veinlight_hal)

@@ -1,5 +1,7 @@
 // The live SimRig: the projector's light reaches the NIR frames when it shows something during
 // an exposure; renders are safe for the two views at once; the live frame is the capture's frame.
+#include <algorithm>
+#include <cstdio>
 #include <thread>
 
 #include <gtest/gtest.h>
@@ -110,6 +112,35 @@ TEST_F(LiveRig, MovingHandMovesInTheImage) {
     const cv::Point2d expected(160 - c[0] / c[2], 128 - c[1] / c[2]);
     EXPECT_GT(cv::norm(expected), 1.0);
     EXPECT_LT(cv::norm(shift - expected), 1.0) << shift << " vs " << expected;
+}
+
+TEST_F(LiveRig, MotionWarpKeepsVeinsWithinAFractionOfAPixel) {
+    // Where the warp puts each vein point of the moved hand against where it really is.
+    auto* live = dynamic_cast<LiveSimRig*>(rig_);
+    ASSERT_NE(live, nullptr);
+    const Scene& scene = live->scene();
+    const double scale = 1280.0 / scene.options.cameraSize.width; // errors in full-size pixels
+    for (double t : {3.75, 4.5, 5.0}) { // mid-move, end of move, resting at the new place
+        const cv::Matx33d H = live->motionWarp(io::View::Left, t);
+        const geometry::RigidTransform moved = live->handPose(t);
+        double sum = 0, worst = 0;
+        int n = 0;
+        for (const Vein& v : scene.veins.veins())
+            for (const VeinSample& p : v.samples) {
+                const cv::Point2d rest =
+                    scene.rig().left.project(scene.objectToWorld.apply(p.point));
+                const cv::Point2d now = scene.rig().left.project(moved.apply(p.point));
+                const cv::Vec3d w = H * cv::Vec3d(now.x, now.y, 1);
+                const double e = scale * cv::norm(cv::Point2d(w[0] / w[2], w[1] / w[2]) - rest);
+                sum += e;
+                worst = std::max(worst, e);
+                ++n;
+            }
+        std::printf("t %.2f s: warp error on the veins mean %.3f px, max %.3f px (full size)\n", t,
+                    sum / n, worst);
+        EXPECT_LT(sum / n, 0.5);
+        EXPECT_LT(worst, 1.0);
+    }
 }
 
 TEST(LiveRigVsCapture, TheLiveFrameIsTheCapturedFrame) {
