@@ -23,6 +23,7 @@ void bindStructuredLight(SectionSchema& s, structured_light::StructuredLightPara
     s.add("use_stereo", r.useStereo).doc("left-right by equal codes");
     s.add("add_right_only", r.addRightOnly).doc("right-projector points the left misses");
     s.add("stereo_per_pixel", r.stereoPerPixel).doc("stereo depth at every pixel, fused");
+    s.add("check_reach_px", r.checkReachPx).range(0.0, 100.0).unit("px").doc("cell check reach");
     s.add("require_precise", r.requirePrecise).doc("only sub-stripe coordinates");
     s.add("max_epipolar_error_px", r.maxEpipolarErrorPx).range(0.1, 50.0).unit("px").doc("codes");
     s.add("max_disagreement_mm", r.maxDisagreementMm).range(0.05, 50.0).unit("mm").doc("outlier");

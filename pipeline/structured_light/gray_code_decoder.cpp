@@ -17,7 +17,7 @@ namespace vl::structured_light {
 namespace {
 
 constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
-constexpr int kBlock = 16; // lines transposed together in the sub-stripe pass along y
+constexpr size_t kBlock = 16; // lines transposed together in the sub-stripe pass along y
 
 // One bit of one row: gray = gray << 1 | bit, weak = weak << 1 | (bit unreliable).
 // The bit is pos > neg, unreliable when |pos - neg| < thr. Where scattered light dominates
@@ -261,7 +261,7 @@ Status GrayCodeDecoder::decode(std::span<const cv::Mat> images, DecodedView& out
     crossCode_.resize(longest);
     crossLeft_.resize(longest);
     crossRight_.resize(longest);
-    const size_t block = static_cast<size_t>(kBlock) * static_cast<size_t>(size.height);
+    const size_t block = kBlock * static_cast<size_t>(size.height);
     // (rows of kBlock elements; the last block of a line may be narrower)
     blockCode_.resize(block);
     blockLower_.resize(block);
@@ -454,26 +454,39 @@ void GrayCodeDecoder::refineAxis(int axis, DecodedView& out) {
     }
     // Along y: copy kBlock columns at a time into a narrow row-major block (each image row is
     // read once and whole cache lines are used), refine its columns, copy the results back.
-    for (int x0 = 0; x0 < width; x0 += kBlock) {
-        const auto nb = static_cast<size_t>(std::min(kBlock, width - x0));
-        for (int y = 0; y < height; ++y) {
-            const size_t at = static_cast<size_t>(y) * kBlock;
-            std::memcpy(&blockCode_[at], code_[axis].ptr<int16_t>(y) + x0, nb * sizeof(int16_t));
-            std::memcpy(&blockLower_[at], dLower_[axis].ptr<int16_t>(y) + x0, nb * sizeof(int16_t));
-            std::memcpy(&blockUpper_[at], dUpper_[axis].ptr<int16_t>(y) + x0, nb * sizeof(int16_t));
-            std::memcpy(&blockContrast_[at], contrast_.ptr<int16_t>(y) + x0, nb * sizeof(int16_t));
-            std::memcpy(&blockFlags_[at], out.flags.ptr<uint8_t>(y) + x0, nb);
-        }
+    for (int x0 = 0; x0 < width; x0 += static_cast<int>(kBlock)) {
+        const auto nb = std::min(kBlock, static_cast<size_t>(width - x0));
+        // (Full blocks copy a constant size, which the compiler turns into a few moves.)
+        const auto gather = [&](size_t count) {
+            for (int y = 0; y < height; ++y) {
+                const size_t at = static_cast<size_t>(y) * kBlock;
+                std::memcpy(&blockCode_[at], code_[axis].ptr<int16_t>(y) + x0, count * 2);
+                std::memcpy(&blockLower_[at], dLower_[axis].ptr<int16_t>(y) + x0, count * 2);
+                std::memcpy(&blockUpper_[at], dUpper_[axis].ptr<int16_t>(y) + x0, count * 2);
+                std::memcpy(&blockContrast_[at], contrast_.ptr<int16_t>(y) + x0, count * 2);
+                std::memcpy(&blockFlags_[at], out.flags.ptr<uint8_t>(y) + x0, count);
+            }
+        };
+        if (nb == kBlock)
+            gather(kBlock);
+        else
+            gather(nb);
         for (size_t i = 0; i < nb; ++i)
             refineLine(ax,
                        {&blockCode_[i], &blockLower_[i], &blockUpper_[i], &blockContrast_[i],
-                        &blockValue_[i], &blockFlags_[i], height, kBlock},
+                        &blockValue_[i], &blockFlags_[i], height, static_cast<int>(kBlock)},
                        flag);
-        for (int y = 0; y < height; ++y) {
-            const size_t at = static_cast<size_t>(y) * kBlock;
-            std::memcpy(coord.ptr<float>(y) + x0, &blockValue_[at], nb * sizeof(float));
-            std::memcpy(out.flags.ptr<uint8_t>(y) + x0, &blockFlags_[at], nb);
-        }
+        const auto scatter = [&](size_t count) {
+            for (int y = 0; y < height; ++y) {
+                const size_t at = static_cast<size_t>(y) * kBlock;
+                std::memcpy(coord.ptr<float>(y) + x0, &blockValue_[at], count * sizeof(float));
+                std::memcpy(out.flags.ptr<uint8_t>(y) + x0, &blockFlags_[at], count);
+            }
+        };
+        if (nb == kBlock)
+            scatter(kBlock);
+        else
+            scatter(nb);
     }
 }
 

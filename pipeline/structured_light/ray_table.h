@@ -20,9 +20,10 @@ public:
 
     // Normalised undistorted coordinates (x/z, y/z) of pixel (x, y).
     [[nodiscard]] cv::Point2f at(int x, int y) const { return table_.at<cv::Point2f>(y, x); }
+    [[nodiscard]] const cv::Point2f* row(int y) const { return table_.ptr<cv::Point2f>(y); }
     // The same at a sub-pixel position, bilinear between the pixel centres (extrapolated in the
     // half pixel beyond the outer centres); false outside the image. Inline: it runs per pixel.
-    bool interpolate(float x, float y, cv::Point2f& out) const {
+    [[gnu::always_inline]] bool interpolate(float x, float y, cv::Point2f& out) const {
         const int w = table_.cols, h = table_.rows;
         if (w < 2 || h < 2 ||
             !(x >= -0.5f && y >= -0.5f && x <= static_cast<float>(w) - 0.5f &&

@@ -19,6 +19,7 @@
 namespace vl::structured_light {
 
 struct SkinCloud;
+class SkinModelBuilder;
 
 struct SkinModelParams {
     // Grid spacing over the left image, pixels (4 = one node per 0.6 mm at 350 mm).
@@ -49,7 +50,7 @@ class SkinModel {
 public:
     SkinModel() = default;
     // From a reconstruction's cloud (leftDepth, plus points from the right view only) seen by
-    // the left camera `left`.
+    // the left camera `left`. One-off; a scanner keeps a SkinModelBuilder instead.
     static SkinModel build(const SkinCloud& cloud, const geometry::CameraModel& left,
                            const SkinModelParams& params);
     // From 3D points alone (left camera frame), e.g. a cloud read from a PLY file.
@@ -72,9 +73,7 @@ public:
     [[nodiscard]] std::optional<SurfacePoint> atPixel(cv::Point2d pixel) const;
 
 private:
-    struct Accumulator;
-    static SkinModel finish(Accumulator& acc, const geometry::CameraModel& left,
-                            const SkinModelParams& params);
+    friend class SkinModelBuilder;
     [[nodiscard]] bool sample(cv::Point2d pixel, cv::Vec3d& point, cv::Vec3d& normal,
                               double& z) const;
 

@@ -1,4 +1,5 @@
-// skin_reconstructor.cpp
+// skin_reconstructor.cpp - the per-pixel loops are written out in float with one division per
+// triangulation: they run for every decoded pixel of a scan.
 #include "pipeline/structured_light/skin_reconstructor.h"
 
 #include <algorithm>
@@ -11,48 +12,49 @@ namespace vl::structured_light {
 namespace {
 
 constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
-
-cv::Matx33f toFloat(const cv::Matx33d& m) {
-    cv::Matx33f f;
-    for (int i = 0; i < 9; ++i)
-        f.val[i] = static_cast<float>(m.val[i]);
-    return f;
-}
-cv::Vec3f toFloat(const cv::Vec3d& v) {
-    return {static_cast<float>(v[0]), static_cast<float>(v[1]), static_cast<float>(v[2])};
-}
+constexpr uint8_t kBothPrecise = DecodedView::kUPrecise | DecodedView::kVPrecise;
 
 // The point lambda * (rx, ry, 1) of frame A seen from frame B (X_B = R X_A + t) at normalised
-// image coordinates (p, q): least squares over the two image equations
-// X_x - p X_z = 0 and X_y - q X_z = 0, each linear in lambda, weighted by wp and wq.
-struct DepthFit {
-    float lambda = 0;
-    float residualP = 0, residualQ = 0; // normalised image errors at the solution
-    float gainP = 0, gainQ = 0;         // |d(normalised image coordinate) / d lambda|
-    float zB = 0;                       // depth in frame B
+// coordinates (p, q): least squares over the two image equations X_x - p X_z = 0 and
+// X_y - q X_z = 0, each linear in lambda, weighted wp and wq. err2 is the squared residual and
+// gainP2/gainQ2 the squared sensitivities to lambda, all scaled by zB^2 (no division needed).
+struct Fit {
+    float lambda = 0, zB = 0, err2 = 0, gainP2 = 0, gainQ2 = 0;
 };
 
-inline DepthFit fitDepth(const cv::Point2f& ray, const cv::Matx33f& R, const cv::Vec3f& t, float p,
-                         float q, float wp, float wq) {
-    const cv::Vec3f a = R * cv::Vec3f(ray.x, ray.y, 1.0f);
-    const float a1 = a[0] - p * a[2], b1 = t[0] - p * t[2];
-    const float a2 = a[1] - q * a[2], b2 = t[1] - q * t[2];
-    DepthFit f;
+inline bool triangulate(const float* R, const float* t, float rx, float ry, float p, float q,
+                        float wp, float wq, Fit& f) {
+    const float ax = R[0] * rx + R[1] * ry + R[2];
+    const float ay = R[3] * rx + R[4] * ry + R[5];
+    const float az = R[6] * rx + R[7] * ry + R[8];
+    const float a1 = ax - p * az, b1 = t[0] - p * t[2];
+    const float a2 = ay - q * az, b2 = t[1] - q * t[2];
     const float den = wp * a1 * a1 + wq * a2 * a2;
     if (!(den > 0.0f))
-        return f;
+        return false;
     f.lambda = -(wp * a1 * b1 + wq * a2 * b2) / den;
-    f.zB = f.lambda * a[2] + t[2];
+    f.zB = f.lambda * az + t[2];
     if (!(f.zB > 0.0f))
-        return f;
-    f.residualP = (a1 * f.lambda + b1) / f.zB;
-    f.residualQ = (a2 * f.lambda + b2) / f.zB;
-    f.gainP = std::abs(a1) / f.zB;
-    f.gainQ = std::abs(a2) / f.zB;
-    return f;
+        return false;
+    const float r1 = a1 * f.lambda + b1, r2 = a2 * f.lambda + b2;
+    f.err2 = r1 * r1 + r2 * r2;
+    f.gainP2 = a1 * a1;
+    f.gainQ2 = a2 * a2;
+    return true;
 }
 
 } // namespace
+
+SkinReconstructor::Pair SkinReconstructor::makePair(const geometry::RigidTransform& T,
+                                                    const geometry::CameraModel& to) {
+    Pair p;
+    for (int i = 0; i < 9; ++i)
+        p.R[i] = static_cast<float>(T.R.val[i]);
+    for (int i = 0; i < 3; ++i)
+        p.t[i] = static_cast<float>(T.t[i]);
+    p.focal = static_cast<float>(std::sqrt(to.fx() * to.fy()));
+    return p;
+}
 
 SkinReconstructor::SkinReconstructor(const geometry::Rig& rig, const GrayAxis& columns,
                                      const GrayAxis& rows, const ReconstructionParams& params)
@@ -61,61 +63,45 @@ SkinReconstructor::SkinReconstructor(const geometry::Rig& rig, const GrayAxis& c
     , rows_(rows)
     , params_(params)
     , leftRays_(rig.left)
-    , rightRays_(rig.right) {
+    , rightRays_(rig.right)
+    , rightToLeft_(rig.leftToRight.inverse()) {
     if (rig_.hasProjector()) {
         projectorRays_ = RayTable(*rig_.projector);
-        rLP_ = toFloat(rig_.leftToProjector->R);
-        tLP_ = toFloat(rig_.leftToProjector->t);
-        const geometry::RigidTransform rightToProj =
-            rig_.leftToProjector->after(rig_.leftToRight.inverse());
-        rRP_ = toFloat(rightToProj.R);
-        tRP_ = toFloat(rightToProj.t);
-        projectorFocal_ =
-            static_cast<float>(std::sqrt(rig_.projector->fx() * rig_.projector->fy()));
+        leftToProjector_ = makePair(*rig_.leftToProjector, *rig_.projector);
+        rightToProjector_ = makePair(rig_.leftToProjector->after(rightToLeft_), *rig_.projector);
     }
-    rLR_ = toFloat(rig_.leftToRight.R);
-    tLR_ = toFloat(rig_.leftToRight.t);
-    const geometry::RigidTransform rightToLeft = rig_.leftToRight.inverse();
-    rRL_ = toFloat(rightToLeft.R);
-    tRL_ = toFloat(rightToLeft.t);
-    rightFocal_ = static_cast<float>(std::sqrt(rig_.right.fx() * rig_.right.fy()));
+    leftToRight_ = makePair(rig_.leftToRight, rig_.right);
     const auto cellCount = static_cast<size_t>(columns_.codes) * static_cast<size_t>(rows_.codes);
     moments_.resize(cellCount);
-    leftMaps_.assign(cellCount, CellMap{kNaN, 0, 0, 0, 0, 0, 0, 0});
-    rightMaps_ = leftMaps_;
-    leftTouched_.reserve(cellCount);
-    rightTouched_.reserve(cellCount);
-    cellCheck_.assign(cellCount, 0);
+    maps_.assign(cellCount, CellMap{kNaN, 0, 0, 0, 0, 0, 0, 0});
+    touched_.reserve(cellCount);
     leftCellCount_.resize(cellCount);
+    checks_.resize(cellCount);
 }
 
-void SkinReconstructor::fitCells(const DecodedView& view, std::vector<CellMap>& maps,
-                                 std::vector<int>& touched) {
-    // Only the cells of this view's previous scan need clearing.
-    for (const int i : touched) {
-        maps[static_cast<size_t>(i)].x0 = kNaN;
-        cellCheck_[static_cast<size_t>(i)] = 0;
-    }
-    touched.clear();
-    constexpr uint8_t kPrecise = DecodedView::kUPrecise | DecodedView::kVPrecise;
-    for (int y = 0; y < view.u.rows; ++y) {
-        const float* u = view.u.ptr<float>(y);
-        const float* v = view.v.ptr<float>(y);
-        const int32_t* cell = view.cell.ptr<int32_t>(y);
-        const uint8_t* flags = view.flags.ptr<uint8_t>(y);
-        for (int x = 0; x < view.u.cols; ++x) {
-            if (cell[x] < 0 || (flags[x] & kPrecise) != kPrecise)
+void SkinReconstructor::fitRightCells(const DecodedView& right) {
+    for (const int i : touched_)
+        maps_[static_cast<size_t>(i)].x0 = kNaN;
+    touched_.clear();
+    for (int y = 0; y < right.u.rows; ++y) {
+        const float* u = right.u.ptr<float>(y);
+        const float* v = right.v.ptr<float>(y);
+        const int32_t* cell = right.cell.ptr<int32_t>(y);
+        const uint8_t* flags = right.flags.ptr<uint8_t>(y);
+        const auto fy = static_cast<float>(y);
+        for (int x = 0; x < right.u.cols; ++x) {
+            if (cell[x] < 0 || (flags[x] & kBothPrecise) != kBothPrecise)
                 continue;
             CellMoments& c = moments_[static_cast<size_t>(cell[x])];
             if (c.n == 0) {
                 c.xref = static_cast<float>(x);
-                c.yref = static_cast<float>(y);
+                c.yref = fy;
                 c.uref = u[x];
                 c.vref = v[x];
-                touched.push_back(cell[x]); // within the capacity reserved for every cell
+                touched_.push_back(cell[x]); // within the capacity reserved for every cell
             }
             const float du = u[x] - c.uref, dv = v[x] - c.vref;
-            const float px = static_cast<float>(x) - c.xref, py = static_cast<float>(y) - c.yref;
+            const float px = static_cast<float>(x) - c.xref, py = fy - c.yref;
             c.n += 1;
             c.su += du;
             c.sv += dv;
@@ -131,141 +117,37 @@ void SkinReconstructor::fitCells(const DecodedView& view, std::vector<CellMap>& 
         }
     }
     const auto minPixels = static_cast<float>(std::max(3, params_.minCellPixels));
-    for (const int i : touched) {
+    for (const int i : touched_) {
         CellMoments& c = moments_[static_cast<size_t>(i)];
-        CellMap& m = maps[static_cast<size_t>(i)];
-        const CellMoments sums = c;
-        c = CellMoments{}; // cleared for the next view
-        if (sums.n < minPixels)
+        const CellMoments s = c;
+        c = CellMoments{}; // cleared for the next scan
+        if (s.n < minPixels)
             continue;
-        // Normal equations M [x0 xu xv]^T = [sx sux svx]^T with M = [n su sv; su suu suv;
-        // sv suv svv], solved by Cramer's rule (3x3, well conditioned when the cell's pixels
-        // span both directions).
-        const double n = sums.n, su = sums.su, sv = sums.sv, suu = sums.suu, suv = sums.suv,
-                     svv = sums.svv;
-        const double det =
-            n * (suu * svv - suv * suv) - su * (su * svv - suv * sv) + sv * (su * suv - suu * sv);
+        // Normal equations M [x0 xu xv]^T = [sx sux svx]^T, M = [n su sv; su suu suv;
+        // sv suv svv], by Cramer's rule (well conditioned when the cell's pixels span both
+        // directions).
+        const double n = s.n, su = s.su, sv = s.sv, suu = s.suu, suv = s.suv, svv = s.svv;
+        const double c00 = suu * svv - suv * suv, c01 = su * svv - suv * sv,
+                     c02 = su * suv - suu * sv;
+        const double det = n * c00 - su * c01 + sv * c02;
         if (!(std::abs(det) > 1e-6 * n * n * n))
             continue;
+        CellMap& m = maps_[static_cast<size_t>(i)];
         const auto solve = [&](double b0, double b1, double b2, float& k0, float& k1, float& k2) {
-            const double d0 = b0 * (suu * svv - suv * suv) - su * (b1 * svv - suv * b2) +
-                              sv * (b1 * suv - suu * b2);
-            const double d1 =
-                n * (b1 * svv - suv * b2) - b0 * (su * svv - suv * sv) + sv * (su * b2 - b1 * sv);
-            const double d2 =
-                n * (suu * b2 - b1 * suv) - su * (su * b2 - b1 * sv) + b0 * (su * suv - suu * sv);
-            k0 = static_cast<float>(d0 / det);
-            k1 = static_cast<float>(d1 / det);
-            k2 = static_cast<float>(d2 / det);
+            k0 = static_cast<float>(
+                (b0 * c00 - su * (b1 * svv - suv * b2) + sv * (b1 * suv - suu * b2)) / det);
+            k1 = static_cast<float>(
+                (n * (b1 * svv - suv * b2) - b0 * c01 + sv * (su * b2 - b1 * sv)) / det);
+            k2 = static_cast<float>(
+                (n * (suu * b2 - b1 * suv) - su * (su * b2 - b1 * sv) + b0 * c02) / det);
         };
-        solve(sums.sx, sums.sux, sums.svx, m.x0, m.xu, m.xv);
-        solve(sums.sy, sums.suy, sums.svy, m.y0, m.yu, m.yv);
-        m.x0 += sums.xref;
-        m.y0 += sums.yref;
-        m.uref = sums.uref;
-        m.vref = sums.vref;
+        solve(s.sx, s.sux, s.svx, m.x0, m.xu, m.xv);
+        solve(s.sy, s.suy, s.svy, m.y0, m.yu, m.yv);
+        m.x0 += s.xref;
+        m.y0 += s.yref;
+        m.uref = s.uref;
+        m.vref = s.vref;
     }
-}
-
-void SkinReconstructor::stereoPerCell() {
-    // One stereo point per cell that both views fitted: the same projector point (the right
-    // cell's reference) located in both images through their maps. Its depth is compared with
-    // the projector depth of that projector point seen from the same left image position, so
-    // the check holds on steep surfaces too.
-    const auto maxDiff = static_cast<float>(params_.maxDisagreementMm);
-    for (const int i : rightTouched_) {
-        const CellMap& r = rightMaps_[static_cast<size_t>(i)];
-        const CellMap& l = leftMaps_[static_cast<size_t>(i)];
-        if (!(r.x0 == r.x0) || !(l.x0 == l.x0))
-            continue;
-        const float du = r.uref - l.uref, dv = r.vref - l.vref;
-        const float xl = l.x0 + l.xu * du + l.xv * dv, yl = l.y0 + l.yu * du + l.yv * dv;
-        cv::Point2f ln, rn, pn;
-        if (!leftRays_.interpolate(xl, yl, ln) || !rightRays_.interpolate(r.x0, r.y0, rn) ||
-            !projectorRays_.interpolate(r.uref, r.vref, pn))
-            continue;
-        const DepthFit s = fitDepth(ln, rLR_, tLR_, rn.x, rn.y, 1.0f, 1.0f);
-        const DepthFit p = fitDepth(ln, rLP_, tLP_, pn.x, pn.y, 1.0f, 1.0f);
-        if (!(s.zB > 0.0f) || !(p.zB > 0.0f))
-            continue;
-        const float err = std::sqrt(s.residualP * s.residualP + s.residualQ * s.residualQ);
-        const bool consistent =
-            err * rightFocal_ <= static_cast<float>(params_.maxEpipolarErrorPx) &&
-            std::abs(s.lambda - p.lambda) <= maxDiff;
-        cellCheck_[static_cast<size_t>(i)] = consistent ? 1 : 2;
-    }
-}
-
-SkinReconstructor::PathResult
-SkinReconstructor::viaProjector(const cv::Point2f& ray, const cv::Matx33f& R, const cv::Vec3f& t,
-                                float u, float v, uint8_t flags, ReconstructionStats& stats) const {
-    PathResult r;
-    cv::Point2f pn;
-    if (!projectorRays_.interpolate(u, v, pn))
-        return r;
-    const bool uPrecise = flags & DecodedView::kUPrecise;
-    const bool vPrecise = flags & DecodedView::kVPrecise;
-    // A stripe-centre coordinate carries little: weight it down so that the precise one
-    // decides, and allow it half a stripe of error.
-    const float wu = uPrecise ? 1.0f : 0.01f, wv = vPrecise ? 1.0f : 0.01f;
-    const DepthFit f = fitDepth(ray, R, t, pn.x, pn.y, wu, wv);
-    if (!(f.zB > 0.0f))
-        return r;
-    const bool uMajor = f.gainP >= f.gainQ;
-    if (params_.requirePrecise && !(uMajor ? uPrecise : vPrecise)) {
-        ++stats.rejectedCoarse;
-        return r;
-    }
-    // At the least-squares solution the residual is across the epipolar line; a stripe-centre
-    // coordinate may be half a stripe off.
-    const float err =
-        std::sqrt(f.residualP * f.residualP + f.residualQ * f.residualQ) * projectorFocal_;
-    const float halfStripe =
-        0.5f * static_cast<float>(uMajor ? rows_.pixelsPerCode : columns_.pixelsPerCode);
-    const float allowed = static_cast<float>(params_.maxEpipolarErrorPx) +
-                          ((uMajor ? vPrecise : uPrecise) ? 0.0f : halfStripe);
-    if (err > allowed) {
-        ++stats.rejectedEpipolar;
-        return r;
-    }
-    const float gain = uMajor ? f.gainP : f.gainQ;
-    const float sigma = static_cast<float>(params_.projectorNoisePx) / projectorFocal_;
-    r.lambda = f.lambda;
-    r.information = gain * gain / (sigma * sigma);
-    r.ok = true;
-    return r;
-}
-
-SkinReconstructor::PathResult SkinReconstructor::viaRight(const cv::Point2f& ray, float u, float v,
-                                                          int cell,
-                                                          ReconstructionStats& stats) const {
-    PathResult r;
-    const CellMap& c = rightMaps_[static_cast<size_t>(cell)];
-    if (!(c.x0 == c.x0))
-        return r;
-    const float du = u - c.uref, dv = v - c.vref;
-    const float xr = c.x0 + c.xu * du + c.xv * dv;
-    const float yr = c.y0 + c.yu * du + c.yv * dv;
-    cv::Point2f rn;
-    if (!rightRays_.interpolate(xr, yr, rn))
-        return r;
-    const DepthFit f = fitDepth(ray, rLR_, tLR_, rn.x, rn.y, 1.0f, 1.0f);
-    if (!(f.zB > 0.0f))
-        return r;
-    const bool xMajor = f.gainP >= f.gainQ;
-    // At the least-squares solution the residual is across the epipolar line.
-    const float err =
-        std::sqrt(f.residualP * f.residualP + f.residualQ * f.residualQ) * rightFocal_;
-    if (err > static_cast<float>(params_.maxEpipolarErrorPx)) {
-        ++stats.rejectedEpipolar;
-        return r;
-    }
-    const float gain = xMajor ? f.gainP : f.gainQ;
-    const float sigma = static_cast<float>(params_.cameraNoisePx) / rightFocal_;
-    r.lambda = f.lambda;
-    r.information = gain * gain / (sigma * sigma);
-    r.ok = true;
-    return r;
 }
 
 Status SkinReconstructor::reconstruct(const DecodedView* left, const DecodedView* right,
@@ -278,75 +160,22 @@ Status SkinReconstructor::reconstruct(const DecodedView* left, const DecodedView
     const bool stereo = params_.useStereo && left && right;
     if (!projector && !stereo)
         return Error::badInput("reconstruction: needs the projector calibration or both views");
-    // Without the projector the stereo depth is the result, so it is needed at every pixel.
-    const bool perPixelStereo = stereo && (params_.stereoPerPixel || !projector);
 
     out.points.clear();
     out.stats = {};
-    ReconstructionStats& stats = out.stats;
     out.leftDepth.create(rig_.left.size, CV_32FC1);
     out.leftDepth.setTo(kNaN);
-    if (stereo) {
-        fitCells(*right, rightMaps_, rightTouched_);
-        if (!perPixelStereo) {
-            fitCells(*left, leftMaps_, leftTouched_);
-            if (projector)
-                stereoPerCell();
-            for (const int i : rightTouched_)
-                stats.stereoCells += cellCheck_[static_cast<size_t>(i)] != 0;
-        }
-    }
     std::fill(leftCellCount_.begin(), leftCellCount_.end(), uint16_t{0});
-
-    const auto minZ = static_cast<float>(params_.minDepthMm);
-    const auto maxZ = static_cast<float>(params_.maxDepthMm);
-    const auto maxDiff = static_cast<float>(params_.maxDisagreementMm);
-    constexpr uint8_t kAnyPrecise = DecodedView::kUPrecise | DecodedView::kVPrecise;
+    std::fill(checks_.begin(), checks_.end(), CellCheck{});
+    if (stereo) {
+        fitRightCells(*right);
+        for (const int i : touched_)
+            out.stats.stereoCells +=
+                maps_[static_cast<size_t>(i)].x0 == maps_[static_cast<size_t>(i)].x0;
+    }
     if (left) {
-        for (int y = 0; y < left->u.rows; ++y) {
-            const float* u = left->u.ptr<float>(y);
-            const float* v = left->v.ptr<float>(y);
-            const int32_t* cell = left->cell.ptr<int32_t>(y);
-            const uint8_t* flags = left->flags.ptr<uint8_t>(y);
-            float* depth = out.leftDepth.ptr<float>(y);
-            for (int x = 0; x < left->u.cols; ++x) {
-                if (cell[x] < 0)
-                    continue;
-                ++stats.leftDecoded;
-                const auto ci = static_cast<size_t>(cell[x]);
-                leftCellCount_[ci] = static_cast<uint16_t>(std::min(65535, leftCellCount_[ci] + 1));
-                const cv::Point2f ray = leftRays_.at(x, y);
-                PathResult p, s;
-                if (projector)
-                    p = viaProjector(ray, rLP_, tLP_, u[x], v[x], flags[x], stats);
-                if (perPixelStereo && (!params_.requirePrecise || (flags[x] & kAnyPrecise)))
-                    s = viaRight(ray, u[x], v[x], cell[x], stats);
-                float z;
-                if (p.ok && s.ok) {
-                    if (std::abs(p.lambda - s.lambda) > maxDiff) {
-                        ++stats.rejectedDisagreement;
-                        continue;
-                    }
-                    z = (p.information * p.lambda + s.information * s.lambda) /
-                        (p.information + s.information);
-                    ++stats.stereoFused;
-                } else if (p.ok) {
-                    z = p.lambda;
-                    if (cellCheck_[ci] == 2) {
-                        ++stats.rejectedDisagreement;
-                        continue;
-                    }
-                    stats.stereoChecked += cellCheck_[ci] == 1;
-                } else if (s.ok) {
-                    z = s.lambda;
-                } else {
-                    continue;
-                }
-                if (z >= minZ && z <= maxZ)
-                    depth[x] = z;
-            }
-        }
-        stats.rejectedIsolated += filterIsolated(out.leftDepth, rig_.left.fx());
+        triangulateLeft(*left, projector, stereo, out);
+        out.stats.rejectedIsolated += filterIsolated(out.leftDepth, rig_.left.fx());
         for (int y = 0; y < out.leftDepth.rows; ++y) {
             const float* depth = out.leftDepth.ptr<float>(y);
             for (int x = 0; x < out.leftDepth.cols; ++x) {
@@ -356,95 +185,244 @@ Status SkinReconstructor::reconstruct(const DecodedView* left, const DecodedView
                 out.points.emplace_back(ray.x * depth[x], ray.y * depth[x], depth[x]);
             }
         }
-        stats.leftPoints = static_cast<int>(out.points.size());
+        out.stats.leftPoints = static_cast<int>(out.points.size());
     }
     if (right && projector && (params_.addRightOnly || !left))
         addRightOnly(*right, out);
     return {};
 }
 
-void SkinReconstructor::addRightOnly(const DecodedView& right, SkinCloud& out) {
-    rightDepth_.create(rig_.right.size, CV_32FC1);
-    rightDepth_.setTo(kNaN);
-    ReconstructionStats& stats = out.stats;
+void SkinReconstructor::triangulateLeft(const DecodedView& left, bool projector, bool stereo,
+                                        SkinCloud& out) {
+    ReconstructionStats st = out.stats;
     const auto minZ = static_cast<float>(params_.minDepthMm);
     const auto maxZ = static_cast<float>(params_.maxDepthMm);
+    const auto maxDiff = static_cast<float>(params_.maxDisagreementMm);
+    const bool requirePrecise = params_.requirePrecise;
+    // Epipolar tolerances in normalised units (compared as squares, scaled by zB^2).
+    const float pf = leftToProjector_.focal, rf = leftToRight_.focal;
+    const auto epiP = static_cast<float>(params_.maxEpipolarErrorPx) / pf;
+    const auto epiR = static_cast<float>(params_.maxEpipolarErrorPx) / rf;
+    const float halfU = 0.5f * static_cast<float>(columns_.pixelsPerCode) / pf;
+    const float halfV = 0.5f * static_cast<float>(rows_.pixelsPerCode) / pf;
+    // Information (1 / variance of the depth) per unit squared gain / zB^2.
+    const float infoP =
+        pf * pf / static_cast<float>(params_.projectorNoisePx * params_.projectorNoisePx);
+    const float infoR = rf * rf / static_cast<float>(params_.cameraNoisePx * params_.cameraNoisePx);
+    // Without the projector the stereo depth is the result, so it is needed at every pixel.
+    const bool perPixel = params_.stereoPerPixel || !projector;
+    const auto reach = static_cast<float>(params_.checkReachPx);
+
+    for (int y = 0; y < left.u.rows; ++y) {
+        const float* u = left.u.ptr<float>(y);
+        const float* v = left.v.ptr<float>(y);
+        const int32_t* cell = left.cell.ptr<int32_t>(y);
+        const uint8_t* flags = left.flags.ptr<uint8_t>(y);
+        const cv::Point2f* rays = leftRays_.row(y);
+        float* depth = out.leftDepth.ptr<float>(y);
+        for (int x = 0; x < left.u.cols; ++x) {
+            if (cell[x] < 0)
+                continue;
+            ++st.leftDecoded;
+            const auto ci = static_cast<size_t>(cell[x]);
+            leftCellCount_[ci] = static_cast<uint16_t>(std::min(65535, leftCellCount_[ci] + 1));
+            const float rx = rays[x].x, ry = rays[x].y;
+            const bool uPrecise = flags[x] & DecodedView::kUPrecise;
+            const bool vPrecise = flags[x] & DecodedView::kVPrecise;
+
+            float zP = 0, wP = 0, zS = 0, wS = 0;
+            bool haveP = false, haveS = false;
+            cv::Point2f n;
+            Fit f;
+            if (projector && projectorRays_.interpolate(u[x], v[x], n)) {
+                // A stripe-centre coordinate carries little: weighted down so that the precise
+                // one decides, and allowed half a stripe of error.
+                if (triangulate(leftToProjector_.R, leftToProjector_.t, rx, ry, n.x, n.y,
+                                uPrecise ? 1.0f : 0.01f, vPrecise ? 1.0f : 0.01f, f)) {
+                    const bool uMajor = f.gainP2 >= f.gainQ2;
+                    if (requirePrecise && !(uMajor ? uPrecise : vPrecise)) {
+                        ++st.rejectedCoarse;
+                    } else {
+                        const float allowed =
+                            epiP +
+                            ((uMajor ? vPrecise : uPrecise) ? 0.0f : (uMajor ? halfV : halfU));
+                        if (f.err2 > allowed * allowed * f.zB * f.zB) {
+                            ++st.rejectedEpipolar;
+                            continue; // a wrong code: no depth from any path
+                        }
+                        zP = f.lambda;
+                        wP = infoP * (uMajor ? f.gainP2 : f.gainQ2) / (f.zB * f.zB);
+                        haveP = true;
+                    }
+                }
+            }
+            // The stereo depth: at every pixel, or where no check of this cell nearby exists.
+            const CellMap& m = maps_[ci];
+            CellCheck& check = checks_[ci];
+            const auto fx = static_cast<float>(x), fy = static_cast<float>(y);
+            const bool nearCheck = check.verdict != 0 && std::abs(fx - check.x) <= reach &&
+                                   std::abs(fy - check.y) <= reach;
+            if (stereo && m.x0 == m.x0 && (!requirePrecise || (uPrecise && vPrecise)) &&
+                (perPixel || !haveP || !nearCheck)) {
+                const float du = u[x] - m.uref, dv = v[x] - m.vref;
+                if (rightRays_.interpolate(m.x0 + m.xu * du + m.xv * dv,
+                                           m.y0 + m.yu * du + m.yv * dv, n) &&
+                    triangulate(leftToRight_.R, leftToRight_.t, rx, ry, n.x, n.y, 1.0f, 1.0f, f)) {
+                    if (f.err2 > epiR * epiR * f.zB * f.zB) {
+                        ++st.rejectedEpipolar;
+                        continue;
+                    }
+                    zS = f.lambda;
+                    wS = infoR * std::max(f.gainP2, f.gainQ2) / (f.zB * f.zB);
+                    haveS = true;
+                }
+            }
+            float z;
+            if (haveP && haveS) {
+                const bool agree = std::abs(zP - zS) <= maxDiff;
+                if (!perPixel && check.verdict == 0)
+                    check = {fx, fy, static_cast<uint8_t>(agree ? 1 : 2)};
+                if (!agree) {
+                    ++st.rejectedDisagreement;
+                    continue;
+                }
+                if (perPixel) {
+                    z = (wP * zP + wS * zS) / (wP + wS);
+                    ++st.fused;
+                } else {
+                    z = zP;
+                    ++st.checked;
+                }
+            } else if (haveP) {
+                if (nearCheck && check.verdict == 2) {
+                    ++st.rejectedDisagreement;
+                    continue;
+                }
+                z = zP;
+                ++(nearCheck ? st.checked : st.projectorOnly);
+            } else if (haveS) {
+                z = zS;
+                ++st.stereoOnly;
+            } else {
+                continue;
+            }
+            if (z >= minZ && z <= maxZ)
+                depth[x] = z;
+        }
+    }
+    out.stats = st;
+}
+
+void SkinReconstructor::addRightOnly(const DecodedView& right, SkinCloud& out) {
+    // Few right pixels are right-only: only the rows the last scan used are cleared, filtered
+    // and read out.
+    if (rightDepth_.size() != rig_.right.size) {
+        rightDepth_.create(rig_.right.size, CV_32FC1);
+        rightDepth_.setTo(kNaN);
+        rightRows_.assign(static_cast<size_t>(rig_.right.size.height), 0);
+    }
+    for (int y = 0; y < rightDepth_.rows; ++y)
+        if (rightRows_[static_cast<size_t>(y)]) {
+            rightDepth_.row(y).setTo(kNaN);
+            rightRows_[static_cast<size_t>(y)] = 0;
+        }
+    ReconstructionStats& st = out.stats;
+    const auto minZ = static_cast<float>(params_.minDepthMm);
+    const auto maxZ = static_cast<float>(params_.maxDepthMm);
+    const float epi = static_cast<float>(params_.maxEpipolarErrorPx) / rightToProjector_.focal;
+    const cv::Matx33f R = rightToLeft_.R;
+    const cv::Vec3f t = rightToLeft_.t;
     for (int y = 0; y < right.u.rows; ++y) {
         const float* u = right.u.ptr<float>(y);
         const float* v = right.v.ptr<float>(y);
         const int32_t* cell = right.cell.ptr<int32_t>(y);
         const uint8_t* flags = right.flags.ptr<uint8_t>(y);
+        const cv::Point2f* rays = rightRays_.row(y);
         float* depth = rightDepth_.ptr<float>(y);
         for (int x = 0; x < right.u.cols; ++x) {
-            if (cell[x] < 0 || leftCellCount_[static_cast<size_t>(cell[x])] != 0)
+            if (cell[x] < 0 || leftCellCount_[static_cast<size_t>(cell[x])] != 0 ||
+                (params_.requirePrecise && (flags[x] & kBothPrecise) != kBothPrecise))
                 continue;
-            const PathResult p =
-                viaProjector(rightRays_.at(x, y), rRP_, tRP_, u[x], v[x], flags[x], stats);
-            if (!p.ok)
+            cv::Point2f n;
+            Fit f;
+            if (!projectorRays_.interpolate(u[x], v[x], n) ||
+                !triangulate(rightToProjector_.R, rightToProjector_.t, rays[x].x, rays[x].y, n.x,
+                             n.y, 1.0f, 1.0f, f))
                 continue;
-            // Depth range on the left camera's z.
-            const cv::Point2f ray = rightRays_.at(x, y);
+            if (f.err2 > epi * epi * f.zB * f.zB) {
+                ++st.rejectedEpipolar;
+                continue;
+            }
+            // The depth range applies to the left camera's z.
             const cv::Vec3f X =
-                rRL_ * cv::Vec3f(ray.x * p.lambda, ray.y * p.lambda, p.lambda) + tRL_;
-            if (X[2] >= minZ && X[2] <= maxZ)
-                depth[x] = p.lambda;
+                R * cv::Vec3f(rays[x].x * f.lambda, rays[x].y * f.lambda, f.lambda) + t;
+            if (X[2] >= minZ && X[2] <= maxZ) {
+                depth[x] = f.lambda;
+                rightRows_[static_cast<size_t>(y)] = 1;
+            }
         }
     }
-    stats.rejectedIsolated += filterIsolated(rightDepth_, rig_.right.fx());
+    st.rejectedIsolated += filterIsolated(rightDepth_, rig_.right.fx(), &rightRows_);
     for (int y = 0; y < rightDepth_.rows; ++y) {
+        if (!rightRows_[static_cast<size_t>(y)])
+            continue;
         const float* depth = rightDepth_.ptr<float>(y);
+        const cv::Point2f* rays = rightRays_.row(y);
         for (int x = 0; x < rightDepth_.cols; ++x) {
             if (!(depth[x] == depth[x]))
                 continue;
-            const cv::Point2f ray = rightRays_.at(x, y);
             const cv::Vec3f X =
-                rRL_ * cv::Vec3f(ray.x * depth[x], ray.y * depth[x], depth[x]) + tRL_;
+                R * cv::Vec3f(rays[x].x * depth[x], rays[x].y * depth[x], depth[x]) + t;
             out.points.emplace_back(X[0], X[1], X[2]);
-            ++stats.rightOnlyPoints;
+            ++st.rightOnlyPoints;
         }
     }
 }
 
-int SkinReconstructor::filterIsolated(cv::Mat& depth, double focalPx) const {
+int SkinReconstructor::filterIsolated(cv::Mat& depth, double focalPx,
+                                      const std::vector<uint8_t>* rows) const {
     // A point none of whose neighbours lies near it is a decoding error that survived the
-    // checks (or a lone pixel on a silhouette): drop it. Decided on the unfiltered map, applied
-    // after, so that the result does not depend on the scan order.
+    // checks (or a lone pixel on a silhouette): drop it. Decided on the unfiltered map (removed
+    // points are marked negative and still count as they were), so the order does not matter.
     if (params_.minAgreeingNeighbours <= 0)
         return 0;
     const auto tol = static_cast<float>(params_.neighbourToleranceMm);
     // Between neighbouring pixels at depth z a surface of slope s steps by up to z tan(s) / f.
     const auto slope = static_cast<float>(
         std::tan(std::clamp(params_.maxSlopeDeg, 0.0, 89.0) * 3.14159265358979 / 180) / focalPx);
+    const int need = params_.minAgreeingNeighbours;
     const int w = depth.cols, h = depth.rows;
     int removed = 0;
-    // Mark with a negative value; restore below.
+    const auto used = [&](int y) { return !rows || (*rows)[static_cast<size_t>(y)] != 0; };
     for (int y = 0; y < h; ++y) {
+        if (!used(y))
+            continue;
         float* row = depth.ptr<float>(y);
+        const float* up = y > 0 ? depth.ptr<float>(y - 1) : nullptr;
+        const float* down = y + 1 < h ? depth.ptr<float>(y + 1) : nullptr;
         for (int x = 0; x < w; ++x) {
             const float z = row[x];
             if (!(z == z))
                 continue;
-            int agree = 0;
-            for (int dy = -1; dy <= 1; ++dy) {
-                const int yy = y + dy;
-                if (yy < 0 || yy >= h)
-                    continue;
-                const float* r = depth.ptr<float>(yy);
-                for (int dx = -1; dx <= 1; ++dx) {
-                    const int xx = x + dx;
-                    if ((dx == 0 && dy == 0) || xx < 0 || xx >= w)
-                        continue;
-                    const float n = std::abs(r[xx]); // marked points still count as they were
-                    agree += std::abs(n - z) <= tol + slope * z ? 1 : 0;
-                }
-            }
-            if (agree < params_.minAgreeingNeighbours) {
+            const float limit = tol + slope * z;
+            const auto near = [&](const float* r, int xx) {
+                return xx >= 0 && xx < w && std::abs(std::abs(r[xx]) - z) <= limit ? 1 : 0;
+            };
+            // NaN neighbours compare false and count as not agreeing.
+            int agree = near(row, x - 1) + near(row, x + 1);
+            if (agree < need && up)
+                agree += near(up, x - 1) + near(up, x) + near(up, x + 1);
+            if (agree < need && down)
+                agree += near(down, x - 1) + near(down, x) + near(down, x + 1);
+            if (agree < need) {
                 row[x] = -z;
                 ++removed;
             }
         }
     }
     for (int y = 0; y < h; ++y) {
+        if (!used(y))
+            continue;
         float* row = depth.ptr<float>(y);
         for (int x = 0; x < w; ++x)
             if (row[x] < 0)

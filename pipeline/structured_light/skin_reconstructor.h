@@ -1,19 +1,22 @@
 // skin_reconstructor.h - decoded views -> a skin point cloud in the left camera frame.
 //
-// Three ways to a 3D point, fused:
-//  - each camera against the projector: the camera ray meets the projector ray of the pixel's
-//    sub-stripe (u, v) (least squares in the projector image, so the coordinate along the
-//    epipolar line decides the depth and the other one checks the code). Every left pixel, and
-//    the right pixels whose code cell the left does not see;
-//  - left against right by equal codes through a hash (the seed paper's way): a table indexed
-//    by code cell holds, per cell and view, an affine map from (u, v) to the image, fitted over
-//    the cell's pixels, so both views give the position of exactly the same projector point to
-//    a fraction of a pixel. By default one stereo point per cell checks the projector depth of
-//    the left pixels of that cell (a wrong code shows as a disagreement); with stereoPerPixel
-//    every left pixel gets its own stereo depth, fused with its projector depth by their
-//    variances; without a projector calibration the stereo depths are the result.
-// A pixel whose projector and stereo depths disagree is an outlier and dropped; so is a point
-// that none of its neighbours agrees with.
+// Three ways to a 3D point, fused per left pixel:
+//  - the left camera against the projector: the left ray meets the projector ray of the
+//    pixel's sub-stripe (u, v) (least squares in the projector image, so the coordinate along
+//    the epipolar line decides the depth and the other one checks the code);
+//  - the left against the right camera by equal codes through a hash (the seed paper's way): a
+//    table indexed by code cell holds, per cell, an affine map from (u, v) to the right image
+//    fitted over the right pixels of that cell, so that every left pixel finds the right
+//    position of exactly its own projector point, to a fraction of a pixel;
+//  - the right camera against the projector, for right pixels whose code cell the left does not
+//    see at all (occluded from the left).
+// Where a left pixel has both a projector and a stereo depth they must agree (a wrong code
+// shows as a disagreement: the pixel is dropped) and are averaged by their variances. By default
+// the stereo depth is computed for one left pixel per code cell and place, and its verdict
+// holds for the cell's other left pixels near it (a cell's pixels lie within a few pixels; a
+// wrong code puts a pixel far from its cell's true place, where it is checked by itself):
+// most of the checking for a fifth of the time. stereoPerPixel fuses at every pixel. Points
+// none of whose neighbours agree with them are dropped last.
 //
 // The reconstructor owns its tables (rays per pixel, the cell hash); a scan of the same sizes
 // allocates nothing but the output cloud's growth.
@@ -36,14 +39,17 @@ struct ReconstructionParams {
     bool useProjector = true; // camera-projector triangulation (needs the projector calibration)
     bool useStereo = true;    // left-right by equal codes (needs both views)
     bool addRightOnly = true; // right-projector points where the left does not see the cell
-    // Stereo depth for every left pixel (fused with the projector depth), not only per cell:
-    // slightly more precise where the camera baseline is the longer one, about twice the time.
+    // A stereo depth at every left pixel, fused with its projector depth, rather than one check
+    // per cell and place (slightly more precise where the camera baseline is the longer one,
+    // about 25 ms more per scan). Without a projector calibration stereo is always per pixel.
     bool stereoPerPixel = false;
-    // Pixels are used only when their coordinate across the baseline is sub-stripe (not the
+    // A left pixel further than this from the pixel that checked its cell is checked by itself.
+    double checkReachPx = 3.0;
+    // Pixels are used only when their coordinate along the epipolar line is sub-stripe (not the
     // stripe centre): a stripe-centre coordinate is a 0.3-pixel RMS error by itself.
     bool requirePrecise = true;
     // The reprojection error across the epipolar line (projector or right image) above which
-    // the pixel's other code is wrong, pixels.
+    // the pixel's code is wrong, pixels.
     double maxEpipolarErrorPx = 1.5;
     // Projector and stereo depth of a pixel further apart than this: an outlier, mm.
     double maxDisagreementMm = 0.8;
@@ -57,8 +63,8 @@ struct ReconstructionParams {
     int minAgreeingNeighbours = 2;
     double neighbourToleranceMm = 0.5;
     double maxSlopeDeg = 75.0;
-    // Noise of a sub-stripe coordinate, projector pixels, and of a camera position, pixels:
-    // the weights of the projector and stereo depths in the fusion.
+    // Noise of a sub-stripe coordinate, projector pixels, and of a stereo camera position,
+    // pixels: the weights of the projector and stereo depths in the fusion.
     double projectorNoisePx = 0.05;
     double cameraNoisePx = 0.05;
 
@@ -68,18 +74,20 @@ struct ReconstructionParams {
 struct ReconstructionStats {
     int leftDecoded = 0;          // decoded left pixels
     int leftPoints = 0;           // left pixels with a point
-    int stereoFused = 0;          // ... with a projector and a per-pixel stereo depth, fused
-    int stereoChecked = 0;        // ... with a projector depth confirmed by its cell's stereo
-    int stereoCells = 0;          // code cells with a stereo point
-    int rejectedCoarse = 0;       // no sub-stripe coordinate across the baseline
+    int fused = 0;                // ... from a projector and a stereo depth that agree
+    int checked = 0;              // ... from a projector depth its cell's stereo check confirmed
+    int projectorOnly = 0;        // ... from the projector depth alone (no right match)
+    int stereoOnly = 0;           // ... from the stereo depth alone
+    int rejectedCoarse = 0;       // no sub-stripe coordinate along the epipolar line
     int rejectedEpipolar = 0;     // code inconsistent with the epipolar geometry
     int rejectedDisagreement = 0; // projector and stereo depth disagree
     int rejectedIsolated = 0;     // no neighbour agrees
     int rightOnlyPoints = 0;      // right-projector points for cells the left does not see
+    int stereoCells = 0;          // code cells with a fitted right map
 };
 
 struct SkinCloud {
-    std::vector<cv::Point3f> points; // left camera frame, mm
+    std::vector<cv::Point3f> points; // left camera frame, mm: the left pixels' points first
     cv::Mat leftDepth;               // CV_32F left camera z per left pixel (mm), NaN = none
     ReconstructionStats stats;
 };
@@ -92,6 +100,7 @@ public:
                       const ReconstructionParams& params);
 
     [[nodiscard]] const ReconstructionParams& params() const { return params_; }
+    [[nodiscard]] const RayTable& leftRays() const { return leftRays_; }
 
     // Either view may be null (not scanned). Errors: a view whose size is not its camera's,
     // or nothing to triangulate with (bad input).
@@ -109,42 +118,44 @@ private:
     struct CellMap { // per code cell: the affine map (u, v) -> right pixel; x0 NaN = none
         float x0, xu, xv, y0, yu, yv, uref, vref;
     };
-    struct PathResult {
-        float lambda = 0;      // distance along the (non-unit) ray (x, y, 1): the camera z
-        float information = 0; // 1 / variance of lambda
-        bool ok = false;
+    // One view against another device: the rotation and translation into its frame, its focal
+    // length, and the epipolar tolerance in its normalised coordinates.
+    struct Pair {
+        float R[9];
+        float t[3];
+        float focal = 1;
     };
-    void fitCells(const DecodedView& view, std::vector<CellMap>& maps, std::vector<int>& touched);
-    void stereoPerCell();
-    [[nodiscard]] PathResult viaProjector(const cv::Point2f& ray, const cv::Matx33f& R,
-                                          const cv::Vec3f& t, float u, float v, uint8_t flags,
-                                          ReconstructionStats& stats) const;
-    [[nodiscard]] PathResult viaRight(const cv::Point2f& ray, float u, float v, int cell,
-                                      ReconstructionStats& stats) const;
-    int filterIsolated(cv::Mat& depth, double focalPx) const;
+    static Pair makePair(const geometry::RigidTransform& T, const geometry::CameraModel& to);
+
+    void fitRightCells(const DecodedView& right);
+    void triangulateLeft(const DecodedView& left, bool projector, bool stereo, SkinCloud& out);
     void addRightOnly(const DecodedView& right, SkinCloud& out);
+    // Drops isolated points of a depth map (only in `rows` marked non-zero, when given).
+    int filterIsolated(cv::Mat& depth, double focalPx,
+                       const std::vector<uint8_t>* rows = nullptr) const;
 
     geometry::Rig rig_;
     GrayAxis columns_, rows_;
     ReconstructionParams params_;
     RayTable leftRays_, rightRays_, projectorRays_;
-    // Transforms used per pixel, in float: left->projector, left->right, right->projector,
-    // right->left.
-    cv::Matx33f rLP_, rLR_, rRP_, rRL_;
-    cv::Vec3f tLP_, tLR_, tRP_, tRL_;
-    float projectorFocal_ = 1, rightFocal_ = 1;
+    Pair leftToProjector_, leftToRight_, rightToProjector_;
+    geometry::RigidTransform rightToLeft_;
 
-    // The hash: one slot per code cell (dense: a perfect hash of the code word). The moments
-    // are summed for one view at a time; the maps of both views are kept, and the cells each
-    // view touched, so that the next scan clears only those.
+    // The hash: one slot per code cell (dense: a perfect hash of the code word), and the cells
+    // the last scan touched, so that the next one clears only those.
     std::vector<CellMoments> moments_;
-    std::vector<CellMap> leftMaps_, rightMaps_;
-    std::vector<int> leftTouched_, rightTouched_;
-    // Per cell: its stereo point's depth against the projector depth of the same projector
-    // point at the same left image position: 0 unknown, 1 agree, 2 disagree.
-    std::vector<uint8_t> cellCheck_;
+    std::vector<CellMap> maps_;
+    std::vector<int> touched_;
     std::vector<uint16_t> leftCellCount_;
-    cv::Mat rightDepth_; // CV_32F, right-only points
+    // Per cell, the left pixel whose stereo depth checked it and the verdict (0 none yet,
+    // 1 agree, 2 disagree); reset through touched_ and the left pixels' cells.
+    struct CellCheck {
+        float x = 0, y = 0;
+        uint8_t verdict = 0;
+    };
+    std::vector<CellCheck> checks_;
+    cv::Mat rightDepth_;             // CV_32F, right-only points
+    std::vector<uint8_t> rightRows_; // rows of rightDepth_ holding points
 };
 
 } // namespace vl::structured_light

@@ -34,7 +34,8 @@ SkinScanner::SkinScanner(const geometry::Rig& rig, const GrayCodeLayout& layout,
     , params_(params)
     , leftDecoder_(layout, params.decoder)
     , rightDecoder_(layout, params.decoder)
-    , reconstructor_(rig, layout.columns(), layout.rows(), params.reconstruction) {}
+    , reconstructor_(rig, layout.columns(), layout.rows(), params.reconstruction)
+    , modelBuilder_(rig.left, params.model) {}
 
 Status SkinScanner::decode(ScanView view, std::span<const cv::Mat> images) {
     const bool isLeft = view == ScanView::Left;
@@ -86,8 +87,7 @@ Expected<std::shared_ptr<const SkinModel>> SkinScanner::finish() {
     if (cloud_.points.empty())
         return Error::failed("scan: no skin point could be triangulated");
     start = Clock::now();
-    auto model =
-        std::make_shared<const SkinModel>(SkinModel::build(cloud_, rig_.left, params_.model));
+    auto model = std::make_shared<const SkinModel>(modelBuilder_.build(cloud_));
     report_.modelNodes = model->validNodes();
     report_.modelMs = msSince(start);
     haveLeft_ = haveRight_ = false; // the next scan starts from scratch

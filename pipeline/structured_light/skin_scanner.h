@@ -23,6 +23,7 @@
 #include "pipeline/structured_light/gray_code_decoder.h"
 #include "pipeline/structured_light/gray_code_pattern.h"
 #include "pipeline/structured_light/skin_model.h"
+#include "pipeline/structured_light/skin_model_builder.h"
 #include "pipeline/structured_light/skin_reconstructor.h"
 #include "pipeline/structured_light/structured_light_params.h"
 
@@ -68,6 +69,7 @@ private:
     StructuredLightParams params_;
     GrayCodeDecoder leftDecoder_, rightDecoder_;
     SkinReconstructor reconstructor_;
+    SkinModelBuilder modelBuilder_;
     DecodedView left_, right_;
     bool haveLeft_ = false, haveRight_ = false;
     double leftMs_ = 0, rightMs_ = 0;

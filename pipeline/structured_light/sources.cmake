@@ -4,5 +4,6 @@ list(APPEND VL_PIPELINE_SOURCES
     ${CMAKE_CURRENT_LIST_DIR}/opencv_gray_code.cpp
     ${CMAKE_CURRENT_LIST_DIR}/ray_table.cpp
     ${CMAKE_CURRENT_LIST_DIR}/skin_model.cpp
+    ${CMAKE_CURRENT_LIST_DIR}/skin_model_builder.cpp
     ${CMAKE_CURRENT_LIST_DIR}/skin_reconstructor.cpp
     ${CMAKE_CURRENT_LIST_DIR}/skin_scanner.cpp)

@@ -54,7 +54,7 @@ TEST(SkinReconstructor, TiltedPlanesAreFlatAndInPlace) {
         SkinCloud cloud;
         ASSERT_TRUE(rec.reconstruct(&s.left, &s.right, cloud).ok());
         EXPECT_GT(cloud.stats.leftPoints, 0.95 * s.left.stats.decodedPixels) << tiltDeg;
-        EXPECT_GT(cloud.stats.stereoChecked, 0.5 * cloud.stats.leftPoints) << tiltDeg;
+        EXPECT_GT(cloud.stats.checked, 0.5 * cloud.stats.leftPoints) << tiltDeg;
         double sum = 0, sum2 = 0, worst = 0;
         for (const auto& q : cloud.points) {
             const double d = (cv::Vec3d(q.x, q.y, q.z) - p0).dot(n);

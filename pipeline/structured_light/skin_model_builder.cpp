@@ -1,0 +1,234 @@
+// skin_model_builder.cpp
+#include "pipeline/structured_light/skin_model_builder.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "pipeline/structured_light/skin_reconstructor.h"
+
+namespace vl::structured_light {
+
+namespace {
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr double kPi = 3.14159265358979323846;
+bool valid(double z) {
+    return z == z;
+}
+} // namespace
+
+SkinModelBuilder::SkinModelBuilder(const geometry::CameraModel& left, const SkinModelParams& params)
+    : camera_(left)
+    , params_(params)
+    , step_(std::max(1, params.gridStepPx))
+    , grid_((left.size.width + step_ - 1) / step_, (left.size.height + step_ - 1) / step_)
+    , sums_(static_cast<size_t>(grid_.area())) {
+    std::vector<cv::Point2f> pixels;
+    pixels.reserve(static_cast<size_t>(grid_.area()));
+    for (int j = 0; j < grid_.height; ++j)
+        for (int i = 0; i < grid_.width; ++i)
+            pixels.emplace_back(static_cast<float>(nodePixel(i)), static_cast<float>(nodePixel(j)));
+    camera_.undistort(pixels, nodeRays_);
+    depth_.create(grid_, CV_64F);
+    scratch_.create(grid_, CV_64F);
+}
+
+void SkinModelBuilder::clear() {
+    std::fill(sums_.begin(), sums_.end(), std::array<float, 9>{});
+}
+
+void SkinModelBuilder::add(double px, double py, float z) {
+    const int i = static_cast<int>(std::floor((px + 0.5) / step_));
+    const int j = static_cast<int>(std::floor((py + 0.5) / step_));
+    if (i < 0 || j < 0 || i >= grid_.width || j >= grid_.height)
+        return;
+    const auto dx = static_cast<float>(px - nodePixel(i)),
+               dy = static_cast<float>(py - nodePixel(j));
+    auto& s =
+        sums_[static_cast<size_t>(j) * static_cast<size_t>(grid_.width) + static_cast<size_t>(i)];
+    s[0] += 1;
+    s[1] += dx;
+    s[2] += dy;
+    s[3] += dx * dx;
+    s[4] += dx * dy;
+    s[5] += dy * dy;
+    s[6] += z;
+    s[7] += dx * z;
+    s[8] += dy * z;
+}
+
+void SkinModelBuilder::addPoints(std::span<const cv::Point3f> points) {
+    for (const cv::Point3f& p : points) {
+        if (!(p.z > 0))
+            continue;
+        const cv::Point2d px = camera_.project({p.x, p.y, p.z});
+        add(px.x, px.y, p.z);
+    }
+}
+
+SkinModel SkinModelBuilder::build(const SkinCloud& cloud) {
+    clear();
+    if (cloud.leftDepth.size() == camera_.size) {
+        // The cell of a pixel row, and its offsets, step by step along the row.
+        for (int y = 0; y < cloud.leftDepth.rows; ++y) {
+            const float* z = cloud.leftDepth.ptr<float>(y);
+            for (int x = 0; x < cloud.leftDepth.cols; ++x)
+                if (z[x] == z[x])
+                    add(x, y, z[x]);
+        }
+        const auto fromLeft =
+            std::min(cloud.points.size(), static_cast<size_t>(cloud.stats.leftPoints));
+        addPoints(std::span(cloud.points).subspan(fromLeft));
+    } else {
+        addPoints(cloud.points);
+    }
+    return finish();
+}
+
+SkinModel SkinModelBuilder::build(std::span<const cv::Point3f> points) {
+    clear();
+    addPoints(points);
+    return finish();
+}
+
+// Depth at the node: the plane's value at (0, 0), or the mean where the plane is not
+// determined (points on a line).
+double SkinModelBuilder::nodeDepth(size_t at) const {
+    const auto& s = sums_[at];
+    const double n = s[0];
+    if (n < std::max(1, params_.minPointsPerNode))
+        return kNaN;
+    const double m01 = s[1], m02 = s[2], m11 = s[3], m12 = s[4], m22 = s[5];
+    const double c00 = m11 * m22 - m12 * m12;
+    const double det = n * c00 - m01 * (m01 * m22 - m12 * m02) + m02 * (m01 * m12 - m11 * m02);
+    if (n < 3 || !(std::abs(det) > 1e-6 * n * n * n))
+        return s[6] / n;
+    const double b0 = s[6], b1 = s[7], b2 = s[8];
+    return (b0 * c00 - m01 * (b1 * m22 - m12 * b2) + m02 * (b1 * m12 - m11 * b2)) / det;
+}
+
+SkinModel SkinModelBuilder::finish() {
+    const cv::Size g = grid_;
+    const auto at = [&](int i, int j) {
+        return static_cast<size_t>(j) * static_cast<size_t>(g.width) + static_cast<size_t>(i);
+    };
+    for (int j = 0; j < g.height; ++j)
+        for (int i = 0; i < g.width; ++i)
+            depth_.at<double>(j, i) = nodeDepth(at(i, j));
+
+    // Nodes far from the median of their neighbours: errors the reconstruction let through.
+    const double slope = std::tan(75.0 * kPi / 180.0) * step_ / std::max(1.0, camera_.fx());
+    depth_.copyTo(scratch_);
+    for (int j = 0; j < g.height; ++j)
+        for (int i = 0; i < g.width; ++i) {
+            const double z = depth_.at<double>(j, i);
+            if (!valid(z))
+                continue;
+            std::array<double, 8> nb{};
+            int n = 0;
+            for (int dj = -1; dj <= 1; ++dj)
+                for (int di = -1; di <= 1; ++di) {
+                    const int ii = i + di, jj = j + dj;
+                    if ((di || dj) && ii >= 0 && jj >= 0 && ii < g.width && jj < g.height &&
+                        valid(depth_.at<double>(jj, ii)))
+                        nb[static_cast<size_t>(n++)] = depth_.at<double>(jj, ii);
+                }
+            if (n < 3)
+                continue;
+            std::nth_element(nb.begin(), nb.begin() + n / 2, nb.begin() + n);
+            if (std::abs(z - nb[static_cast<size_t>(n / 2)]) > params_.nodeOutlierMm + slope * z)
+                scratch_.at<double>(j, i) = kNaN;
+        }
+    std::swap(depth_, scratch_);
+
+    // Fill small holes (a glint, a hair, a rejected cell) from their neighbours.
+    for (int pass = 0; pass < params_.fillPasses; ++pass) {
+        depth_.copyTo(scratch_);
+        for (int j = 0; j < g.height; ++j)
+            for (int i = 0; i < g.width; ++i) {
+                if (valid(depth_.at<double>(j, i)))
+                    continue;
+                double sum = 0;
+                int n = 0;
+                for (int dj = -1; dj <= 1; ++dj)
+                    for (int di = -1; di <= 1; ++di) {
+                        const int ii = i + di, jj = j + dj;
+                        if ((di || dj) && ii >= 0 && jj >= 0 && ii < g.width && jj < g.height &&
+                            valid(depth_.at<double>(jj, ii))) {
+                            sum += depth_.at<double>(jj, ii);
+                            ++n;
+                        }
+                    }
+                if (n >= params_.fillMinNeighbours)
+                    scratch_.at<double>(j, i) = sum / n;
+            }
+        std::swap(depth_, scratch_);
+    }
+
+    SkinModel m;
+    m.camera_ = camera_;
+    m.params_ = params_;
+    m.step_ = step_;
+    depth_.copyTo(m.z_);
+    m.point_.create(g, CV_64FC3);
+    m.normal_.create(g, CV_64FC3);
+    m.minZ_ = std::numeric_limits<double>::max();
+    m.maxZ_ = std::numeric_limits<double>::lowest();
+    for (int j = 0; j < g.height; ++j)
+        for (int i = 0; i < g.width; ++i) {
+            const double z = m.z_.at<double>(j, i);
+            const cv::Point2f& n = nodeRays_[at(i, j)];
+            m.point_.at<cv::Vec3d>(j, i) = cv::Vec3d(n.x * z, n.y * z, z);
+            if (valid(z)) {
+                ++m.validNodes_;
+                m.minZ_ = std::min(m.minZ_, z);
+                m.maxZ_ = std::max(m.maxZ_, z);
+            }
+        }
+    // Normals from the neighbouring nodes (central differences, one-sided at edges), turned
+    // towards the camera.
+    const auto nodeAt = [&](int i, int j, cv::Vec3d& out) {
+        if (i < 0 || j < 0 || i >= g.width || j >= g.height || !valid(m.z_.at<double>(j, i)))
+            return false;
+        out = m.point_.at<cv::Vec3d>(j, i);
+        return true;
+    };
+    for (int j = 0; j < g.height; ++j)
+        for (int i = 0; i < g.width; ++i) {
+            cv::Vec3d c, a, b, nrm(kNaN, kNaN, kNaN);
+            if (nodeAt(i, j, c)) {
+                cv::Vec3d dx, dy;
+                bool hx = true, hy = true;
+                if (nodeAt(i + 1, j, a) && nodeAt(i - 1, j, b))
+                    dx = a - b;
+                else if (nodeAt(i + 1, j, a))
+                    dx = a - c;
+                else if (nodeAt(i - 1, j, b))
+                    dx = c - b;
+                else
+                    hx = false;
+                if (nodeAt(i, j + 1, a) && nodeAt(i, j - 1, b))
+                    dy = a - b;
+                else if (nodeAt(i, j + 1, a))
+                    dy = a - c;
+                else if (nodeAt(i, j - 1, b))
+                    dy = c - b;
+                else
+                    hy = false;
+                if (hx && hy) {
+                    cv::Vec3d n = dx.cross(dy);
+                    const double len = cv::norm(n);
+                    if (len > 0) {
+                        n /= len;
+                        nrm = n.dot(c) > 0 ? -n : n; // towards the camera at the origin
+                    }
+                }
+                if (!valid(nrm[0])) // too few neighbours: facing the camera
+                    nrm = -cv::normalize(c);
+            }
+            m.normal_.at<cv::Vec3d>(j, i) = nrm;
+        }
+    return m;
+}
+
+} // namespace vl::structured_light
