@@ -4,9 +4,11 @@
 // one core for 30 fps). The render itself is single-threaded; cv::setNumThreads(1) keeps the
 // one-off precompute from borrowing the second core while the timings run.
 // Capture: renderCapture of a full hand capture directory (<= 30 s on the 2-core dev machine).
+#include <algorithm>
 #include <filesystem>
 #include <memory>
 #include <unistd.h>
+#include <vector>
 
 #include <benchmark/benchmark.h>
 #include <opencv2/core.hpp>
@@ -16,6 +18,12 @@
 #include "hal/sim/sim_rig.h"
 
 namespace {
+
+// The shared 2-core machine is rarely quiet: the fastest repetition is the figure closest to the
+// render's own cost (run with --benchmark_repetitions=N).
+double fastest(const std::vector<double>& v) {
+    return *std::min_element(v.begin(), v.end());
+}
 
 using vl::io::View;
 using vl::sim::Illumination;
@@ -45,7 +53,7 @@ void BM_LiveView(benchmark::State& state) {
         benchmark::DoNotOptimize(out.data);
     }
 }
-BENCHMARK(BM_LiveView)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_LiveView)->Unit(benchmark::kMillisecond)->ComputeStatistics("min", fastest);
 
 void BM_LiveStereoPair(benchmark::State& state) {
     SimRig& r = rig(state.range(0) ? "moving" : "still");
@@ -62,7 +70,12 @@ void BM_LiveStereoPair(benchmark::State& state) {
     state.counters["pairs_per_s"] =
         benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
 }
-BENCHMARK(BM_LiveStereoPair)->Arg(0)->Arg(1)->ArgNames({"moving"})->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_LiveStereoPair)
+    ->Arg(0)
+    ->Arg(1)
+    ->ArgNames({"moving"})
+    ->Unit(benchmark::kMillisecond)
+    ->ComputeStatistics("min", fastest);
 
 // A scan frame: LEDs off, the projector showing a Gray-code pattern for the whole exposure.
 void BM_LiveStereoPairWithProjector(benchmark::State& state) {
@@ -83,7 +96,9 @@ void BM_LiveStereoPairWithProjector(benchmark::State& state) {
         benchmark::DoNotOptimize(left.data);
     }
 }
-BENCHMARK(BM_LiveStereoPairWithProjector)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_LiveStereoPairWithProjector)
+    ->Unit(benchmark::kMillisecond)
+    ->ComputeStatistics("min", fastest);
 
 void BM_SimRigPrecompute(benchmark::State& state) {
     for (auto _ : state) {

@@ -116,6 +116,62 @@ void blurImage(cv::Mat& image, cv::Mat& tmp, const float* k) {
     }
 }
 
+// One output row of the vertical pass: the 2R+1 rows around y of `src`.
+template <int R>
+void blurColumnRow(const cv::Mat& src, int y, const float* k, float* o) {
+    const float* rows[2 * R + 1];
+    for (int j = 0; j <= 2 * R; ++j)
+        rows[j] = src.ptr<float>(std::clamp(y - R + j, 0, src.rows - 1));
+    for (int x = 0; x < src.cols; ++x) {
+        float acc = 0;
+        for (int j = 0; j <= 2 * R; ++j)
+            acc += k[j] * rows[j][x];
+        o[x] = acc;
+    }
+}
+
+// Radius dispatch: the kernels are Gaussians of radius 0..8.
+template <template <int> class Op, class... Args>
+void withRadius(int radius, Args&&... args) {
+    switch (radius) {
+    case 0:
+        return Op<0>::run(args...);
+    case 1:
+        return Op<1>::run(args...);
+    case 2:
+        return Op<2>::run(args...);
+    case 3:
+        return Op<3>::run(args...);
+    case 4:
+        return Op<4>::run(args...);
+    case 5:
+        return Op<5>::run(args...);
+    case 6:
+        return Op<6>::run(args...);
+    case 7:
+        return Op<7>::run(args...);
+    default:
+        return Op<8>::run(args...);
+    }
+}
+template <int R>
+struct RowOp {
+    static void run(const float* s, float* o, int w, const float* k) { blurRow<R>(s, o, w, k); }
+};
+template <int R>
+struct ColumnOp {
+    static void run(const cv::Mat& src, int y, const float* k, float* o) {
+        blurColumnRow<R>(src, y, k, o);
+    }
+};
+template <int R>
+struct ImageOp {
+    static void run(cv::Mat& image, cv::Mat& tmp, const float* k) {
+        if constexpr (R > 0)
+            blurImage<R>(image, tmp, k);
+    }
+};
+
 } // namespace
 
 void FrameComposer::Kernel::set(double s) {
@@ -136,8 +192,10 @@ void FrameComposer::Kernel::set(double s) {
 FrameComposer::FrameComposer(cv::Size cameraSize, cv::Size projectorSize)
     : cam_(cameraSize)
     , proj_(projectorSize) {
-    radiance_.create(cam_, CV_32F);
     tmp_.create(cam_, CV_32F);
+    rest_.create(cam_, CV_32F);
+    rowA_.resize(static_cast<size_t>(cam_.width));
+    rowB_.resize(static_cast<size_t>(cam_.width));
     projector_.create(proj_, CV_32F);
     projTmp_.create(proj_, CV_32F);
     scatter_.create((proj_.height + 1) / 2, (proj_.width + 1) / 2, CV_32F);
@@ -146,37 +204,22 @@ FrameComposer::FrameComposer(cv::Size cameraSize, cv::Size projectorSize)
     (void)normalTable(); // build the table now, not in the first frame
 }
 
-void FrameComposer::baseLight(const ViewMaps& maps, double ledFraction,
-                              const ExposureRequest& request) {
-    const auto led = static_cast<float>(ledFraction);
-    const auto amb = static_cast<float>(request.ambientScale);
+void FrameComposer::lightRow(const ViewMaps& maps, int y, float led, float amb,
+                             const ExposureRequest& request, bool projector, float* r) const {
     if (!request.warp) {
-        for (int y = 0; y < cam_.height; ++y) {
-            const float* n = maps.nir.ptr<float>(y);
-            const float* a = maps.ambient.ptr<float>(y);
-            float* r = radiance_.ptr<float>(y);
-            for (int x = 0; x < cam_.width; ++x)
-                r[x] = led * n[x] + amb * a[x];
-        }
-        return;
-    }
-    // Moved hand: combine the rest maps first (one pass), then warp that once.
-    for (int y = 0; y < cam_.height; ++y) {
         const float* n = maps.nir.ptr<float>(y);
         const float* a = maps.ambient.ptr<float>(y);
-        float* t = tmp_.ptr<float>(y);
         for (int x = 0; x < cam_.width; ++x)
-            t[x] = led * n[x] + amb * a[x];
-    }
-    const FloatImage rest(tmp_);
-    const cv::Matx33d& H = *request.warp;
-    // The exact projective position every 16 pixels, linear in between: a hand's motion
-    // homography is nearly affine, the error is far below a thousandth of a pixel.
-    constexpr int kBlock = 16;
-    const float maxX = static_cast<float>(cam_.width - 2),
-                maxY = static_cast<float>(cam_.height - 2);
-    for (int y = 0; y < cam_.height; ++y) {
-        float* r = radiance_.ptr<float>(y);
+            r[x] = led * n[x] + amb * a[x];
+    } else {
+        // Moved hand: the rest light (combined in compose()) looked up through the homography:
+        // exact every 16 pixels, linear in between (a hand's motion homography is nearly affine;
+        // the error is far below a thousandth of a pixel).
+        const FloatImage rest(rest_);
+        const cv::Matx33d& H = *request.warp;
+        constexpr int kBlock = 16;
+        const float maxX = static_cast<float>(cam_.width - 2);
+        const float maxY = static_cast<float>(cam_.height - 2);
         for (int x0 = 0; x0 < cam_.width; x0 += kBlock) {
             const int x1 = std::min(x0 + kBlock, cam_.width);
             auto at = [&](int x) {
@@ -205,6 +248,15 @@ void FrameComposer::baseLight(const ViewMaps& maps, double ledFraction,
                 r[x] = top + fy * (bottom - top);
             }
         }
+    }
+    if (projector) {
+        addProjectorRow(maps, y, r);
+    } else if (uniformProjector_ > 0) {
+        const auto d = static_cast<float>(uniformProjector_);
+        const float* g = maps.projGain.ptr<float>(y);
+        const float* sg = maps.projScatterGain.ptr<float>(y);
+        for (int x = 0; x < cam_.width; ++x)
+            r[x] += d * (g[x] + sg[x]);
     }
 }
 
@@ -272,104 +324,77 @@ bool FrameComposer::projectorLight(const ProjectorOptics& p, const Illumination&
     return true;
 }
 
-void FrameComposer::addProjector(const ViewMaps& maps) {
+void FrameComposer::addProjectorRow(const ViewMaps& maps, int y, float* r) const {
     const float* direct = projector_.ptr<float>(0);
     const float* scattered = scatter_.ptr<float>(0);
     const int dw = projector_.cols, sw = scatter_.cols; // both continuous
     constexpr float kFrac = 1.0f / 65535;
-    for (int y = 0; y < cam_.height; ++y) {
-        const float* g = maps.projGain.ptr<float>(y);
-        const float* sg = maps.projScatterGain.ptr<float>(y);
-        const int* dt = maps.projTap.ptr<int>(y);
-        const uint16_t* df = maps.projFrac.ptr<uint16_t>(y);
-        const int* st = maps.scatterTap.ptr<int>(y);
-        const uint16_t* sf = maps.scatterFrac.ptr<uint16_t>(y);
-        float* r = radiance_.ptr<float>(y);
-        for (int x = 0; x < cam_.width; ++x) {
-            if (dt[x] < 0)
-                continue;
-            float add = 0;
-            if (g[x] > 0) {
-                const float* p = direct + dt[x];
-                const float fx = kFrac * df[2 * x], fy = kFrac * df[2 * x + 1];
-                const float top = p[0] + fx * (p[1] - p[0]);
-                const float bottom = p[dw] + fx * (p[dw + 1] - p[dw]);
-                add += g[x] * (top + fy * (bottom - top));
-            }
-            if (sg[x] > 0) {
-                const float* p = scattered + st[x];
-                const float fx = kFrac * sf[2 * x], fy = kFrac * sf[2 * x + 1];
-                const float top = p[0] + fx * (p[1] - p[0]);
-                const float bottom = p[sw] + fx * (p[sw + 1] - p[sw]);
-                add += sg[x] * (top + fy * (bottom - top));
-            }
-            r[x] += add;
+    const float* g = maps.projGain.ptr<float>(y);
+    const float* sg = maps.projScatterGain.ptr<float>(y);
+    const int* dt = maps.projTap.ptr<int>(y);
+    const uint16_t* df = maps.projFrac.ptr<uint16_t>(y);
+    const int* st = maps.scatterTap.ptr<int>(y);
+    const uint16_t* sf = maps.scatterFrac.ptr<uint16_t>(y);
+    for (int x = 0; x < cam_.width; ++x) {
+        if (dt[x] < 0)
+            continue;
+        float add = 0;
+        if (g[x] > 0) {
+            const float* p = direct + dt[x];
+            const float fx = kFrac * df[2 * x], fy = kFrac * df[2 * x + 1];
+            const float top = p[0] + fx * (p[1] - p[0]);
+            const float bottom = p[dw] + fx * (p[dw + 1] - p[dw]);
+            add += g[x] * (top + fy * (bottom - top));
         }
+        if (sg[x] > 0) {
+            const float* p = scattered + st[x];
+            const float fx = kFrac * sf[2 * x], fy = kFrac * sf[2 * x + 1];
+            const float top = p[0] + fx * (p[1] - p[0]);
+            const float bottom = p[sw] + fx * (p[sw + 1] - p[sw]);
+            add += sg[x] * (top + fy * (bottom - top));
+        }
+        r[x] += add;
     }
 }
 
 void FrameComposer::blur(cv::Mat& image, cv::Mat& tmp, const Kernel& k) {
-    const float* w = k.w.data();
-    switch (k.radius) {
-    case 0:
-        return;
-    case 1:
-        return blurImage<1>(image, tmp, w);
-    case 2:
-        return blurImage<2>(image, tmp, w);
-    case 3:
-        return blurImage<3>(image, tmp, w);
-    case 4:
-        return blurImage<4>(image, tmp, w);
-    case 5:
-        return blurImage<5>(image, tmp, w);
-    case 6:
-        return blurImage<6>(image, tmp, w);
-    case 7:
-        return blurImage<7>(image, tmp, w);
-    default:
-        return blurImage<8>(image, tmp, w);
-    }
+    withRadius<ImageOp>(k.radius, image, tmp, k.w.data());
 }
 
-void FrameComposer::toSensor(const ViewMaps& maps, const SensorParams& s,
-                             const ExposureRequest& request, cv::Mat& out) {
+void FrameComposer::sensorRow(const ViewMaps& maps, const SensorParams& s,
+                              const ExposureRequest& request, int y, const float* r, uint8_t* o) {
     const auto scale = static_cast<float>(request.exposureS * request.gain * s.dnPerUnit);
     // sigma_DN^2 = DN * gain / e_per_DN + (read_e * gain / e_per_DN)^2
     const auto shot = static_cast<float>(request.gain / s.electronsPerDn);
     const auto read2 =
         static_cast<float>(std::pow(s.readNoiseE * request.gain / s.electronsPerDn, 2));
     const auto black = static_cast<float>(s.blackLevelDn);
-    const float* table = normalTable().v;
-    for (int y = 0; y < cam_.height; ++y) {
-        const float* r = radiance_.ptr<float>(y);
-        const float* off = maps.offset.ptr<float>(y);
-        uint8_t* o = out.ptr<uint8_t>(y);
-        Xorshift rng{mix64(request.noiseSeed ^ mix64(static_cast<uint64_t>(y) + 1)) | 1};
-        if (!request.noise) {
-            for (int x = 0; x < cam_.width; ++x) {
-                const float v = black + scale * r[x] + off[x];
-                o[x] = static_cast<uint8_t>(std::clamp(v, 0.0f, 255.0f) + 0.5f);
-            }
-            continue;
-        }
-        const float rowOffset =
-            static_cast<float>(s.rowNoiseDn * request.gain) * table[rng.next() >> 52];
-        // Standard normal samples for the row first (the serial part: the generator), then the
-        // arithmetic in a loop the compiler vectorises.
-        float* z = noise_.data();
-        for (int x = 0; x < cam_.width; x += 5) {
-            uint64_t bits = rng.next();
-            for (int k = 0; k < 5; ++k, bits >>= 12)
-                z[x + k] = table[bits & 4095]; // noise_ has 5 spare entries for the tail
-        }
-        const float base = black + rowOffset;
+    const float* off = maps.offset.ptr<float>(y);
+    if (!request.noise) {
         for (int x = 0; x < cam_.width; ++x) {
-            const float signal = std::max(0.0f, scale * r[x]);
-            const float v = base + signal + std::sqrt(signal * shot + read2) * z[x] + off[x];
-            // Round half up (v >= 0 after the clamp, so truncating v + 0.5 rounds).
+            const float v = black + scale * r[x] + off[x];
             o[x] = static_cast<uint8_t>(std::clamp(v, 0.0f, 255.0f) + 0.5f);
         }
+        return;
+    }
+    const float* table = normalTable().v;
+    Xorshift rng{mix64(request.noiseSeed ^ mix64(static_cast<uint64_t>(y) + 1)) | 1};
+    const float rowOffset =
+        static_cast<float>(s.rowNoiseDn * request.gain) * table[rng.next() >> 52];
+    // Standard normal samples for the row first (the serial part: the generator), then the
+    // arithmetic in a loop the compiler vectorises.
+    float* z = noise_.data();
+    for (int x = 0; x < cam_.width; x += 5) {
+        uint64_t bits = rng.next();
+        for (int k = 0; k < 5; ++k, bits >>= 12)
+            z[x + k] = table[bits & 4095]; // noise_ has 5 spare entries for the tail
+    }
+    const float base = black + rowOffset;
+    for (int x = 0; x < cam_.width; ++x) {
+        const float signal = std::max(0.0f, scale * r[x]);
+        const float v = base + signal + std::sqrt(signal * shot + read2) * z[x] + off[x];
+        // Round half up (v >= 0 after the clamp, so truncating v + 0.5 rounds).
+        o[x] = static_cast<uint8_t>(std::clamp(v, 0.0f, 255.0f) + 0.5f);
     }
 }
 
@@ -380,21 +405,31 @@ void FrameComposer::compose(const ViewMaps& maps, const SensorParams& sensor,
     lens_.set(sensor.lensBlurPx);
     defocus_.set(projector.defocusPx);
     scatterKernel_.set(0.5 * projector.skinScatterPx);
-    baseLight(maps, std::clamp(light.nirLedFraction, 0.0, 1.0), request);
-    if (projectorLight(projector, light)) {
-        addProjector(maps);
-    } else if (uniformProjector_ > 0) {
-        const auto d = static_cast<float>(uniformProjector_);
+    const auto led = static_cast<float>(std::clamp(light.nirLedFraction, 0.0, 1.0));
+    const auto amb = static_cast<float>(request.ambientScale);
+    const bool lit = projectorLight(projector, light);
+    if (request.warp) {
         for (int y = 0; y < cam_.height; ++y) {
-            const float* g = maps.projGain.ptr<float>(y);
-            const float* sg = maps.projScatterGain.ptr<float>(y);
-            float* r = radiance_.ptr<float>(y);
+            const float* n = maps.nir.ptr<float>(y);
+            const float* a = maps.ambient.ptr<float>(y);
+            float* t = rest_.ptr<float>(y);
             for (int x = 0; x < cam_.width; ++x)
-                r[x] += d * (g[x] + sg[x]);
+                t[x] = led * n[x] + amb * a[x];
         }
     }
-    blur(radiance_, tmp_, lens_);
-    toSensor(maps, sensor, request, out);
+    // Pass 1, per row: all the light, then the horizontal half of the lens blur.
+    float* row = rowA_.data();
+    const float* k = lens_.w.data();
+    for (int y = 0; y < cam_.height; ++y) {
+        lightRow(maps, y, led, amb, request, lit, row);
+        withRadius<RowOp>(lens_.radius, row, tmp_.ptr<float>(y), cam_.width, k);
+    }
+    // Pass 2, per row: the vertical half, then the sensor.
+    float* blurred = rowB_.data();
+    for (int y = 0; y < cam_.height; ++y) {
+        withRadius<ColumnOp>(lens_.radius, tmp_, y, k, blurred);
+        sensorRow(maps, sensor, request, y, blurred, out.ptr<uint8_t>(y));
+    }
 }
 
 } // namespace vl::sim

@@ -5,7 +5,9 @@
 // when the hand has moved), plus the projector frames that were on screen during the exposure
 // (converted to the camera's spectral response, defocused, looked up at each pixel's projector
 // coordinates), the lens blur, then exposure, gain, shot and read noise, row noise, black level,
-// fixed-pattern offsets, rounding and clipping. All buffers are allocated in the constructor;
+// fixed-pattern offsets, rounding and clipping. Two passes over the image, row by row (the light
+// and the horizontal blur; the vertical blur and the sensor), so that the memory traffic stays
+// small. All buffers are allocated in the constructor;
 // compose() allocates nothing. One composer per view: compose() is not reentrant.
 #pragma once
 
@@ -41,9 +43,6 @@ public:
                  const Illumination& light, const ExposureRequest& request, cv::Mat& out);
 
 private:
-    void baseLight(const ViewMaps& maps, double ledFraction, const ExposureRequest& request);
-    bool projectorLight(const ProjectorOptics& projector, const Illumination& light);
-    void addProjector(const ViewMaps& maps);
     // Separable Gaussian, radius <= 8, replicated borders.
     struct Kernel {
         std::array<float, 17> w{};
@@ -51,12 +50,22 @@ private:
         double sigma = -1;
         void set(double s);
     };
+    // Projector frames of the exposure -> projector_ (defocused) and scatter_; false if none
+    // showed an image (uniformProjector_ then holds the black level's light).
+    bool projectorLight(const ProjectorOptics& projector, const Illumination& light);
+    // All the light reaching row y of the sensor (before the lens blur) into r.
+    void lightRow(const ViewMaps& maps, int y, float led, float amb, const ExposureRequest& request,
+                  bool projector, float* r) const;
+    void addProjectorRow(const ViewMaps& maps, int y, float* r) const;
+    // Exposure, gain, noise, offsets, rounding for one row.
+    void sensorRow(const ViewMaps& maps, const SensorParams& sensor, const ExposureRequest& request,
+                   int y, const float* r, uint8_t* o);
     static void blur(cv::Mat& image, cv::Mat& tmp, const Kernel& kernel);
-    void toSensor(const ViewMaps& maps, const SensorParams& sensor, const ExposureRequest& request,
-                  cv::Mat& out);
 
     cv::Size cam_, proj_;
-    cv::Mat radiance_, tmp_;       // camera size, CV_32F
+    cv::Mat tmp_;  // camera size, CV_32F: the light after the horizontal lens blur
+    cv::Mat rest_; // camera size, CV_32F: the rest light, when it gets warped
+    std::vector<float> rowA_, rowB_;
     cv::Mat projector_, projTmp_;  // projector size, CV_32F
     cv::Mat scatter_, scatterTmp_; // half projector size: light scattered under the skin
     Kernel lens_, defocus_, scatterKernel_;
