@@ -273,25 +273,43 @@ bool FrameComposer::projectorLight(const ProjectorOptics& p, const Illumination&
         if (!e.image || e.image->empty())
             continue;
         const cv::Mat& img = *e.image;
-        if (img.size() != proj_ || (img.type() != CV_8UC3 && img.type() != CV_8UC1))
-            continue; // not what a projector frame is; the sim camera ignores it
+        if (img.type() != CV_8UC3 && img.type() != CV_8UC1)
+            continue; // not a frame a projector could show (the daemon's are 8-bit BGR)
         const float scale = static_cast<float>(e.fraction * (1 - p.blackLevel) / 255.0);
         const auto wb = static_cast<float>(p.bgrResponse[0] * scale);
         const auto wg = static_cast<float>(p.bgrResponse[1] * scale);
         const auto wr = static_cast<float>(p.bgrResponse[2] * scale);
         const float wsum = wb + wg + wr;
-        for (int y = 0; y < proj_.height; ++y) {
-            float* o = projector_.ptr<float>(y);
-            if (img.type() == CV_8UC3) {
-                const uint8_t* s = img.ptr<uint8_t>(y);
-                for (int x = 0; x < proj_.width; ++x, s += 3) {
-                    const float v = wb * s[0] + wg * s[1] + wr * s[2];
-                    o[x] = any ? o[x] + v : v;
+        const bool colour = img.type() == CV_8UC3;
+        if (img.size() == proj_) {
+            for (int y = 0; y < proj_.height; ++y) {
+                float* o = projector_.ptr<float>(y);
+                const uint8_t* src = img.ptr<uint8_t>(y);
+                if (colour) {
+                    for (int x = 0; x < proj_.width; ++x, src += 3) {
+                        const float v = wb * src[0] + wg * src[1] + wr * src[2];
+                        o[x] = any ? o[x] + v : v;
+                    }
+                } else {
+                    for (int x = 0; x < proj_.width; ++x) {
+                        const float v = wsum * src[x];
+                        o[x] = any ? o[x] + v : v;
+                    }
                 }
-            } else {
-                const uint8_t* s = img.ptr<uint8_t>(y);
+            }
+        } else {
+            // A frame of another size fills the projector's image, as a scaler would show it
+            // (nearest neighbour): light is never silently dropped.
+            for (int y = 0; y < proj_.height; ++y) {
+                float* o = projector_.ptr<float>(y);
+                const uint8_t* src = img.ptr<uint8_t>(
+                    std::min(img.rows - 1, static_cast<int>((y + 0.5) * img.rows / proj_.height)));
                 for (int x = 0; x < proj_.width; ++x) {
-                    const float v = wsum * s[x];
+                    const int sx = std::min(img.cols - 1,
+                                            static_cast<int>((x + 0.5) * img.cols / proj_.width));
+                    const float v =
+                        colour ? wb * src[3 * sx] + wg * src[3 * sx + 1] + wr * src[3 * sx + 2]
+                               : wsum * src[sx];
                     o[x] = any ? o[x] + v : v;
                 }
             }

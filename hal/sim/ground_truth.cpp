@@ -171,12 +171,11 @@ Expected<ViewTruth> GroundTruth::view(io::View view, int frame) const {
         return Error::badInput("ground truth: no frame " + std::to_string(frame));
     if (kind_ == CaptureKind::Calib)
         return Error::badInput("ground truth: a calibration capture has no per-view masks");
-    fs::path dir = root_;
-    if (frame > 0 || (frameCount() > 1 && fs::exists(root_ / "frames"))) {
+    fs::path dir = root_; // frame 0 (also in frames/0000/ for sequences)
+    if (frame > 0) {
         char name[16];
         std::snprintf(name, sizeof name, "%04d", frame);
-        if (frame > 0)
-            dir = root_ / "frames" / name;
+        dir = root_ / "frames" / name;
     }
     const std::string prefix = std::string(io::viewName(view)) + "_";
     const cv::Size size = view == io::View::Left ? rig_.left.size : rig_.right.size;

@@ -138,7 +138,9 @@ DecodeResult decodeAgainstTruth(const fs::path& capture, int step) {
                                            : 0u);
                 const int stripe =
                     static_cast<int>(structured_light::GrayAxis::fromGray(gray)) - a.shift;
-                const int trueStripe = static_cast<int>(std::floor(wantXY[axis] / mu));
+                // Projector pixel j spans [j - 0.5, j + 0.5) (pixel centres at integers), so
+                // stripe s spans [s mu - 0.5, (s + 1) mu - 0.5).
+                const int trueStripe = static_cast<int>(std::floor((wantXY[axis] + 0.5) / mu));
                 error[axis] = std::abs(stripe - trueStripe);
             }
             if (error[0] <= 1 && error[1] <= 1)

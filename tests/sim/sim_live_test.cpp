@@ -62,6 +62,14 @@ TEST_F(LiveRig, ProjectorLightDuringAnExposurePollutesTheFrame) {
     cv::minMaxLoc(diff, nullptr, &maxDiff);
     EXPECT_GT(maxDiff, 60); // the overlay lines show in the NIR frame
     EXPECT_GT(cv::countNonZero(diff > 20), 500);
+    // A frame of another size (a display configured at 854x480) still reaches the hand.
+    cv::Mat small;
+    cv::resize(overlay, small, {854, 480}, 0, 0, cv::INTER_NEAREST);
+    Illumination scaled = nir;
+    scaled.projectorCount = 1;
+    scaled.projector[0] = {&small, 0.5};
+    cv::absdiff(render(*rig_, io::View::Left, 1.0, scaled), clean, diff);
+    EXPECT_GT(cv::countNonZero(diff > 20), 500);
     // A projector showing black during the exposure adds only its faint black level.
     Illumination black = nir;
     black.projectorCount = 1;
