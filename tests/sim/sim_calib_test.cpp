@@ -19,16 +19,16 @@ TEST(SimCalibCapture, HasTheLayoutAndTrueCorners) {
     spec.kind = CaptureKind::Calib;
     spec.seed = 6;
     spec.poses = 3;
-    spec.cameraSize = {640, 512};
-    spec.projectorSize = {640, 360};
+    spec.cameraSize = {480, 384}; // squares of ~25 px: plenty for a corner detector
+    spec.projectorSize = {320, 180};
     const fs::path dir = vl::test::scratchDir("sim_calib") / "calib";
     const Status s = renderCapture(spec, dir);
     ASSERT_TRUE(s.ok()) << s.error().message;
 
     auto calib = io::readCalibFile(dir / "calib.yaml");
     ASSERT_TRUE(calib.ok()) << calib.error().message;
-    EXPECT_EQ(calib->leftSize, cv::Size(640, 512));
-    EXPECT_EQ(calib->projSize, cv::Size(640, 360));
+    EXPECT_EQ(calib->leftSize, cv::Size(480, 384));
+    EXPECT_EQ(calib->projSize, cv::Size(320, 180));
     EXPECT_FALSE(calib->left.has_value()); // cameras are calibrated from the board images
     cv::FileStorage board((dir / "board.yaml").string(), cv::FileStorage::READ);
     ASSERT_TRUE(board.isOpened());
@@ -49,7 +49,7 @@ TEST(SimCalibCapture, HasTheLayoutAndTrueCorners) {
                     p / "gray" / (std::string(view) + "_" + layout->patternAt(i).stem() + ".png")));
         for (io::View view : {io::View::Left, io::View::Right}) {
             auto img =
-                io::readImage(p / (std::string(io::viewName(view)) + ".png"), cv::Size(640, 512));
+                io::readImage(p / (std::string(io::viewName(view)) + ".png"), cv::Size(480, 384));
             ASSERT_TRUE(img.ok()) << img.error().message;
             std::vector<cv::Point2f> corners;
             ASSERT_TRUE(cv::findChessboardCorners(*img, {9, 6}, corners))

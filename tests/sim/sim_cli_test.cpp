@@ -1,4 +1,5 @@
 // `veinlight simulate`: the options, their errors and exit codes.
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <initializer_list>
@@ -10,6 +11,7 @@
 #include <gtest/gtest.h>
 
 #include "hal/io/capture_dir.h"
+#include "hal/sim/ground_truth.h"
 #include "pipeline/base/expected.h"
 #include "tests/support/test_support.h"
 
@@ -64,6 +66,24 @@ TEST(SimulateCommand, WritesAPlaneCaptureAndRefusesToOverwriteIt) {
     auto c = vl::io::openCapture(out);
     ASSERT_TRUE(c.ok()) << c.error().message;
     EXPECT_TRUE(std::filesystem::is_regular_file(out / "gt" / "scene.json"));
+    // The plane's ground truth answers queries: what a pixel sees lies on a plane tilted 30 deg.
+    auto gt = vl::sim::GroundTruth::load(out);
+    ASSERT_TRUE(gt.ok()) << gt.error().message;
+    EXPECT_EQ(gt->kind(), vl::sim::CaptureKind::Plane);
+    const auto a = gt->skinAlongPixel(vl::io::View::Left, {100, 100});
+    const auto b = gt->skinAlongPixel(vl::io::View::Right, {220, 180});
+    ASSERT_TRUE(a && b);
+    EXPECT_TRUE(a->onHand && b->onHand);
+    EXPECT_NEAR(a->normal.dot(b->normal), 1.0, 1e-12);
+    EXPECT_NEAR((b->point - a->point).dot(a->normal), 0.0, 1e-6);
+    const auto rig = gt->rig();
+    const cv::Vec3d axis =
+        cv::normalize(cv::Vec3d(0, 0, 1) + rig.leftToRight.R.t() * cv::Vec3d(0, 0, 1));
+    EXPECT_NEAR(std::acos(-a->normal.dot(axis)) * 180 / CV_PI, 30.0, 1.5); // ~ the rig's axis
+    const auto near = gt->closestSkinPoint(a->point + 2.0 * a->normal);
+    ASSERT_TRUE(near.has_value());
+    EXPECT_NEAR(near->distance, -2.0, 1e-9); // 2 mm above the surface
+    EXPECT_TRUE(gt->projectorPixel(vl::io::View::Left, {160, 128}).has_value());
     EXPECT_EQ(simulate({"--kind", "plane", "--out", o.c_str()}), 2);
 }
 
