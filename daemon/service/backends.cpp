@@ -76,9 +76,10 @@ Expected<Backends> createBackends(const config::Config& c, hal::Clock& clock) {
         o.movingS = c.sim.movingS;
         o.cameraSize = frameSize;
         o.projectorSize = projSize;
-        b.simRig = sim::SimRig::create(o);
-        if (!b.simRig)
-            return Error::failed("camera.backend sim: the simulated scene could not be built");
+        auto rig = sim::SimRig::tryCreate(o);
+        if (!rig)
+            return rig.error().in("camera.backend sim");
+        b.simRig = std::move(*rig);
         b.light = std::make_shared<sim::LightTimeline>(projSize);
         const int64_t epoch = clock.nowNs();
         b.left = std::make_unique<sim::SimCamera>(b.simRig, io::View::Left, b.light, clock, epoch);
