@@ -1,2 +1,3 @@
 list(APPEND VL_HAL_SOURCES
-    ${CMAKE_CURRENT_LIST_DIR}/clock.cpp)
+    ${CMAKE_CURRENT_LIST_DIR}/clock.cpp
+    ${CMAKE_CURRENT_LIST_DIR}/gray_converter.cpp)
