@@ -21,6 +21,7 @@ struct CameraConfig {
     int scanExposureUs = 6000;
     double scanGain = 1.0;
     int timeoutMs = 1000; // no frame for this long = a stalled camera
+    std::string pixelFormat = "auto"; // libcamera / v4l2: format name, or auto (best for gray)
     std::string replayDir;
     double replayFps = 30.0;
 
@@ -60,6 +61,7 @@ struct DisplayConfig {
     std::string card = "auto";
     std::string connector = "auto";
     std::string mode = "auto";
+    std::string kmsApi = "auto"; // auto | atomic | legacy
 
     bool operator==(const DisplayConfig&) const = default;
 };

@@ -19,6 +19,7 @@ void bindCamera(SectionSchema& s, CameraConfig& c) {
     s.add("scan_exposure_us", c.scanExposureUs).range(20, 200000).unit("us").doc("scan exposure");
     s.add("scan_gain", c.scanGain).range(1.0, 64.0).doc("scan analogue gain");
     s.add("timeout_ms", c.timeoutMs).range(50, 60000).unit("ms").doc("stall detection");
+    s.add("pixel_format", c.pixelFormat).nonEmpty().doc("libcamera/v4l2 pixel format or auto");
     s.add("replay_dir", c.replayDir).doc("capture directory played by the replay backend");
     s.add("replay_fps", c.replayFps).range(0.1, 240.0).unit("Hz").doc("replay frame rate");
 }
@@ -52,6 +53,7 @@ void bindDisplay(SectionSchema& s, DisplayConfig& c) {
     s.add("card", c.card).nonEmpty().doc("DRM card path or auto");
     s.add("connector", c.connector).nonEmpty().doc("DRM connector name or auto");
     s.add("mode", c.mode).nonEmpty().doc("mode WIDTHxHEIGHT[@HZ] or auto");
+    s.add("kms_api", c.kmsApi).oneOf({"auto", "atomic", "legacy"}).doc("KMS modesetting API");
 }
 
 void bindPipeline(SectionSchema& s, PipelineConfig& c) {

@@ -1,16 +1,20 @@
 // backends.cpp
 #include "daemon/service/backends.h"
 
+#include "hal/drm/kms_display.h"
 #include "hal/file/null_display.h"
 #include "hal/file/png_display.h"
+#include "hal/gpiod/gpiod_gpio.h"
 #include "hal/io/calib_file.h"
 #include "hal/io/capture_dir.h"
+#include "hal/libcamera/libcamera_camera.h"
 #include "hal/replay/replay_camera.h"
 #include "hal/sim/light_timeline.h"
 #include "hal/sim/projector_tap.h"
 #include "hal/sim/sim_camera.h"
 #include "hal/sim/sim_gpio.h"
 #include "hal/sim/sim_rig.h"
+#include "hal/v4l2/v4l2_camera.h"
 
 namespace vl::service {
 
@@ -55,6 +59,62 @@ void loadCalibration(const config::Config& c, Backends& b, const io::Capture* re
         return;
     }
     b.calibrated = true;
+}
+
+// The two cameras of a real rig. Both are opened here so that a missing one, a wrong size or
+// format is an error at start-up naming its key; the service retries with back-off.
+Status openHardwareCameras(const config::Config& c, hal::Clock& clock, Backends& b) {
+    const cv::Size frameSize(c.camera.width, c.camera.height);
+    // Neither libcamera 0.0.3 nor plain V4L2 can trigger a sensor: exposures land in the dark
+    // refreshes only if the sensors' trigger inputs are wired to gpio.trigger.
+    const bool wiredTrigger = c.gpio.backend == "gpiod" && !c.gpio.trigger.empty();
+    if (c.camera.sync == "vblank" && !wiredTrigger)
+        return Error::badInput(
+            "camera.sync \"vblank\": camera.backend \"" + c.camera.backend +
+            "\" cannot trigger the sensors by itself; set gpio.trigger to the line wired to "
+            "their trigger inputs, or camera.sync = \"free\" for free-running sensors");
+    const std::string keys[2] = {"camera.left", "camera.right"};
+    const std::string ids[2] = {c.camera.left, c.camera.right};
+    std::unique_ptr<hal::Camera> cams[2];
+    std::string devices[2];
+    for (int i = 0; i < 2; ++i) {
+        if (c.camera.backend == "v4l2") {
+            hal::V4l2CameraOptions o;
+            o.key = keys[i];
+            o.device = ids[i];
+            o.index = i;
+            o.size = frameSize;
+            o.pixelFormat = c.camera.pixelFormat;
+            o.externalTrigger = wiredTrigger;
+            auto cam = hal::V4l2Camera::open(o, clock);
+            if (!cam)
+                return cam.error();
+            devices[i] = (*cam)->devicePath();
+            cams[i] = std::move(*cam);
+        } else {
+            if (i == 1 && !devices[0].empty() && ids[1] == devices[0])
+                return Error::badInput("camera.right \"" + ids[1] +
+                                       "\": the same camera as camera.left");
+            hal::LibcameraCameraOptions o;
+            o.key = keys[i];
+            o.id = ids[i];
+            o.index = i;
+            o.size = frameSize;
+            o.pixelFormat = c.camera.pixelFormat;
+            o.externalTrigger = wiredTrigger;
+            auto cam = hal::LibcameraCamera::open(o, clock);
+            if (!cam)
+                return cam.error();
+            devices[i] = (*cam)->cameraId();
+            cams[i] = std::move(*cam);
+        }
+        if (i == 1 && devices[1] == devices[0])
+            return Error::badInput(keys[1] + " \"" + ids[1] + "\": " + devices[1] +
+                                   " is camera.left already; name each camera");
+    }
+    b.left = std::move(cams[0]);
+    b.right = std::move(cams[1]);
+    return {};
 }
 
 } // namespace
@@ -102,20 +162,28 @@ Expected<Backends> createBackends(const config::Config& c, hal::Clock& clock) {
                 "camera.width/height: " + std::to_string(frameSize.width) + "x" +
                 std::to_string(frameSize.height) + " but the replayed capture is " +
                 std::to_string(b.left->size().width) + "x" + std::to_string(b.left->size().height));
+    } else if (c.camera.backend == "libcamera" || c.camera.backend == "v4l2") {
+        if (auto s = openHardwareCameras(c, clock, b); !s)
+            return s.error();
     } else {
         return Error::failed("camera.backend \"" + c.camera.backend +
-                             "\": this build has no such camera backend yet");
+                             "\": this build has no such camera backend");
     }
 
     // GPIO.
     std::vector<hal::GpioLineSpec> lines = lineSpecs(c.gpio, b.ledLine, b.triggerLine);
     if (c.gpio.backend == "sim") {
         b.gpio = std::make_unique<sim::SimGpio>(std::move(lines), clock, b.light);
+    } else if (c.gpio.backend == "gpiod") {
+        auto g = hal::GpiodGpio::open(c.gpio.chip, std::move(lines), clock);
+        if (!g)
+            return g.error();
+        b.gpio = std::move(*g);
     } else if (c.gpio.backend == "none") {
         b.ledLine = b.triggerLine = -1;
     } else {
         return Error::failed("gpio.backend \"" + c.gpio.backend +
-                             "\": this build has no such GPIO backend yet");
+                             "\": this build has no such GPIO backend");
     }
 
     // Display.
@@ -128,9 +196,19 @@ Expected<Backends> createBackends(const config::Config& c, hal::Clock& clock) {
         display = std::move(*png);
     } else if (c.display.backend == "null") {
         display = std::make_unique<hal::NullDisplay>(clock, projSize, c.display.refreshHz);
+    } else if (c.display.backend == "kms") {
+        hal::KmsOptions o;
+        o.card = c.display.card;
+        o.connector = c.display.connector;
+        o.mode = c.display.mode;
+        o.api = c.display.kmsApi;
+        auto kms = hal::KmsDisplay::open(o, clock);
+        if (!kms)
+            return kms.error();
+        display = std::move(*kms);
     } else {
         return Error::failed("display.backend \"" + c.display.backend +
-                             "\": this build has no such display backend yet");
+                             "\": this build has no such display backend");
     }
     if (b.light) // the simulated cameras see what the projector shows
         display = std::make_unique<sim::ProjectorTap>(std::move(display), b.light);

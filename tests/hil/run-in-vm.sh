@@ -29,7 +29,8 @@
 #   VEINLIGHT_HIL_TIMING=1   print boot and run times to stderr
 #
 # The virtual devices, as the tests expect them (tests/hil/hil_env.h names them in C++):
-#   vivid   2 instances (n_devs=2), capture nodes only; platform devices vivid.0, vivid.1
+#   vivid   2 instances (n_devs=2) of one platform device vivid.0, capture nodes only:
+#           vivid-000-vid-cap single-planar, vivid-001-vid-cap multi-planar
 #   vimc    platform device vimc.0; libcamera shows its 'Sensor B'
 #   vkms    enable_writeback=1; connector Virtual-1 plus Writeback-1
 #   gpio-sim chip labelled "veinlight-hil", 8 lines; line 0 is named NIR_LEDS, line 1
@@ -40,8 +41,8 @@ CACHE=${VEINLIGHT_HIL_CACHE:-/var/cache/veinlight-hil}
 MEM=${VEINLIGHT_HIL_MEM:-1024}
 SMP=${VEINLIGHT_HIL_SMP:-2}
 TIMEOUT=${VEINLIGHT_HIL_TIMEOUT:-900}
-# Bump when the module build or the init changes, so that caches rebuild.
-HARNESS_VERSION=3
+# Bump when the module build changes, so that caches rebuild. (The init is packed at each run.)
+MODULES_VERSION=1
 
 say() { echo "hil: $*" >&2; }
 die() { say "ERROR: $*"; exit 125; }
@@ -149,6 +150,7 @@ build_cache() { # abi
 
     # The initramfs: busybox, an init, and the closure of the modules we load.
     local kmods=$root/lib/modules/$abi st=$work/initramfs
+    rm -rf "$st"
     mkdir -p "$st"/{bin,proc,sys,dev,lower,rw,newroot,share,lib/modules/$abi/extra}
     declare -A where=() taken=()
     local f n
@@ -188,14 +190,12 @@ build_cache() { # abi
     for a in sh mount mkdir modprobe cat echo sleep poweroff chroot ln sync chmod mv; do
         ln -sf busybox "$st/bin/$a"
     done
-    guest_init >"$st/init"
-    chmod 755 "$st/init"
-    (cd "$st" && find . | cpio -o -H newc --quiet | gzip -1) >"$dir/initrd.img.new"
+    (cd "$st" && find . | cpio -o -H newc --quiet | gzip -1) >"$dir/base.cpio.gz.new"
+    mv "$dir/base.cpio.gz.new" "$dir/base.cpio.gz"
     cp "$root/boot/vmlinuz-$abi" "$dir/vmlinuz.new"
     mv "$dir/vmlinuz.new" "$dir/vmlinuz"
-    mv "$dir/initrd.img.new" "$dir/initrd.img"
-    echo "$HARNESS_VERSION" >"$dir/version"
-    # Keep the cache small: the kernel, the initramfs and the small .debs stay (~90 MB).
+    echo "$MODULES_VERSION" >"$dir/version"
+    # Keep the cache small: the kernel, the module archive and the small .debs stay (~90 MB).
     rm -rf "$work" "$debs"/linux-source-*.deb
     say "cache ready: $dir ($(du -sh "$dir" | cut -f1))"
 }
@@ -227,9 +227,9 @@ mount -t overlay -o lowerdir=/lower,upperdir=/rw/upper,workdir=/rw/work overlay 
 mount -t configfs none /sys/kernel/config
 mount -t debugfs none /sys/kernel/debug
 # Load order fixes the numbering (vivid's nodes first), but the tests look devices up by name.
-modprobe vivid n_devs=2 node_types=0x1,0x1 || echo "hil-init: vivid failed" >/dev/ttyS0
+modprobe vivid $HIL_VIVID || echo "hil-init: vivid failed" >/dev/ttyS0
 modprobe vimc || echo "hil-init: vimc failed" >/dev/ttyS0
-modprobe vkms enable_writeback=1 || echo "hil-init: vkms failed" >/dev/ttyS0
+modprobe vkms $HIL_VKMS || echo "hil-init: vkms failed" >/dev/ttyS0
 if modprobe gpio-sim; then
     G=/sys/kernel/config/gpio-sim/hil
     mkdir $G $G/bank0 $G/bank0/line0 $G/bank0/line1
@@ -284,11 +284,11 @@ main() {
     local abi; abi=$(kernel_abi)
     local dir=$CACHE/$abi
     mkdir -p "$CACHE"
-    if [[ $(cat "$dir/version" 2>/dev/null) != "$HARNESS_VERSION" ]]; then
+    if [[ $(cat "$dir/version" 2>/dev/null) != "$MODULES_VERSION" ]]; then
         # One build at a time; a second caller waits and then finds the cache ready.
         exec 9>"$CACHE/.lock"
         flock 9
-        [[ $(cat "$dir/version" 2>/dev/null) == "$HARNESS_VERSION" ]] || build_cache "$abi"
+        [[ $(cat "$dir/version" 2>/dev/null) == "$MODULES_VERSION" ]] || build_cache "$abi"
         exec 9>&-
     fi
     [[ $build_only == 1 ]] && exit 0
@@ -296,7 +296,20 @@ main() {
     local run; run=$(mktemp -d "${TMPDIR:-/tmp}/veinlight-hil.XXXXXX")
     local qpid=
     trap '[[ -n $qpid ]] && kill $qpid 2>/dev/null; rm -rf "$run"' EXIT
-    printf 'HIL_RW=%q\n' "${VEINLIGHT_HIL_RW:-}" >"$run/params"
+    {
+        printf 'HIL_RW=%q\n' "${VEINLIGHT_HIL_RW:-}"
+        # vivid-000 single-planar, vivid-001 multi-planar; capture nodes only.
+        echo "HIL_VIVID='n_devs=2 node_types=0x1,0x1 multiplanar=1,2'"
+        echo "HIL_VKMS='enable_writeback=1'"
+    } >"$run/params"
+    # The init is packed at every run into a second archive appended to the cached one (the
+    # kernel unpacks them in turn), so changing it needs no rebuild and runs never write the
+    # cache.
+    mkdir -p "$run/initfs"
+    guest_init >"$run/initfs/init"
+    chmod 755 "$run/initfs/init"
+    (cd "$run/initfs" && echo init | cpio -o -H newc --quiet | gzip -1) >"$run/init.cpio.gz"
+    cat "$dir/base.cpio.gz" "$run/init.cpio.gz" >"$run/initrd.img"
     {
         echo 'export PATH=/usr/local/sbin:/usr/local/bin:/usr/sbin:/usr/bin:/sbin:/bin'
         echo 'export HOME=/root TERM=dumb LANG=C.UTF-8 VEINLIGHT_HIL=1'
@@ -324,7 +337,7 @@ main() {
     timeout -k 5 "$TIMEOUT" qemu-system-x86_64 -nodefaults -no-user-config -machine pc \
         -accel tcg,thread=multi -cpu max -smp "$SMP" -m "$MEM" -display none -vga none \
         -monitor none -nic none -no-reboot -serial "file:$run/console.log" \
-        -kernel "$dir/vmlinuz" -initrd "$dir/initrd.img" \
+        -kernel "$dir/vmlinuz" -initrd "$run/initrd.img" \
         -append "console=ttyS0 panic=-1 loglevel=4 rdinit=/init nokaslr mitigations=off tsc=reliable" \
         -virtfs local,path=/,mount_tag=hostroot,security_model=none,readonly=on,multidevs=remap \
         -virtfs "local,path=$run,mount_tag=share,security_model=none" \
