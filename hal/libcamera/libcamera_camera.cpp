@@ -4,6 +4,9 @@
 #include <cerrno>
 #include <cmath>
 #include <cstring>
+#include <fcntl.h>
+#include <linux/videodev2.h>
+#include <sys/ioctl.h>
 
 #include <libcamera/camera.h>
 #include <libcamera/control_ids.h>
@@ -164,6 +167,11 @@ Status LibcameraCamera::acquireAndConfigure() {
     stream_ = sc.stream();
     config_ = std::move(config);
 
+    const std::vector<std::string> nodes = manager_->videoNodes(camera_);
+    sentinelPath_ = nodes.empty() ? "" : nodes.front();
+    sentinel_.reset(
+        nodes.empty() ? -1 : ::open(sentinelPath_.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC));
+
     const libcamera::ControlInfoMap& ctrls = camera_->controls();
     hasExposure_ = ctrls.count(&cid::ExposureTime) > 0;
     hasGain_ = ctrls.count(&cid::AnalogueGain) > 0;
@@ -172,7 +180,15 @@ Status LibcameraCamera::acquireAndConfigure() {
     return {};
 }
 
+bool LibcameraCamera::deviceGone() const {
+    if (!sentinel_)
+        return false;
+    v4l2_capability cap{};
+    return ::ioctl(sentinel_.get(), VIDIOC_QUERYCAP, &cap) < 0 && errno == ENODEV;
+}
+
 void LibcameraCamera::release() {
+    sentinel_.reset();
     if (camera_) {
         camera_->disconnected.disconnect(this);
         config_.reset();
@@ -182,7 +198,7 @@ void LibcameraCamera::release() {
 }
 
 void LibcameraCamera::onDisconnected() {
-    // libcamera's thread: only note it and wake capture().
+    // libcamera's thread (for UVC cameras, through udev): only note it and wake capture().
     disconnected_ = true;
     mailbox_.wake();
 }
@@ -282,10 +298,28 @@ Status LibcameraCamera::start(const ExposureSettings& settings) {
 }
 
 void LibcameraCamera::stop() {
+    if (running_ && !disconnected_ && deviceGone()) {
+        // Stopping would abort the process (see the header); leave it to the manager.
+        camera_->requestCompleted.disconnect(this);
+        camera_->disconnected.disconnect(this);
+        LibcameraManager::Abandoned remains;
+        remains.camera = std::move(camera_);
+        remains.allocator = std::move(allocator_);
+        remains.requests = std::move(requests_);
+        remains.config = std::move(config_);
+        manager_->abandon(std::move(remains));
+        spdlog::warn("{}: its device {} vanished while streaming; libcamera cannot stop it, so "
+                     "it is left behind and the cameras are enumerated again",
+                     where(), sentinelPath_);
+        running_ = false;
+        stream_ = nullptr;
+        mailbox_.clear();
+        mapped_.clear();
+        sentinel_.reset();
+        return;
+    }
     if (running_) {
-        stopping_ = true;
         camera_->stop(); // completes every queued request as cancelled, on libcamera's thread
-        stopping_ = false;
         running_ = false;
     }
     if (camera_)
@@ -335,8 +369,14 @@ Expected<CaptureStatus> LibcameraCamera::capture(FrameSlot& out,
         const int64_t left = deadline - clock_.nowNs();
         if (left <= 0)
             return CaptureStatus::Timeout;
-        RequestMailbox::Taken t =
-            mailbox_.take(std::chrono::milliseconds((left + 999'999) / 1'000'000));
+        // Slices of at most 100 ms, so that a vanished device is noticed within that.
+        RequestMailbox::Taken t = mailbox_.take(
+            std::chrono::milliseconds(std::min<int64_t>((left + 999'999) / 1'000'000, 100)));
+        if (t.count == 0 && !t.woken && deviceGone()) {
+            manager_->markStale();
+            return Error::failed(where() + ": the camera is gone (" + sentinelPath_ +
+                                 " was unregistered)");
+        }
         if (disconnected_) // the camera is gone: its requests are not queued again
             return Error::failed(where() + ": the camera is gone (libcamera: disconnected)");
         // The newest complete frame wins; older ones are queued again at once (counted).

@@ -10,7 +10,10 @@
 // AnalogueGain and FrameDurationLimits (and AeEnable off) are set where the camera has them,
 // on the next request after setExposure(). SensorTimestamp stamps the frame.
 //
-// libcamera's thread only puts completed requests into a fixed mailbox (request_mailbox.h);
+// A camera whose device vanished (unbound, unplugged) is seen within 100 ms through a video
+// node of its own (see sentinel_), and is not stopped (libcamera 0.0.3 would abort) but left to
+// the manager (LibcameraManager::abandon), which then enumerates again so the camera can come
+// back. libcamera's thread only puts completed requests into a fixed mailbox (request_mailbox.h);
 // capture() takes the newest, counts the ones it skips, and queues them all again. A request
 // cancelled while running, a camera libcamera reports disconnected, or a frame that does not
 // come (the capture thread's timeout) end in stop() + start() with back-off; start() then
@@ -22,7 +25,9 @@
 #pragma once
 
 #include <atomic>
+#include <condition_variable>
 #include <memory>
+#include <mutex>
 #include <string>
 #include <vector>
 
@@ -34,6 +39,7 @@
 #include "hal/core/gray_converter.h"
 #include "hal/core/memory_map.h"
 #include "hal/core/trigger_history.h"
+#include "hal/core/unique_fd.h"
 #include "hal/libcamera/libcamera_manager.h"
 #include "hal/libcamera/request_mailbox.h"
 
@@ -96,6 +102,7 @@ private:
     void applyControls(libcamera::ControlList& controls);
     void onRequestCompleted(libcamera::Request* r); // libcamera's thread
     void onDisconnected();                          // libcamera's thread
+    [[nodiscard]] bool deviceGone() const;
     [[nodiscard]] std::string where() const;
 
     LibcameraCameraOptions options_;
@@ -110,9 +117,13 @@ private:
     RequestMailbox mailbox_;
     GrayConverter converter_;
     std::string id_;
+    // One of the camera's video nodes, opened by us: once its device is unregistered every
+    // ioctl on it fails with ENODEV, even if a new device takes the same node. libcamera 0.0.3
+    // only learns of vanished devices for UVC cameras (through udev); this tells us for all.
+    UniqueFd sentinel_;
+    std::string sentinelPath_;
     bool running_ = false;
     std::atomic<bool> disconnected_{false};
-    std::atomic<bool> stopping_{false};
 
     bool hasExposure_ = false, hasGain_ = false, hasFrameDuration_ = false, hasAe_ = false;
     ExposureSettings exposure_;

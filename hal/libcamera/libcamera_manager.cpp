@@ -1,12 +1,17 @@
 // libcamera_manager.cpp
 #include "hal/libcamera/libcamera_manager.h"
 
+#include <algorithm>
 #include <cstdlib>
 #include <cstring>
+#include <filesystem>
+#include <sys/stat.h>
 
 #include <libcamera/camera.h>
 #include <libcamera/camera_manager.h>
+#include <libcamera/framebuffer_allocator.h>
 #include <libcamera/property_ids.h>
+#include <libcamera/request.h>
 
 namespace vl::hal {
 
@@ -37,6 +42,10 @@ LibcameraManager::LibcameraManager() = default;
 LibcameraManager::~LibcameraManager() {
     if (manager_)
         manager_->stop();
+    // Abandoned cameras belong to camera-manager threads that are gone; destroying them posts
+    // messages to those threads and crashes. They are let go with the process instead.
+    if (!abandoned_.empty())
+        (void)std::make_unique<std::vector<Abandoned>>(std::move(abandoned_)).release();
 }
 
 Status LibcameraManager::startLocked() {
@@ -114,6 +123,35 @@ void LibcameraManager::release(std::shared_ptr<libcamera::Camera>& camera) {
     camera.reset();
     std::lock_guard lock(mutex_);
     --held_;
+}
+
+LibcameraManager::Abandoned::Abandoned() = default;
+LibcameraManager::Abandoned::Abandoned(Abandoned&&) noexcept = default;
+LibcameraManager::Abandoned::~Abandoned() = default;
+
+void LibcameraManager::abandon(Abandoned remains) {
+    std::lock_guard lock(mutex_);
+    abandoned_.push_back(std::move(remains));
+    --held_;
+    stale_ = true;
+}
+
+std::vector<std::string>
+LibcameraManager::videoNodes(const std::shared_ptr<libcamera::Camera>& camera) {
+    std::vector<std::string> out;
+    std::lock_guard lock(mutex_);
+    std::error_code ec;
+    for (const auto& e : std::filesystem::directory_iterator("/dev", ec)) {
+        const std::string name = e.path().filename().string();
+        struct stat st {};
+        if (name.rfind("video", 0) != 0 || ::stat(e.path().c_str(), &st) != 0 ||
+            !S_ISCHR(st.st_mode))
+            continue;
+        if (manager_->get(st.st_rdev) == camera)
+            out.push_back(e.path().string());
+    }
+    std::sort(out.begin(), out.end());
+    return out;
 }
 
 void LibcameraManager::markStale() {

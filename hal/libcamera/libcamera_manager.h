@@ -18,7 +18,10 @@
 
 namespace libcamera {
 class Camera;
+class CameraConfiguration;
 class CameraManager;
+class FrameBufferAllocator;
+class Request;
 } // namespace libcamera
 
 namespace vl::hal {
@@ -44,6 +47,22 @@ public:
     void release(std::shared_ptr<libcamera::Camera>& camera);
     // The device list may be out of date (a camera vanished); enumerate again when possible.
     void markStale();
+    // The V4L2 capture nodes libcamera drives for `camera` (/dev/videoN).
+    std::vector<std::string> videoNodes(const std::shared_ptr<libcamera::Camera>& camera);
+
+    // What is left of a running camera whose device vanished. libcamera 0.0.3 aborts in
+    // Camera::stop() on it (and frees nothing without stop()), so it is kept here, never
+    // stopped, and the camera no longer counts as held: a fresh enumeration can replace it.
+    struct Abandoned {
+        std::shared_ptr<libcamera::Camera> camera;
+        std::unique_ptr<libcamera::FrameBufferAllocator> allocator;
+        std::vector<std::unique_ptr<libcamera::Request>> requests;
+        std::unique_ptr<libcamera::CameraConfiguration> config;
+        Abandoned();
+        Abandoned(Abandoned&&) noexcept;
+        ~Abandoned();
+    };
+    void abandon(Abandoned remains);
 
     std::vector<LibcameraCameraInfo> cameras();
 
@@ -54,6 +73,8 @@ private:
     std::string listingLocked() const;
 
     std::mutex mutex_;
+    // Declared before the manager, so destroyed after it: their threads are gone by then.
+    std::vector<Abandoned> abandoned_;
     std::unique_ptr<libcamera::CameraManager> manager_;
     int held_ = 0;
     bool stale_ = false;

@@ -1,6 +1,7 @@
 // v4l2_camera.cpp
 #include "hal/v4l2/v4l2_camera.h"
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstring>
@@ -184,6 +185,9 @@ void V4l2Camera::findControls() {
         controls_.gainMin = q.minimum;
         controls_.gainMax = q.maximum;
     }
+    if (loggedControls_)
+        return;
+    loggedControls_ = true;
     if (!controls_.exposureAbsolute)
         spdlog::info("{}: no exposure control; the sensor keeps its own exposure", where());
     if (!controls_.gain)
@@ -284,8 +288,14 @@ Status V4l2Camera::startStreaming() {
             return deviceError("VIDIOC_QBUF", errno);
     }
     int type = static_cast<int>(bufType_);
-    if (xioctl(fd_.get(), VIDIOC_STREAMON, &type) < 0)
+    if (xioctl(fd_.get(), VIDIOC_STREAMON, &type) < 0) {
+        if (errno == EPIPE)
+            return Error::failed(where() + ": VIDIOC_STREAMON: the media pipeline's formats do "
+                                           "not match (a media-controller device: set it up "
+                                           "with media-ctl, or use camera.backend = "
+                                           "\"libcamera\")");
         return deviceError("VIDIOC_STREAMON", errno);
+    }
     streaming_ = true;
     return {};
 }
@@ -420,18 +430,23 @@ Expected<CaptureStatus> V4l2Camera::capture(FrameSlot& out, std::chrono::millise
 
         int64_t ts = static_cast<int64_t>(b.timestamp.tv_sec) * 1'000'000'000 +
                      static_cast<int64_t>(b.timestamp.tv_usec) * 1000;
-        if ((b.flags & V4L2_BUF_FLAG_TIMESTAMP_MASK) != V4L2_BUF_FLAG_TIMESTAMP_MONOTONIC ||
-            ts <= 0 || ts > now) {
+        if ((b.flags & V4L2_BUF_FLAG_TIMESTAMP_MASK) != V4L2_BUF_FLAG_TIMESTAMP_MONOTONIC) {
             if (!loggedTimestamp_)
-                spdlog::warn("{}: the driver's timestamps are not CLOCK_MONOTONIC; frames are "
-                             "stamped when dequeued",
-                             where());
+                spdlog::warn("{}: the driver's timestamps are not CLOCK_MONOTONIC (flags {:#x}); "
+                             "frames are stamped when dequeued",
+                             where(), b.flags);
             loggedTimestamp_ = true;
             ts = now;
-        } else if ((b.flags & V4L2_BUF_FLAG_TSTAMP_SRC_MASK) == V4L2_BUF_FLAG_TSTAMP_SRC_EOF) {
-            // Stamped at the end of the frame: the exposure started (at least) one exposure
-            // time earlier. The readout time is unknown here and not subtracted.
-            ts -= int64_t{exposure_.exposureUs} * 1000;
+        } else if (ts <= 0) {
+            ts = now; // vivid stamps its first frame 0
+        } else {
+            // Some drivers stamp the frame's nominal end, which can be a little ahead of us.
+            ts = std::min(ts, now);
+            if ((b.flags & V4L2_BUF_FLAG_TSTAMP_SRC_MASK) == V4L2_BUF_FLAG_TSTAMP_SRC_EOF) {
+                // Stamped at the end of the frame: the exposure started (at least) one
+                // exposure time earlier. The readout time is unknown here and not subtracted.
+                ts -= int64_t{exposure_.exposureUs} * 1000;
+            }
         }
         out.meta.timestampNs = ts;
         out.meta.exposureUs = exposure_.exposureUs;

@@ -101,6 +101,7 @@ private:
     uint32_t driverFirst_ = 0;  // the driver's sequence of that frame
     bool firstFrame_ = true;
     bool loggedTimestamp_ = false;
+    bool loggedControls_ = false;
 };
 
 } // namespace vl::hal

@@ -1,11 +1,11 @@
 // hil_env.cpp
 #include "tests/hil/hil_env.h"
 
+#include <cerrno>
 #include <cstdlib>
 #include <fcntl.h>
 #include <filesystem>
 #include <fstream>
-#include <sstream>
 #include <sys/stat.h>
 #include <sys/sysmacros.h>
 #include <thread>
@@ -120,9 +120,18 @@ bool setConnectorStatus(const std::string& connector, const std::string& status)
 }
 
 CrcReader::CrcReader() {
+    open();
+}
+
+void CrcReader::open() {
+    if (fd_ >= 0)
+        ::close(fd_);
+    fd_ = -1;
     const std::string dir = "/sys/kernel/debug/dri/0/crtc-0/crc";
     if (!writeText(dir + "/control", "auto"))
         return;
+    // Opening the data file starts the capture; the kernel keeps 128 entries and stops adding
+    // when a slow reader lets them overflow, so read often (newest() after every flip).
     fd_ = ::open((dir + "/data").c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);
 }
 
@@ -135,18 +144,30 @@ std::optional<std::pair<uint64_t, uint32_t>> CrcReader::newest() {
     char buf[4096];
     for (;;) {
         const ssize_t n = ::read(fd_, buf, sizeof buf);
+        if (n < 0 && errno == EOVERFLOW) {
+            open(); // the kernel stopped capturing: start again
+            continue;
+        }
         if (n <= 0)
             break;
-        pending_.append(buf, static_cast<size_t>(n));
+        // Each entry is "0x<frame> 0x<crc>\n" followed by a NUL byte.
+        for (ssize_t i = 0; i < n; ++i)
+            if (buf[i] != '\0')
+                pending_.push_back(buf[i]);
     }
     size_t nl;
     while ((nl = pending_.find('\n')) != std::string::npos) {
-        std::istringstream line(pending_.substr(0, nl));
+        const std::string line = pending_.substr(0, nl);
         pending_.erase(0, nl + 1);
-        std::string frame, crc;
-        if (line >> frame >> crc)
-            newest_ = std::make_pair(std::stoull(frame, nullptr, 0),
-                                     static_cast<uint32_t>(std::stoul(crc, nullptr, 0)));
+        // "0x00000162 0x670e5e2b": frame counter, then the CRC.
+        char* end = nullptr;
+        const uint64_t frame = std::strtoull(line.c_str(), &end, 0);
+        if (end == line.c_str())
+            continue;
+        char* end2 = nullptr;
+        const auto crc = static_cast<uint32_t>(std::strtoul(end, &end2, 0));
+        if (end2 != end)
+            newest_ = std::make_pair(frame, crc);
     }
     return newest_;
 }

@@ -51,6 +51,7 @@ public:
     std::optional<std::pair<uint64_t, uint32_t>> newest();
 
 private:
+    void open();
     int fd_ = -1;
     std::string pending_;
     std::optional<std::pair<uint64_t, uint32_t>> newest_;

@@ -8,6 +8,7 @@
 
 #include "hal/core/clock.h"
 #include "hal/v4l2/v4l2_camera.h"
+#include "tests/hil/camera_checks.h"
 #include "tests/hil/hil_env.h"
 
 namespace vl::test::hil {
@@ -22,32 +23,6 @@ hal::V4l2CameraOptions options(const std::string& device, cv::Size size = {640, 
     o.device = device;
     o.size = size;
     return o;
-}
-
-// Captures `n` frames and checks what every camera must give.
-void expectFrames(hal::Camera& cam, int n) {
-    hal::FrameSlot slot;
-    slot.image.create(cam.size(), CV_8UC1);
-    uint64_t lastSeq = 0;
-    int64_t lastTs = 0;
-    for (int i = 0; i < n; ++i) {
-        auto r = cam.capture(slot, 2000ms);
-        ASSERT_TRUE(r) << r.error().message;
-        ASSERT_EQ(*r, CaptureStatus::Frame) << "frame " << i;
-        EXPECT_EQ(slot.image.size(), cam.size());
-        EXPECT_EQ(slot.image.type(), CV_8UC1);
-        EXPECT_GT(slot.meta.sequence, lastSeq);
-        EXPECT_GT(slot.meta.timestampNs, lastTs);
-        const int64_t now = hal::MonotonicClock::instance().nowNs();
-        EXPECT_LE(slot.meta.timestampNs, now);
-        EXPECT_GT(slot.meta.timestampNs, now - 2 * hal::kNsPerS) << "not CLOCK_MONOTONIC?";
-        lastSeq = slot.meta.sequence;
-        lastTs = slot.meta.timestampNs;
-    }
-    // vivid and vimc draw test patterns: a frame is not flat.
-    double lo, hi;
-    cv::minMaxLoc(slot.image, &lo, &hi);
-    EXPECT_GT(hi - lo, 50.0);
 }
 
 TEST(V4l2Hil, CapturesGrayFromASinglePlanarNode) {
