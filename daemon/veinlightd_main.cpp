@@ -1,6 +1,8 @@
 // veinlightd_main.cpp - the service: `veinlightd [--config FILE] [--set section.key=value]...`
 // and `veinlightd --check-config FILE`.
 #include <cstdio>
+#include <pthread.h>
+#include <signal.h>
 #include <string>
 #include <vector>
 
@@ -72,6 +74,14 @@ int main(int argc, char** argv) {
         std::fprintf(stderr, "veinlightd: %s: not started, fix the errors above\n", path.c_str());
         return 2;
     }
+    // Block the service's signals before the first thread (spdlog's, started by the logging
+    // set-up) exists: a thread that does not block SIGTERM would take it and die by it,
+    // before the Service's signalfd ever sees it.
+    sigset_t signals;
+    sigemptyset(&signals);
+    for (int sig : {SIGTERM, SIGINT, SIGHUP})
+        sigaddset(&signals, sig);
+    pthread_sigmask(SIG_BLOCK, &signals, nullptr);
     const std::string warning = vl::logging::setUp(r.config.log);
     int status = 0;
     {

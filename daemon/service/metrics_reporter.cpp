@@ -16,7 +16,7 @@ void MetricsReporter::reset(RuntimeMetrics& metrics) {
     workerBefore_ = {};
     latencyBefore_ = {};
     capturedBefore_[0] = capturedBefore_[1] = 0;
-    processedBefore_ = shownBefore_ = 0;
+    processedBefore_ = shownBefore_ = refreshesBefore_ = 0;
 }
 
 MetricsSnapshot MetricsReporter::sample(double intervalS) {
@@ -60,6 +60,13 @@ MetricsSnapshot MetricsReporter::sample(double intervalS) {
     s.blankReason = blankReasonName(m.blankReason.load());
     s.motionPx = m.motionPx.load();
     s.handPresent = m.handPresent.load();
+    const uint64_t refreshes = m.refreshes.load();
+    s.refreshHz = static_cast<double>(refreshes - refreshesBefore_) / dt;
+    refreshesBefore_ = refreshes;
+    s.displayErrors = m.displayErrors.load();
+    s.ledsOn = m.ledsOn.load();
+    s.ledSwitches = m.ledSwitches.load();
+    s.ledMaxSwitchUs = static_cast<double>(m.ledMaxSetNs.load()) * 1e-3;
     return s;
 }
 
@@ -74,13 +81,15 @@ std::string MetricsReporter::logLine(const MetricsSnapshot& s) {
         "metrics: mode={}{} captured={}/{} processed={} shown={} fps cap={:.1f}/{:.1f} "
         "proc={:.1f} shown={:.1f} worker_ms p50={:.1f} p95={:.1f} p99={:.1f} latency_ms "
         "p50={:.1f} p99={:.1f} drops={} overruns={} stale={} restarts={} scans "
-        "ok={} abandoned={} failed={} motion_px={:.2f} hand={}",
+        "ok={} abandoned={} failed={} motion_px={:.2f} hand={} display_hz={:.1f} "
+        "display_errors={} leds={} led_switches={} led_switch_us_max={:.0f}",
         s.mode, s.blankReason.empty() ? "" : "(" + s.blankReason + ")", s.captured[0],
         s.captured[1], s.processed, s.shown, s.captureFps[0], s.captureFps[1], s.processedFps,
         s.shownFps, orZero(s.workerP50Ms), orZero(s.workerP95Ms), orZero(s.workerP99Ms),
         orZero(s.latencyP50Ms), orZero(s.latencyP99Ms), s.drops, s.budgetOverruns, s.staleBlanks,
         s.restarts, s.scansCompleted, s.scansAbandoned, s.scansFailed, s.motionPx,
-        s.handPresent ? "yes" : "no");
+        s.handPresent ? "yes" : "no", s.refreshHz, s.displayErrors, s.ledsOn ? "on" : "off",
+        s.ledSwitches, s.ledMaxSwitchUs);
 }
 
 std::string MetricsReporter::statusLine(const MetricsSnapshot& s) {
@@ -120,6 +129,11 @@ std::string MetricsReporter::statusJson(const MetricsSnapshot& s, const std::str
     j["last_scan_processing_ms"] = s.lastScanProcessingMs;
     j["motion_px"] = s.motionPx;
     j["hand_present"] = s.handPresent;
+    j["display_refresh_hz"] = s.refreshHz;
+    j["display_errors"] = s.displayErrors;
+    j["leds_on"] = s.ledsOn;
+    j["led_switches"] = s.ledSwitches;
+    j["led_switch_us_max"] = s.ledMaxSwitchUs;
     return j.dump(2) + "\n";
 }
 

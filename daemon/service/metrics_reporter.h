@@ -28,6 +28,11 @@ struct MetricsSnapshot {
     std::string blankReason;
     double motionPx = 0;
     bool handPresent = false;
+    double refreshHz = 0;       // projector refreshes (flips) per second
+    uint64_t displayErrors = 0; // since start
+    bool ledsOn = false;
+    uint64_t ledSwitches = 0;
+    double ledMaxSwitchUs = 0; // slowest LED switch (GPIO call) so far
 };
 
 class MetricsReporter {
@@ -46,7 +51,7 @@ private:
     RuntimeMetrics* metrics_;
     LatencyHistogram::Counts workerBefore_{}, latencyBefore_{};
     uint64_t capturedBefore_[2] = {0, 0};
-    uint64_t processedBefore_ = 0, shownBefore_ = 0;
+    uint64_t processedBefore_ = 0, shownBefore_ = 0, refreshesBefore_ = 0;
 };
 
 } // namespace vl::service

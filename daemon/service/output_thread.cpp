@@ -56,11 +56,18 @@ void OutputThread::setLeds(bool on, int64_t now) {
     ledsOn_ = on;
     ledsSettledNs_ = now + int64_t{settings_.ledSettleUs} * hal::kNsPerUs;
     if (dev_.gpio && dev_.ledLine >= 0) {
-        if (auto s = dev_.gpio->set(dev_.ledLine, on); !s)
+        if (auto s = dev_.gpio->set(dev_.ledLine, on); !s) {
             spdlog::error("output: cannot switch the NIR LEDs {}: {}", on ? "on" : "off",
                           s.error().message);
-        else
+        } else {
             spdlog::info("NIR LEDs {}", on ? "on" : "off");
+            const hal::GpioLineTiming t = dev_.gpio->timing(dev_.ledLine);
+            metrics_.ledsOn.store(on, std::memory_order_relaxed);
+            metrics_.ledSwitches.store(t.switches, std::memory_order_relaxed);
+            metrics_.ledLastSwitchNs.store(t.lastChangeNs ? t.lastChangeNs : now,
+                                           std::memory_order_relaxed);
+            metrics_.ledMaxSetNs.store(t.maxSetNs, std::memory_order_relaxed);
+        }
     }
 }
 

@@ -59,6 +59,11 @@ struct RuntimeMetrics {
     std::atomic<Mode> mode{Mode::Blank};
     std::atomic<BlankReason> blankReason{BlankReason::Starting};
     LatencyHistogram latencyUs; // capture (exposure start) -> on screen (vblank)
+    // The LED line as the GPIO backend reports it (hal::Gpio::timing), after each switch.
+    std::atomic<bool> ledsOn{false};
+    std::atomic<uint64_t> ledSwitches{0};
+    std::atomic<int64_t> ledLastSwitchNs{0}; // when the line took the level, CLOCK_MONOTONIC
+    std::atomic<int64_t> ledMaxSetNs{0};     // the slowest switch of the line so far
 };
 
 } // namespace vl::service

@@ -363,7 +363,7 @@ void LibcameraCamera::interrupt() {
 Expected<CaptureStatus> LibcameraCamera::capture(FrameSlot& out,
                                                  std::chrono::milliseconds timeout) {
     if (!running_)
-        return Error::failed(where() + ": not streaming");
+        return Error::failed(where() + ": not started (the last start failed)");
     const int64_t deadline = clock_.nowNs() + timeout.count() * kNsPerMs;
     for (;;) {
         const int64_t left = deadline - clock_.nowNs();

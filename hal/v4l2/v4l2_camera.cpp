@@ -359,7 +359,7 @@ void V4l2Camera::interrupt() {
 
 Expected<CaptureStatus> V4l2Camera::capture(FrameSlot& out, std::chrono::milliseconds timeout) {
     if (!streaming_)
-        return Error::failed(where() + ": not streaming");
+        return Error::failed(where() + ": not started (the last start failed)");
     const int64_t deadline = clock_.nowNs() + timeout.count() * 1'000'000;
     for (;;) {
         pollfd fds[2] = {{fd_.get(), POLLIN, 0}, {wake_.get(), POLLIN, 0}};

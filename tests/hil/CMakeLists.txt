@@ -30,3 +30,10 @@ veinlight_add_gtest(hil_kms_test
     LIBS veinlight_hil_env veinlight_hal
     LABELS hil
     TIMEOUT 120)
+
+veinlight_add_gtest(hil_daemon_test
+    SOURCES daemon_hil_test.cpp
+    LIBS veinlight_hil_env veinlight_hal nlohmann_json::nlohmann_json
+    LABELS hil
+    TIMEOUT 240)
+add_dependencies(hil_daemon_test veinlightd veinlight)
