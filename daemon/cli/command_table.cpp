@@ -6,14 +6,19 @@
 
 namespace vl::cli {
 
+int runListDevices(int argc, char** argv);
 int runStatus(int argc, char** argv);
 
 namespace {
 constexpr std::array kCommands{
+    Command{"list-devices", "list cameras, GPIO lines and displays as the config names them",
+            runListDevices},
     Command{"status", "print the running daemon's mode, rates and faults", runStatus},
 };
 } // namespace
 
-std::span<const Command> commands() { return kCommands; }
+std::span<const Command> commands() {
+    return kCommands;
+}
 
 } // namespace vl::cli

@@ -12,6 +12,7 @@
 #include <libcamera/framebuffer_allocator.h>
 #include <libcamera/property_ids.h>
 #include <libcamera/request.h>
+#include <libcamera/stream.h>
 
 namespace vl::hal {
 
@@ -159,7 +160,7 @@ void LibcameraManager::markStale() {
     stale_ = true;
 }
 
-std::vector<LibcameraCameraInfo> LibcameraManager::cameras() {
+std::vector<LibcameraCameraInfo> LibcameraManager::cameras(bool streams) {
     std::lock_guard lock(mutex_);
     if (stale_ && held_ == 0)
         (void)startLocked();
@@ -171,6 +172,20 @@ std::vector<LibcameraCameraInfo> LibcameraManager::cameras() {
         info.id = c->id();
         if (auto model = c->properties().get(libcamera::properties::Model))
             info.model = *model;
+        for (const auto& [role, name] :
+             {std::pair{libcamera::StreamRole::Raw, "raw"},
+              std::pair{libcamera::StreamRole::VideoRecording, "video"}}) {
+            if (!streams)
+                break;
+            auto config = c->generateConfiguration({role});
+            if (!config || config->empty())
+                continue;
+            const libcamera::StreamFormats& formats = config->at(0).formats();
+            std::string line = name + std::string(":");
+            for (const libcamera::PixelFormat& f : formats.pixelformats())
+                line += " " + f.toString() + " " + formats.range(f).toString();
+            info.streams.push_back(line);
+        }
         out.push_back(std::move(info));
     }
     return out;

@@ -29,6 +29,8 @@ namespace vl::hal {
 struct LibcameraCameraInfo {
     std::string id;
     std::string model; // the sensor's name, if libcamera knows it
+    // Per stream role: "raw: SBGGR10 R10 (64x64)-(1920x1080)/(+2,+2)", "video: ...".
+    std::vector<std::string> streams;
 };
 
 class LibcameraManager {
@@ -64,7 +66,8 @@ public:
     };
     void abandon(Abandoned remains);
 
-    std::vector<LibcameraCameraInfo> cameras();
+    // The cameras there are; with `streams`, the formats and sizes each role offers.
+    std::vector<LibcameraCameraInfo> cameras(bool streams = false);
 
     LibcameraManager();
 
