@@ -1,6 +1,11 @@
 #!/usr/bin/env bash
 # Installs everything veinlight needs to build, test and run on Debian 12 (bookworm).
 # Idempotent: packages already present are left alone; safe to run on every CI start.
+#
+#   ./toolchain/install-deps.sh          build, test and run
+#   ./toolchain/install-deps.sh --hil    also what the hil suite needs (tests/hil): qemu to boot
+#                                        the VM, a static busybox and cpio for its initramfs,
+#                                        and libcamera's IPA modules for the vimc camera
 set -euo pipefail
 
 PACKAGES=(
@@ -15,6 +20,10 @@ PACKAGES=(
   # tools used by tests and the style check
   clang-format systemd
 )
+
+if [ "${1:-}" = "--hil" ]; then
+  PACKAGES+=(qemu-system-x86 busybox-static cpio xz-utils libcamera-ipa)
+fi
 
 missing=()
 for p in "${PACKAGES[@]}"; do

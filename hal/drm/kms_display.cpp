@@ -385,14 +385,15 @@ Expected<FlipInfo> KmsDisplay::waitForFlip() {
     drmEventContext ctx{};
     ctx.version = 3;
     ctx.page_flip_handler2 = &KmsDisplay::onFlip;
-    const int64_t deadline = clock_.nowNs() + std::max<int64_t>(100 * kNsPerMs, 4 * periodNs_);
+    // Generous: a vblank later than this means the CRTC stopped, not a busy machine.
+    const int64_t waitNs = std::max<int64_t>(500 * kNsPerMs, 10 * periodNs_);
+    const int64_t deadline = clock_.nowNs() + waitNs;
     while (!flipDone_) {
         const int64_t left = deadline - clock_.nowNs();
         if (left <= 0) {
             needModeset_ = true; // whatever stopped the vblanks, a modeset restarts them
             return Error::failed("display " + connectorName_ + ": no vblank within " +
-                                 std::to_string(std::max<int64_t>(100, 4 * periodNs_ / kNsPerMs)) +
-                                 " ms of a page flip");
+                                 std::to_string(waitNs / kNsPerMs) + " ms of a page flip");
         }
         pollfd pfd{fd_.get(), POLLIN, 0};
         const int r = ::poll(&pfd, 1, static_cast<int>((left + kNsPerMs - 1) / kNsPerMs));

@@ -233,3 +233,35 @@ TEST(DaemonHil, AMissingDeviceAtStartIsNamedAndRetried) {
 
 } // namespace
 } // namespace vl::test::hil
+
+namespace vl::test::hil {
+namespace {
+
+// What a service engineer sees to fill in the config: every virtual device, named as the
+// config names it.
+TEST(CliHil, ListDevicesShowsTheVirtualRig) {
+    VL_REQUIRE_HIL();
+    const fs::path dir = scratchDir("cli_hil_list");
+    auto text = runProcess({(binaryDir() / "daemon" / "veinlight").string(), "list-devices"}, dir);
+    ASSERT_EQ(text.status, 0) << text.err;
+    std::printf("%s\n", text.out.c_str());
+    for (const char* expected :
+         {"\"platform/vimc.0 Sensor B\"", "node \"vivid-000-vid-cap\"",
+          "bus \"platform:vivid-001\"", "multi-planar", "GREY", "label \"veinlight-hil\"",
+          "NIR_LEDS", "CAM_TRIGGER", "Virtual-1  connected", "1024x768@60.00 (preferred)"})
+        EXPECT_NE(text.out.find(expected), std::string::npos) << "missing: " << expected;
+
+    auto json = runProcess(
+        {(binaryDir() / "daemon" / "veinlight").string(), "list-devices", "--json"}, dir);
+    ASSERT_EQ(json.status, 0) << json.err;
+    const auto j = nlohmann::json::parse(json.out, nullptr, false);
+    ASSERT_FALSE(j.is_discarded()) << json.out;
+    EXPECT_EQ(j["libcamera"].size(), 1u);
+    EXPECT_GE(j["v4l2"].size(), 2u);
+    EXPECT_EQ(j["gpio"].size(), 1u);
+    ASSERT_EQ(j["drm"].size(), 1u);
+    EXPECT_TRUE(j["drm"][0]["kms"].get<bool>());
+}
+
+} // namespace
+} // namespace vl::test::hil

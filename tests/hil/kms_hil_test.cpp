@@ -68,7 +68,8 @@ TEST_P(KmsHil, ModesetsAndFlipsOncePerRefresh) {
         ASSERT_TRUE(f) << f.error().message;
         const int64_t now = clock.nowNs();
         EXPECT_LE(f->vblankNs, now);
-        EXPECT_GT(f->vblankNs, now - 200 * hal::kNsPerMs) << "returns at the vblank";
+        // Returns at the vblank (the emulated machine may be slow to run us afterwards).
+        EXPECT_GT(f->vblankNs, now - 500 * hal::kNsPerMs);
         if (i > 0) {
             ASSERT_GT(f->sequence, prev.sequence);
             // The vblank time agrees with the vblank counter.
