@@ -37,3 +37,10 @@ veinlight_add_gtest(hil_daemon_test
     LABELS hil
     TIMEOUT 240)
 add_dependencies(hil_daemon_test veinlightd veinlight)
+
+# Replaces operator new to count allocations: its own binary.
+veinlight_add_gtest(hil_alloc_test
+    SOURCES alloc_hil_test.cpp
+    LIBS veinlight_hil_env veinlight_hal
+    LABELS hil
+    TIMEOUT 120)

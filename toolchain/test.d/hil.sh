@@ -13,7 +13,7 @@ cd "$(dirname "$0")/../.."
 ./toolchain/install-deps.sh --hil
 # The hil binaries are part of the default build; make sure they are there and current.
 cmake --build build -j "$(nproc)" --target hil_v4l2_test hil_libcamera_test hil_gpiod_test \
-    hil_kms_test hil_daemon_test veinlightd veinlight
+    hil_kms_test hil_daemon_test hil_alloc_test veinlightd veinlight
 
 tests/hil/run-in-vm.sh --build-only
 VEINLIGHT_HIL_TIMING=1 tests/hil/run-in-vm.sh \
