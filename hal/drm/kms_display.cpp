@@ -416,6 +416,14 @@ Expected<FlipInfo> KmsDisplay::flip(size_t buffer) {
             return unavailable();
         }
     const uint32_t fb = buffers_[buffer]->framebuffer();
+    // An event of an earlier flip that came after its wait gave up must not be taken for
+    // this flip's.
+    drmEventContext drain{};
+    drain.version = 3;
+    drain.page_flip_handler2 = &KmsDisplay::onFlip;
+    pollfd pending{fd_.get(), POLLIN, 0};
+    if (::poll(&pending, 1, 0) > 0)
+        (void)drmHandleEvent(fd_.get(), &drain);
     flipDone_ = false;
     int err = 0;
     if (atomic_) {
