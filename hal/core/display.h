@@ -1,7 +1,9 @@
 // display.h - the projector, as the output thread drives it.
 //
 // Backends: kms (DRM/KMS, hal/drm), png (writes frames to a folder), null. The output thread
-// owns the display; show() and blank() are paced by the vertical blank.
+// owns the display; show() and blank() are paced by the vertical blank. While the projector is
+// gone (unplugged) they fail, naming it, still at the refresh cadence, and succeed again once
+// the backend has it back.
 #pragma once
 
 #include <cstdint>
