@@ -6,6 +6,7 @@
 #include <atomic>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <regex>
 #include <signal.h>
 #include <thread>
@@ -102,6 +103,18 @@ TEST(DaemonHil, RunsOnRealDriversSurvivesUnbindAndStopsCleanly) {
     } join{sampling, sampler};
 
     const fs::path log = dir / "log" / "veinlightd.log";
+    // The daemon sends STATUS= every metrics period; a notify socket nobody reads fills up
+    // (ten datagrams) and then blocks the daemon's main loop in sd_notify(), as systemd would
+    // not. Every wait below reads it.
+    const auto waitWhileReading = [&](const std::function<bool()>& condition,
+                                      std::chrono::milliseconds timeout) {
+        return waitFor(
+            [&] {
+                (void)notify.messages();
+                return condition();
+            },
+            timeout);
+    };
     ASSERT_TRUE(waitFor([&] { return notify.received("READY=1"); }, 60s))
         << "no READY=1; log:\n"
         << readFile(log) << "\nstderr:\n"
@@ -114,7 +127,7 @@ TEST(DaemonHil, RunsOnRealDriversSurvivesUnbindAndStopsCleanly) {
     // host, shared with the worker) lets the output thread take only every 2nd-4th refresh,
     // fewer during skin scans (pattern rendering): the kms tests check the vblank pacing itself.
     double bestHz = 0;
-    waitFor(
+    waitWhileReading(
         [&] {
             bestHz = std::max(bestHz, readStatus(dir / "state").value("display_refresh_hz", 0.0));
             return bestHz > 40;
@@ -125,11 +138,11 @@ TEST(DaemonHil, RunsOnRealDriversSurvivesUnbindAndStopsCleanly) {
     EXPECT_EQ(readStatus(dir / "state").value("display_errors", -1), 0);
 
     // The modes switch the LED line: on, off for a skin scan, on again.
-    ASSERT_TRUE(waitFor([&] { return ledHighAgain > 0; }, 30s))
+    ASSERT_TRUE(waitWhileReading([&] { return ledHighAgain > 0; }, 30s))
         << "LED line high " << ledHigh << ", low after " << ledLowAfterHigh << "; log:\n"
         << readFile(log);
     // The log says the same (it is written asynchronously, so it may lag a little).
-    EXPECT_TRUE(waitFor(
+    EXPECT_TRUE(waitWhileReading(
         [&] {
             const std::string text = readFile(log);
             const size_t scan = text.find("-> SCAN");
@@ -142,25 +155,25 @@ TEST(DaemonHil, RunsOnRealDriversSurvivesUnbindAndStopsCleanly) {
 
     // Both cameras go away (vivid.0 holds both instances): blank at once, keep running.
     ASSERT_TRUE(unbindPlatform("vivid", "vivid.0"));
-    ASSERT_TRUE(waitFor(
+    ASSERT_TRUE(waitWhileReading(
         [&] { return readFile(log).find("-> BLANK (device lost)") != std::string::npos; }, 10s))
         << readFile(log);
     EXPECT_NE(readFile(log).find("the device is gone"), std::string::npos)
         << "the error says the device is gone";
-    std::this_thread::sleep_for(2s); // a few restart attempts with back-off
+    waitWhileReading([] { return false; }, 2s); // a few restart attempts with back-off
     ASSERT_TRUE(d.running()) << "the daemon died with its cameras; stderr:\n" << d.stderrText();
     EXPECT_EQ(readStatus(dir / "state").value("mode", ""), "BLANK");
     EXPECT_EQ(readStatus(dir / "state").value("blank_reason", ""), "device lost");
 
     ASSERT_TRUE(bindPlatform("vivid", "vivid.0"));
-    ASSERT_TRUE(waitFor(
+    ASSERT_TRUE(waitWhileReading(
         [&] {
             const std::string text = readFile(log);
             return countOf(text, "frames flowing again") >= 2;
         },
         30s))
         << readFile(log);
-    ASSERT_TRUE(waitFor(
+    ASSERT_TRUE(waitWhileReading(
         [&] {
             const std::string m = readStatus(dir / "state").value("mode", "");
             return m == "NIR" || m == "SCAN";
