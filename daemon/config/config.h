@@ -20,7 +20,7 @@ struct CameraConfig {
     double nirGain = 2.0;
     int scanExposureUs = 6000;
     double scanGain = 1.0;
-    int timeoutMs = 1000; // no frame for this long = a stalled camera
+    int timeoutMs = 1000;             // no frame for this long = a stalled camera
     std::string pixelFormat = "auto"; // libcamera / v4l2: format name, or auto (best for gray)
     std::string replayDir;
     double replayFps = 30.0;
