@@ -1,6 +1,8 @@
 // veinlightd_main.cpp - the service: `veinlightd [--config FILE] [--set section.key=value]...`
 // and `veinlightd --check-config FILE`.
 #include <cstdio>
+#include <pthread.h>
+#include <signal.h>
 #include <string>
 #include <vector>
 

@@ -6,18 +6,23 @@
 
 namespace vl::cli {
 
+int runListDevices(int argc, char** argv);
 int runStatus(int argc, char** argv);
 int runSimulate(int argc, char** argv);
 int runProcess(int argc, char** argv);
 
 namespace {
 constexpr std::array kCommands{
+    Command{"list-devices", "list cameras, GPIO lines and displays as the config names them",
+            runListDevices},
     Command{"status", "print the running daemon's mode, rates and faults", runStatus},
     Command{"simulate", "render a simulated capture directory with ground truth", runSimulate},
     Command{"process", "run the pipeline on a capture directory (skin.ply, ...)", runProcess},
 };
 } // namespace
 
-std::span<const Command> commands() { return kCommands; }
+std::span<const Command> commands() {
+    return kCommands;
+}
 
 } // namespace vl::cli
