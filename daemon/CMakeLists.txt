@@ -20,7 +20,7 @@ target_link_libraries(veinlight_core PUBLIC
 # The CLI commands live in a library too, so that tests can call them in-process.
 add_library(veinlight_cli STATIC ${VL_CLI_SOURCES})
 veinlight_target(veinlight_cli)
-target_link_libraries(veinlight_cli PUBLIC veinlight_core)
+target_link_libraries(veinlight_cli PUBLIC veinlight_core PRIVATE ZLIB::ZLIB)
 
 add_executable(veinlight cli/main.cpp)
 veinlight_target(veinlight)

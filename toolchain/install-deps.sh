@@ -9,7 +9,7 @@ PACKAGES=(
   # libraries
   libopencv-dev libopencv-contrib-dev libeigen3-dev
   libspdlog-dev libfmt-dev libtomlplusplus-dev nlohmann-json3-dev
-  libsystemd-dev libcamera-dev libgpiod-dev libdrm-dev
+  libsystemd-dev libcamera-dev libgpiod-dev libdrm-dev zlib1g-dev
   # tests and benchmarks
   libgtest-dev libgmock-dev libbenchmark-dev
   # tools used by tests and the style check

@@ -1,19 +1,33 @@
 // command_table.cpp - the list of `veinlight` subcommands. Add a command by writing
 // <name>_command.cpp with an `int run<Name>(int, char**)` and adding one line here.
 #include <array>
+#include <cstdio>
 
 #include "daemon/cli/commands.h"
 
 namespace vl::cli {
 
 int runStatus(int argc, char** argv);
+int runSupportBundle(int argc, char** argv);
 
 namespace {
 constexpr std::array kCommands{
     Command{"status", "print the running daemon's mode, rates and faults", runStatus},
+    Command{"support-bundle",
+            "write logs, status, config, calibration, versions, frames to a .tar.gz",
+            runSupportBundle},
 };
 } // namespace
 
-std::span<const Command> commands() { return kCommands; }
+std::span<const Command> commands() {
+    return kCommands;
+}
+
+// Here rather than in main.cpp so that tests can run commands in-process (libveinlight_cli).
+int fail(std::string_view command, const Error& error) {
+    std::fprintf(stderr, "veinlight %.*s: %s\n", static_cast<int>(command.size()), command.data(),
+                 error.message.c_str());
+    return error.exitStatus();
+}
 
 } // namespace vl::cli

@@ -7,13 +7,6 @@
 #include "daemon/cli/commands.h"
 
 namespace vl::cli {
-
-int fail(std::string_view command, const Error& error) {
-    std::fprintf(stderr, "veinlight %.*s: %s\n", static_cast<int>(command.size()), command.data(),
-                 error.message.c_str());
-    return error.exitStatus();
-}
-
 namespace {
 
 void printUsage(FILE* out) {
