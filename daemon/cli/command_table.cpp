@@ -7,15 +7,15 @@
 
 namespace vl::cli {
 
-int runStatus(int argc, char** argv);
 int runSupportBundle(int argc, char** argv);
+int runStatus(int argc, char** argv);
 
 namespace {
 constexpr std::array kCommands{
-    Command{"status", "print the running daemon's mode, rates and faults", runStatus},
     Command{"support-bundle",
             "write logs, status, config, calibration, versions, frames to a .tar.gz",
             runSupportBundle},
+    Command{"status", "print the running daemon's mode, rates and faults", runStatus},
 };
 } // namespace
 

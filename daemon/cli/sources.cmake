@@ -1,7 +1,10 @@
 list(APPEND VL_CLI_SOURCES
     ${CMAKE_CURRENT_LIST_DIR}/arg_parser.cpp
     ${CMAKE_CURRENT_LIST_DIR}/command_table.cpp
-    ${CMAKE_CURRENT_LIST_DIR}/status_command.cpp
+    ${CMAKE_CURRENT_LIST_DIR}/status_command.cpp)
+
+# support-bundle and the archive writer it uses.
+list(APPEND VL_CLI_SOURCES
     ${CMAKE_CURRENT_LIST_DIR}/support_bundle.cpp
     ${CMAKE_CURRENT_LIST_DIR}/support_bundle_command.cpp
     ${CMAKE_CURRENT_LIST_DIR}/tar_gz_writer.cpp)
