@@ -62,5 +62,15 @@ if(VEINLIGHT_BUILD_BENCHMARKS)
     add_subdirectory(bench)
 endif()
 
-install(FILES config/veinlight.toml DESTINATION ${CMAKE_INSTALL_SYSCONFDIR}/veinlight)
-install(FILES systemd/veinlight.service DESTINATION lib/systemd/system)
+# The device's files outside the prefix go where Debian keeps them (absolute on purpose: the
+# package installs /usr/bin/veinlightd with /etc/veinlight/veinlight.toml, not /usr/etc).
+# `DESTDIR=/tmp/stage cmake --install build` stages them without touching the host.
+install(FILES config/veinlight.toml DESTINATION /etc/veinlight)
+install(FILES systemd/veinlight.service DESTINATION /lib/systemd/system)
+install(FILES packaging/udev/60-veinlight.rules DESTINATION /lib/udev/rules.d)
+install(DIRECTORY DESTINATION /var/lib/veinlight)
+install(DIRECTORY DESTINATION /var/log/veinlight)
+# The unit's Documentation= points here.
+install(FILES docs/deployment.md DESTINATION ${CMAKE_INSTALL_DATAROOTDIR}/doc/veinlight RENAME README.md)
+
+include(cmake/Packaging.cmake)

@@ -30,3 +30,9 @@ function(veinlight_target target)
     target_link_libraries(${target} PRIVATE veinlight_warnings)
     target_link_libraries(${target} PUBLIC veinlight_sanitizers)
 endfunction()
+
+# Link only the shared libraries a binary really uses. OpenCV's package config hands every
+# module to the linker (viz, dnn, ...), and Debian's GCC does not default to --as-needed, so
+# without this veinlightd would record libopencv_viz (VTK, MPI) as NEEDED and the .deb would
+# depend on them (cmake/Packaging.cmake derives Depends from NEEDED).
+add_link_options(LINKER:--as-needed)
