@@ -35,9 +35,11 @@ endif()
 
 # Runtime dependencies: the libraries' packages from dpkg-shlibdeps, plus passwd for the
 # maintainer scripts' useradd/groupadd (init-system-helpers, for deb-systemd-helper, is
-# essential). systemd and udev are what make it a device but are not needed to unpack it.
+# essential) and procps for the unit's ExecReload=/bin/kill (not in a minimal Debian;
+# systemd-analyze verify flagged it). systemd and udev are what make it a device but are not
+# needed to unpack it.
 set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
-set(CPACK_DEBIAN_PACKAGE_DEPENDS "passwd")
+set(CPACK_DEBIAN_PACKAGE_DEPENDS "passwd, procps")
 set(CPACK_DEBIAN_PACKAGE_RECOMMENDS "systemd, udev")
 if(CMAKE_CROSSCOMPILING)
     # The host's dpkg database knows no arm64 libraries: resolve them through the sysroot.
