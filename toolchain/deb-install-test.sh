@@ -43,6 +43,7 @@ if [ ! -f "$base/.veinlight-root-ok" ]; then
     --include="$(IFS=,; echo "systemd,udev,${dep_names[*]}")" \
     --skip=cleanup/apt/lists --quiet \
     bookworm "$base.tmp" "${mirrors[@]}"
+  printf '%s\n' "${dep_names[@]}" > "$base.tmp/.veinlight-satisfied"
   touch "$base.tmp/.veinlight-root-ok"
   mv "$base.tmp" "$base"
   say "root built in $(($(date +%s) - start)) s, $(du -sh "$base" 2>/dev/null | cut -f1)"
@@ -51,8 +52,12 @@ fi
 # A dependency the cached root lacks (a new library, a new package version) is added to the
 # cached root itself: building an arm64 root from scratch under qemu takes ~20 min here,
 # adding a package a minute. veinlight itself never goes into the cached root.
+# .veinlight-satisfied lists the names apt has already resolved in the cached root: a virtual
+# package (libspdlog1.10-fmt9 is provided by libspdlog1.10) is never "installed" by name.
+satisfied="$base/.veinlight-satisfied"
 missing=()
 for name in "${dep_names[@]}"; do
+  grep -qx "$name" "$satisfied" 2>/dev/null && continue
   dpkg-query --admindir="$base/var/lib/dpkg" -W -f='${db:Status-Status}' "$name" 2>/dev/null | grep -qx installed ||
     missing+=("$name")
 done
@@ -66,6 +71,7 @@ if [ ${#missing[@]} -gt 0 ]; then
       { umount "$base/proc"; fail "cannot add ${missing[*]} to $base"; }
   fi
   top_up apt-get clean
+  printf '%s\n' "${missing[@]}" >> "$satisfied"
   umount "$base/proc"
 fi
 

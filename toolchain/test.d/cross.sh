@@ -5,7 +5,7 @@
 # toolchain/aarch64-sysroot.cmake).
 #
 # Which tests: all but the labels `data` and `slow` (real images, 50-100x slower emulated; the
-# native run has them), `hil` and `sanitize`; the whole rest took 2.5 min emulated here. The
+# native run has them), `hil` and `sanitize`, less the tests named below. The
 # point is what differs on aarch64: char signedness, NEON paths of OpenCV's universal
 # intrinsics, alignment, long double. Measured times: docs/deployment.md.
 set -euo pipefail
@@ -19,11 +19,17 @@ VEINLIGHT_SYSROOT=$(./toolchain/make-sysroot.sh)
 export QEMU_LD_PREFIX="$VEINLIGHT_SYSROOT"
 
 labels_out='^(data|slow|hil|sanitize)$'
-# Tests whose assertions need real-time speed (frames through the threads, or veinlightd
-# reaching READY, within fixed wall-clock windows): under qemu they fail for slowness, not
-# for aarch64, and the native run has them. Measured: each fails alone and unloaded under
-# qemu. A test added here needs a reason; better, such tests get a label of their own.
-too_slow_emulated='^(FreeRunning\.ProjectorStaysDark|Daemon\.RunsOnTheSimulatedRig)'
+# Left out by name, each for a measured reason (a test added here needs one):
+# - real-time speed: frames through the threads, or veinlightd reaching READY, within fixed
+#   wall-clock windows; under qemu they fail for slowness, not for aarch64, even run alone
+#   (FreeRunning also fails natively on this loaded machine now and then);
+# - the simulator's renders: each SmallHandCapture test renders its capture again and took
+#   200-225 s emulated (7 tests), the other render suites likewise; the renderer is plain
+#   C++ and OpenCV that the native run tests, while the pipeline code that consumes renders
+#   is tested here through its own unit tests.
+# Better, such tests get a label of their own (e.g. `render`), and this list shrinks.
+too_slow_emulated='^(FreeRunning\.ProjectorStaysDark|Daemon\.RunsOnTheSimulatedRig'
+too_slow_emulated+='|SmallHandCapture\.|SimCapture\.|SimCalibCapture\.|SimRigRender\.|LiveRig\.|SimulateCommand\.)'
 start=$(date +%s)
 ctest --test-dir build-aarch64 --output-on-failure -j "$(nproc)" \
   --label-exclude "$labels_out" --exclude-regex "$too_slow_emulated" --timeout 600

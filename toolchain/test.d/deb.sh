@@ -8,6 +8,9 @@ cd "$(dirname "$0")/../.."
 
 ./toolchain/install-cross-deps.sh # mmdebstrap, qemu-user-static, binfmt
 
+# test.sh has built build/ already (a no-op then); run alone, this brings the binaries and the
+# CPack config (cmake/Packaging.cmake) up to date first.
+cmake --build --preset default -j "$(nproc)" --target veinlightd veinlight
 rm -f build/veinlight_*.deb
 (cd build && cpack -G DEB)
 ./toolchain/deb-install-test.sh build/veinlight_*_amd64.deb
