@@ -20,16 +20,18 @@ export QEMU_LD_PREFIX="$VEINLIGHT_SYSROOT"
 
 labels_out='^(data|slow|hil|sanitize)$'
 # Left out by name, each for a measured reason (a test added here needs one):
-# - real-time speed: frames through the threads, or veinlightd reaching READY, within fixed
-#   wall-clock windows; under qemu they fail for slowness, not for aarch64, even run alone
-#   (FreeRunning also fails natively on this loaded machine now and then);
-# - the simulator's renders: each SmallHandCapture test renders its capture again and took
-#   200-225 s emulated (7 tests), the other render suites likewise; the renderer is plain
-#   C++ and OpenCV that the native run tests, while the pipeline code that consumes renders
-#   is tested here through its own unit tests.
-# Better, such tests get a label of their own (e.g. `render`), and this list shrinks.
+# - real-time speed: frames through the threads, a scan, or veinlightd reaching READY within
+#   fixed wall-clock windows; under qemu they fail for slowness, not for aarch64 (FreeRunning
+#   and the daemon even run alone; ThreadsTest's scan at load 15, 0 of 1 scans in its 3 s;
+#   FreeRunning also fails natively on this loaded machine now and then);
+# - the simulator's scenes and renders: SmallHandCapture renders its capture again in every
+#   test (200-225 s each emulated), SimScene up to 150 s, LiveRigVsCapture 70 s; the renderer
+#   is plain C++ and OpenCV that the native run tests, while the pipeline code that consumes
+#   renders is tested here through its own unit tests.
+# Better, such tests get a label of their own (e.g. `realtime`, `render`) and this list goes.
 too_slow_emulated='^(FreeRunning\.ProjectorStaysDark|Daemon\.RunsOnTheSimulatedRig'
-too_slow_emulated+='|SmallHandCapture\.|SimCapture\.|SimCalibCapture\.|SimRigRender\.|LiveRig\.|SimulateCommand\.)'
+too_slow_emulated+='|ThreadsTest\.StillHandIsScanned'
+too_slow_emulated+='|SmallHandCapture|SimScene|SimCapture|SimCalibCapture|SimRigRender|LiveRig[A-Za-z]*|SimulateCommand)'
 start=$(date +%s)
 ctest --test-dir build-aarch64 --output-on-failure -j "$(nproc)" \
   --label-exclude "$labels_out" --exclude-regex "$too_slow_emulated" --timeout 600
