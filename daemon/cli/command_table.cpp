@@ -1,7 +1,6 @@
 // command_table.cpp - the list of `veinlight` subcommands. Add a command by writing
 // <name>_command.cpp with an `int run<Name>(int, char**)` and adding one line here.
 #include <array>
-#include <cstdio>
 
 #include "daemon/cli/commands.h"
 
@@ -21,13 +20,6 @@ constexpr std::array kCommands{
 
 std::span<const Command> commands() {
     return kCommands;
-}
-
-// Here rather than in main.cpp so that tests can run commands in-process (libveinlight_cli).
-int fail(std::string_view command, const Error& error) {
-    std::fprintf(stderr, "veinlight %.*s: %s\n", static_cast<int>(command.size()), command.data(),
-                 error.message.c_str());
-    return error.exitStatus();
 }
 
 } // namespace vl::cli

@@ -7,6 +7,7 @@
 #include "daemon/cli/commands.h"
 
 namespace vl::cli {
+
 namespace {
 
 void printUsage(FILE* out) {

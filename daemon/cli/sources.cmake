@@ -1,5 +1,6 @@
 list(APPEND VL_CLI_SOURCES
     ${CMAKE_CURRENT_LIST_DIR}/arg_parser.cpp
+    ${CMAKE_CURRENT_LIST_DIR}/command_errors.cpp
     ${CMAKE_CURRENT_LIST_DIR}/command_table.cpp
     ${CMAKE_CURRENT_LIST_DIR}/status_command.cpp)
 
