@@ -34,6 +34,7 @@ find_package(spdlog REQUIRED)
 find_package(tomlplusplus REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(Threads REQUIRED)
+find_package(ZLIB REQUIRED) # the support bundle's .tar.gz
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(SYSTEMD REQUIRED IMPORTED_TARGET libsystemd)
 pkg_check_modules(LIBCAMERA REQUIRED IMPORTED_TARGET libcamera)
@@ -61,5 +62,15 @@ if(VEINLIGHT_BUILD_BENCHMARKS)
     add_subdirectory(bench)
 endif()
 
-install(FILES config/veinlight.toml DESTINATION ${CMAKE_INSTALL_SYSCONFDIR}/veinlight)
-install(FILES systemd/veinlight.service DESTINATION lib/systemd/system)
+# The device's files outside the prefix go where Debian keeps them (absolute on purpose: the
+# package installs /usr/bin/veinlightd with /etc/veinlight/veinlight.toml, not /usr/etc).
+# `DESTDIR=/tmp/stage cmake --install build` stages them without touching the host.
+install(FILES config/veinlight.toml DESTINATION /etc/veinlight)
+install(FILES systemd/veinlight.service DESTINATION /lib/systemd/system)
+install(FILES packaging/udev/60-veinlight.rules DESTINATION /lib/udev/rules.d)
+install(DIRECTORY DESTINATION /var/lib/veinlight)
+install(DIRECTORY DESTINATION /var/log/veinlight)
+# The unit's Documentation= points here.
+install(FILES docs/deployment.md DESTINATION ${CMAKE_INSTALL_DATAROOTDIR}/doc/veinlight RENAME README.md)
+
+include(cmake/Packaging.cmake)

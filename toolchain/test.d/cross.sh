@@ -1,0 +1,38 @@
+#!/usr/bin/env bash
+# test.d/cross.sh - run by toolchain/test.sh (and so by CI): cross-builds everything for the
+# board (toolchain/cross-build.sh: sysroot cached, same -Werror as native, arm64 .deb) and
+# runs the aarch64 tests under qemu-user through CTest (CMAKE_CROSSCOMPILING_EMULATOR, set by
+# toolchain/aarch64-sysroot.cmake).
+#
+# Which tests: all but the labels `data` and `slow` (real images, 50-100x slower emulated; the
+# native run has them), `hil` and `sanitize`, less the tests named below. The
+# point is what differs on aarch64: char signedness, NEON paths of OpenCV's universal
+# intrinsics, alignment, long double. Measured times: docs/deployment.md.
+set -euo pipefail
+cd "$(dirname "$0")/../.."
+
+./toolchain/cross-build.sh
+
+VEINLIGHT_SYSROOT=$(./toolchain/make-sysroot.sh)
+# Processes a test starts itself (an aarch64 binary) reach qemu through binfmt_misc, which takes
+# the dynamic loader's root from this variable; CTest's own runs get -L from the emulator.
+export QEMU_LD_PREFIX="$VEINLIGHT_SYSROOT"
+
+labels_out='^(data|slow|hil|sanitize)$'
+# Left out by name, each for a measured reason (a test added here needs one):
+# - real-time speed: frames through the threads, a scan, or veinlightd reaching READY within
+#   fixed wall-clock windows; under qemu they fail for slowness, not for aarch64 (FreeRunning
+#   and the daemon even run alone; ThreadsTest's scan at load 15, 0 of 1 scans in its 3 s;
+#   FreeRunning also fails natively on this loaded machine now and then);
+# - the simulator's scenes and renders: SmallHandCapture renders its capture again in every
+#   test (200-225 s each emulated), SimScene up to 150 s, LiveRigVsCapture 70 s; the renderer
+#   is plain C++ and OpenCV that the native run tests, while the pipeline code that consumes
+#   renders is tested here through its own unit tests.
+# Better, such tests get a label of their own (e.g. `realtime`, `render`) and this list goes.
+too_slow_emulated='^(FreeRunning\.ProjectorStaysDark|Daemon\.RunsOnTheSimulatedRig'
+too_slow_emulated+='|ThreadsTest\.StillHandIsScanned'
+too_slow_emulated+='|SmallHandCapture|SimScene|SimCapture|SimCalibCapture|SimRigRender|LiveRig[A-Za-z]*|SimulateCommand)'
+start=$(date +%s)
+ctest --test-dir build-aarch64 --output-on-failure -j "$(nproc)" \
+  --label-exclude "$labels_out" --exclude-regex "$too_slow_emulated" --timeout 600
+echo "cross.sh: emulated aarch64 tests took $(($(date +%s) - start)) s"
