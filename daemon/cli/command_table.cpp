@@ -7,10 +7,12 @@
 namespace vl::cli {
 
 int runStatus(int argc, char** argv);
+int runCalibrate(int argc, char** argv);
 
 namespace {
 constexpr std::array kCommands{
     Command{"status", "print the running daemon's mode, rates and faults", runStatus},
+    Command{"calibrate", "calibrate cameras and projector, or check a calibration", runCalibrate},
 };
 } // namespace
 

@@ -168,12 +168,15 @@ Expected<JointFit> fitPairs(PairSet set, const Chessboard& board, geometry::Came
                                    std::to_string(minViews) + " needed");
         std::vector<std::vector<cv::Point3f>> objectPoints(set.index.size(), object);
         cv::Mat K1(left.K), K2(right.K);
-        cv::Mat D1(left.dist, true), D2(right.dist, true);
+        // Row vectors held in variables: stereoCalibrate may reallocate them (14 coefficients
+        // for the rational model), which a temporary header would not allow.
+        cv::Mat D1 = cv::Mat(left.dist, true).reshape(1, 1);
+        cv::Mat D2 = cv::Mat(right.dist, true).reshape(1, 1);
         cv::Mat R, T, E, F, perView;
         try {
             out.rms = cv::stereoCalibrate(
-                objectPoints, set.left, set.right, K1, D1.reshape(1, 1), K2, D2.reshape(1, 1),
-                left.size, R, T, E, F, perView, flags,
+                objectPoints, set.left, set.right, K1, D1, K2, D2, left.size, R, T, E, F, perView,
+                flags,
                 cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 100, 1e-6));
         } catch (const cv::Exception& e) {
             return Error::badInput("stereo calibration failed (degenerate poses?): " + e.err);
@@ -209,6 +212,8 @@ Expected<JointFit> fitPairs(PairSet set, const Chessboard& board, geometry::Came
         out.right.K = cv::Matx33d(K2);
         out.left.dist.assign(D1.begin<double>(), D1.end<double>());
         out.right.dist.assign(D2.begin<double>(), D2.end<double>());
+        out.left.dist.resize(left.dist.size(), 0.0); // the model's coefficients, not OpenCV's 14
+        out.right.dist.resize(right.dist.size(), 0.0);
         out.leftToRight.R = cv::Matx33d(R);
         out.leftToRight.t = cv::Vec3d(T);
         break;

@@ -15,3 +15,14 @@ veinlight_add_gtest(calibration_data_test
     LIBS veinlight_pipeline
     LABELS data
     TIMEOUT 600)
+
+# The CLI, run as a process (it needs the binary built first).
+add_library(calibration_cli_runner STATIC cli_runner.cpp)
+veinlight_target(calibration_cli_runner)
+target_link_libraries(calibration_cli_runner PUBLIC veinlight_test_support)
+veinlight_add_gtest(calibration_cli_test
+    SOURCES calibrate_cameras_cli_test.cpp
+    LIBS veinlight_hal calibration_cli_runner nlohmann_json::nlohmann_json
+    LABELS integration data
+    TIMEOUT 900)
+add_dependencies(calibration_cli_test veinlight)

@@ -94,8 +94,7 @@ TEST(OpenCvStereo, NamesTheBentBoardAsAnOutlier) {
     ASSERT_TRUE(cal.ok()) << cal.error().message;
     std::printf("opencv_stereo, outliers left out: rms left %.4f right %.4f stereo %.4f px, "
                 "epipolar mean %.4f px, pairs %d\n",
-                cal->left.rmsPx, cal->right.rmsPx, cal->rmsPx, cal->epipolar.mean,
-                cal->pairsUsed);
+                cal->left.rmsPx, cal->right.rmsPx, cal->rmsPx, cal->epipolar.mean, cal->pairsUsed);
     printPairs(*cal);
     EXPECT_EQ(cal->pairsUsed, 12);
     EXPECT_FALSE(cal->pairs[1].used);
