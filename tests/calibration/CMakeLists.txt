@@ -8,10 +8,12 @@ veinlight_add_gtest(calibration_test
     SOURCES chessboard_test.cpp
             camera_calibration_test.cpp
             stereo_calibration_test.cpp
+            projector_calibration_test.cpp
     LIBS veinlight_pipeline calibration_synthetic)
 
 veinlight_add_gtest(calibration_data_test
     SOURCES opencv_stereo_test.cpp
+            kamino_projector_test.cpp
     LIBS veinlight_pipeline
     LABELS data
     TIMEOUT 600)
