@@ -5,4 +5,5 @@ list(APPEND VL_CLI_SOURCES
     ${CMAKE_CURRENT_LIST_DIR}/calibrate_projector.cpp
     ${CMAKE_CURRENT_LIST_DIR}/calibrate_support.cpp
     ${CMAKE_CURRENT_LIST_DIR}/command_table.cpp
+    ${CMAKE_CURRENT_LIST_DIR}/simulate_command.cpp
     ${CMAKE_CURRENT_LIST_DIR}/status_command.cpp)

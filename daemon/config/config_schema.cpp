@@ -2,6 +2,8 @@
 // config/veinlight.toml carries the longer explanation of each; a test keeps the two in step.
 #include "daemon/config/config_schema.h"
 
+#include "daemon/config/segmentation_section.h"
+
 namespace vl::config {
 
 namespace {
@@ -14,6 +16,7 @@ void bindCamera(SectionSchema& s, CameraConfig& c) {
     s.add("height", c.height).range(64, 8192).unit("px").doc("frame height");
     s.add("sync", c.sync).oneOf({"vblank", "free"}).doc("how exposures avoid projector light");
     s.add("fps", c.fps).range(1.0, 240.0).unit("Hz").doc("frame rate when free-running");
+    s.add("readout_us", c.readoutUs).range(0, 100000).unit("us").doc("rolling-shutter readout");
     s.add("nir_exposure_us", c.nirExposureUs).range(20, 200000).unit("us").doc("NIR exposure");
     s.add("nir_gain", c.nirGain).range(1.0, 64.0).doc("NIR analogue gain");
     s.add("scan_exposure_us", c.scanExposureUs).range(20, 200000).unit("us").doc("scan exposure");
@@ -99,6 +102,7 @@ Schema buildSchema(Config& c) {
     bindSchedule(schema.section("schedule", "modes and skin scans"), c.schedule);
     bindLog(schema.section("log", "logging"), c.log);
     bindMetrics(schema.section("metrics", "metrics and status"), c.metrics);
+    bindSegmentation(schema.section("segmentation", "vein segmentation"), c.segmentation);
     return schema;
 }
 

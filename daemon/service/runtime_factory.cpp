@@ -1,0 +1,44 @@
+// runtime_factory.cpp - Runtime::create: backends from the config, and the worker's pipeline.
+// (Apart from runtime.cpp so that tests can build a Runtime on fake devices without linking
+// every backend.)
+#include <spdlog/spdlog.h>
+
+#include "daemon/service/plane_overlay_pipeline.h"
+#include "daemon/service/runtime.h"
+#include "pipeline/render/plane_warp.h"
+
+namespace vl::service {
+
+Expected<std::unique_ptr<Runtime>> Runtime::create(const config::Config& config,
+                                                   hal::Clock& clock) {
+    auto backends = createBackends(config, clock);
+    if (!backends)
+        return backends.error();
+    // A NIR exposure must end inside its dark refresh, or the projector's overlay lights the
+    // frame the veins are found in (and the overlay would feed back into itself).
+    const double periodUs = 1e6 / backends->display->refreshHz();
+    if (config.camera.sync == "vblank" &&
+        config.camera.nirExposureUs + config.gpio.ledSettleUs >= periodUs)
+        return Error::badInput("camera.nir_exposure_us " +
+                               std::to_string(config.camera.nirExposureUs) +
+                               " + gpio.led_settle_us " + std::to_string(config.gpio.ledSettleUs) +
+                               " does not fit in one dark projector refresh (" +
+                               std::to_string(static_cast<int>(periodUs)) + " us at " +
+                               std::to_string(backends->display->refreshHz()) + " Hz)");
+    if (!backends->calibrated)
+        spdlog::error("calibration: {}; the projector stays blank until it is fixed",
+                      backends->calibrationProblem);
+
+    // The worker's pipeline: the 2D plane overlay until stereo reconstruction lands.
+    std::unique_ptr<OverlayPipeline> pipeline;
+    const cv::Size frameSize = backends->left->size();
+    if (backends->calibrated) {
+        auto warp = render::buildPlaneWarp(backends->rig, config.pipeline.workingDistanceMm, 0.5);
+        if (!warp)
+            return warp.error().in("pipeline.calibration");
+        pipeline = std::make_unique<PlaneOverlayPipeline>(frameSize, std::move(*warp));
+    }
+    return std::make_unique<Runtime>(std::move(*backends), std::move(pipeline), config, clock);
+}
+
+} // namespace vl::service
