@@ -1,4 +1,5 @@
 list(APPEND VL_PIPELINE_SOURCES
+    ${CMAKE_CURRENT_LIST_DIR}/calibration_check.cpp
     ${CMAKE_CURRENT_LIST_DIR}/calibration_types.cpp
     ${CMAKE_CURRENT_LIST_DIR}/camera_calibration.cpp
     ${CMAKE_CURRENT_LIST_DIR}/chessboard.cpp
