@@ -116,7 +116,8 @@ double rotationDeg(const cv::Matx33d& R) {
 
 int runCalibrateProjector(int argc, char** argv) {
     ArgParser parser(
-        "veinlight calibrate projector CALIB --out FILE [--model standard|rational] [--json]",
+        "veinlight calibrate projector CALIB --out FILE [--model standard|rational] [--keep-all] "
+        "[--json]",
         "Calibrates the projector through the calibrated left camera from a calibration capture\n"
         "(shared/spec/capture-format.md): the board's corners in each pose's left.png, their\n"
         "projector coordinates from the decoded Gray codes around each corner (local\n"
