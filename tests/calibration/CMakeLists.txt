@@ -37,7 +37,7 @@ veinlight_add_gtest(calibration_cli_test
             calibrate_projector_cli_test.cpp
     LIBS veinlight_hal calibration_cli_runner calibration_fake_capture
          nlohmann_json::nlohmann_json
-    LABELS integration data
+    LABELS data # runs the binary on ../shared/data (veinlight_add_gtest keeps one label only)
     TIMEOUT 900)
 add_dependencies(calibration_cli_test veinlight)
 
@@ -46,6 +46,6 @@ add_dependencies(calibration_cli_test veinlight)
 veinlight_add_gtest(calibration_sim_test
     SOURCES simulated_rig_test.cpp
     LIBS veinlight_hal calibration_cli_runner calibration_synthetic nlohmann_json::nlohmann_json
-    LABELS integration slow
+    LABELS slow
     TIMEOUT 1800)
 add_dependencies(calibration_sim_test veinlight)

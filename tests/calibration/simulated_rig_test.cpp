@@ -5,7 +5,6 @@
 //   projector: rotation error <= 0.1 deg, reprojection error median <= 0.3 px.
 #include <cmath>
 #include <cstdio>
-#include <map>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -22,21 +21,17 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// A calibration capture of 8 poses per seed, rendered once per test run (a few minutes each)
-// and shared by the tests that read it.
-const fs::path& calibCapture(uint64_t seed) {
-    static std::map<uint64_t, fs::path> rendered;
-    auto it = rendered.find(seed);
-    if (it != rendered.end())
-        return it->second;
-    const fs::path dir = scratchDir("sim-calib-" + std::to_string(seed)) / "CALIB";
+// A calibration capture of 8 poses of a seed's rig. Each test renders its own under its own
+// name: ctest runs every test as a process of its own, in parallel, so nothing is shared.
+fs::path renderCalib(const std::string& name, uint64_t seed) {
+    const fs::path dir = scratchDir(name) / "CALIB";
     sim::CaptureSpec spec;
     spec.kind = sim::CaptureKind::Calib;
     spec.seed = seed;
     spec.poses = 8;
     const Status s = sim::renderCapture(spec, dir);
     EXPECT_TRUE(s.ok()) << s.error().message;
-    return rendered.emplace(seed, dir).first->second;
+    return dir;
 }
 
 double focalErrorPct(const geometry::CameraModel& got, const geometry::CameraModel& truth) {
@@ -71,11 +66,10 @@ void print(const char* what, const Figures& f) {
                 f.projRotDeg, f.projTransMm);
 }
 
-class SimulatedRig : public ::testing::TestWithParam<uint64_t> {};
-
-TEST_P(SimulatedRig, ProjectorCommandCalibratesEverythingWithinTheLimits) {
-    const uint64_t seed = GetParam();
-    const fs::path calib = calibCapture(seed);
+// `calibrate projector` on a capture without camera nodes: everything calibrated, compared with
+// gt/calib.yaml against the limits.
+void projectorCommandWithinLimits(const fs::path& calib, uint64_t seed) {
+    SCOPED_TRACE("calibrate projector, seed " + std::to_string(seed));
     auto truth = io::readRig(calib / "gt" / "calib.yaml");
     ASSERT_TRUE(truth.ok()) << truth.error().message;
     const fs::path out = calib.parent_path() / "calib.yaml";
@@ -88,7 +82,7 @@ TEST_P(SimulatedRig, ProjectorCommandCalibratesEverythingWithinTheLimits) {
     ASSERT_TRUE(got.ok()) << got.error().message;
     ASSERT_TRUE(got->hasProjector());
     const Figures f = compare(*got, *truth);
-    print(("seed " + std::to_string(seed)).c_str(), f);
+    print(("calibrate projector, seed " + std::to_string(seed)).c_str(), f);
     std::printf("seed %llu: projector reprojection median %.4f px, rms %.4f px\n",
                 static_cast<unsigned long long>(seed), j["median_projector_px"].get<double>(),
                 j["rms_projector"].get<double>());
@@ -100,15 +94,12 @@ TEST_P(SimulatedRig, ProjectorCommandCalibratesEverythingWithinTheLimits) {
     EXPECT_LE(j["median_projector_px"].get<double>(), 0.3);
 }
 
-INSTANTIATE_TEST_SUITE_P(Seeds, SimulatedRig, ::testing::Values(1u, 2u));
-
-// The same images through `calibrate cameras` (globs over the poses' board images).
-TEST(SimulatedRigCameras, CamerasCommandOnThePoseImages) {
-    const fs::path calib = calibCapture(1);
+// The same board images through `calibrate cameras` (globs over the poses' images).
+void camerasCommandWithinLimits(const fs::path& calib) {
+    SCOPED_TRACE("calibrate cameras");
     auto truth = io::readRig(calib / "gt" / "calib.yaml");
     ASSERT_TRUE(truth.ok()) << truth.error().message;
     const fs::path out = calib.parent_path() / "cameras.yaml";
-    // The board as the capture's board.yaml describes it.
     cv::FileStorage fs((calib / "board.yaml").string(), cv::FileStorage::READ);
     const std::string board = std::to_string(static_cast<int>(fs["cols"])) + "x" +
                               std::to_string(static_cast<int>(fs["rows"]));
@@ -121,18 +112,18 @@ TEST(SimulatedRigCameras, CamerasCommandOnThePoseImages) {
     auto got = io::readRig(out);
     ASSERT_TRUE(got.ok()) << got.error().message;
     const Figures f = compare(*got, *truth);
-    print("cameras command, seed 1", f);
+    print("calibrate cameras", f);
     EXPECT_LE(f.leftFocalPct, 0.3);
     EXPECT_LE(f.rightFocalPct, 0.3);
     EXPECT_LE(f.baselineMm, 0.3);
     EXPECT_LE(f.cameraRotDeg, 0.1);
 }
 
-// Camera nodes present in CALIB/calib.yaml are kept exactly: the capture of seed 1 again (its
-// pose folders linked), with the true camera nodes in its calib.yaml.
-TEST(SimulatedRigCameras, KeepsTheCameraNodesOfTheCapture) {
-    const fs::path source = calibCapture(1);
-    const fs::path calib = scratchDir("sim-rig-kept") / "CALIB";
+// Camera nodes present in CALIB/calib.yaml are kept exactly: the same capture (its pose folders
+// linked) with the true camera nodes in its calib.yaml.
+void keepsTheCameraNodes(const fs::path& source) {
+    SCOPED_TRACE("camera nodes kept");
+    const fs::path calib = source.parent_path() / "KEPT";
     fs::create_directories(calib);
     fs::copy_file(source / "board.yaml", calib / "board.yaml");
     for (const auto& e : fs::directory_iterator(source))
@@ -146,24 +137,22 @@ TEST(SimulatedRigCameras, KeepsTheCameraNodesOfTheCapture) {
     withCameras.leftToRight = trueRig->leftToRight;
     withCameras.projSize = trueRig->projector->size;
     ASSERT_TRUE(io::writeCalibFile(calib / "calib.yaml", withCameras).ok());
-    auto given = io::readCalibFile(calib / "calib.yaml");
-    ASSERT_TRUE(given.ok() && given->left && given->right && given->leftToRight);
-    const fs::path out = calib.parent_path() / "calib.yaml";
+    const fs::path out = source.parent_path() / "kept.yaml";
     const CliResult r =
         runVeinlight({"calibrate", "projector", calib.string(), "--out", out.string()});
     ASSERT_EQ(r.exitStatus, 0) << r.err << r.out;
+    EXPECT_NE(r.out.find("cameras: kept"), std::string::npos);
     auto got = io::readRig(out);
     ASSERT_TRUE(got.ok() && got->hasProjector());
-    EXPECT_EQ(got->left.K, given->left->K);
-    EXPECT_EQ(got->right.dist, given->right->dist);
-    EXPECT_EQ(got->leftToRight.t, given->leftToRight->t);
+    EXPECT_EQ(got->left.K, trueRig->left.K);
+    EXPECT_EQ(got->right.dist, trueRig->right.dist);
+    EXPECT_EQ(got->leftToRight.t, trueRig->leftToRight.t);
     const Figures f = compare(*got, *trueRig);
-    print("true cameras kept, seed 1", f);
+    print("true cameras kept", f);
     EXPECT_LE(f.projRotDeg, 0.1);
 }
 
-fs::path renderPlane(const std::string& name, uint64_t seed, double tiltDeg) {
-    const fs::path dir = scratchDir(name) / "SCAN";
+fs::path renderPlane(const fs::path& dir, uint64_t seed, double tiltDeg) {
     sim::CaptureSpec spec;
     spec.kind = sim::CaptureKind::Plane;
     spec.seed = seed;
@@ -175,14 +164,15 @@ fs::path renderPlane(const std::string& name, uint64_t seed, double tiltDeg) {
 }
 
 // `calibrate check` on a scan of a flat target: the true calibration holds, one that is off by
-// a tenth of a degree in the projector or a twentieth in the right camera does not, and so does
-// the one the projector command calibrated for the same rig.
-TEST(SimulatedCheck, TellsAHoldingCalibrationFromAMovedOne) {
-    const fs::path scan = renderPlane("sim-check", 1, 20.0);
+// a tenth of a degree in the projector or a twentieth in the right camera does not, and the one
+// `calibrate projector` made from the calibration capture of the same rig holds.
+void checkOnAPlane(const fs::path& calib, uint64_t seed) {
+    SCOPED_TRACE("calibrate check");
+    const fs::path scan = renderPlane(calib.parent_path() / "SCAN", seed, 20.0);
     auto truth = io::readRig(scan / "calib.yaml");
     ASSERT_TRUE(truth.ok()) << truth.error().message;
     CliResult r = runVeinlight({"calibrate", "check", scan.string(), "--json"});
-    std::printf("%s", r.out.c_str());
+    std::printf("true calibration:\n%s", r.out.c_str());
     EXPECT_EQ(r.exitStatus, 0) << r.err;
     EXPECT_TRUE(nlohmann::json::parse(lastLine(r.out))["holds"].get<bool>());
 
@@ -206,18 +196,29 @@ TEST(SimulatedCheck, TellsAHoldingCalibrationFromAMovedOne) {
         EXPECT_NE(r.err.find("does not hold"), std::string::npos) << r.err;
     }
 
-    // Calibrated from a calibration capture of the same simulated rig, checked on the plane.
-    const fs::path calib = calibCapture(1);
     auto calibTruth = io::readRig(calib / "gt" / "calib.yaml");
     ASSERT_TRUE(calibTruth.ok());
-    if (cv::norm(calibTruth->leftToRight.t - truth->leftToRight.t) > 1e-9)
-        GTEST_SKIP() << "the simulator's calib and plane captures of seed 1 are different rigs";
-    const fs::path ours = calib.parent_path() / "ours.yaml";
-    r = runVeinlight({"calibrate", "projector", calib.string(), "--out", ours.string()});
-    ASSERT_EQ(r.exitStatus, 0) << r.err;
-    r = runVeinlight({"calibrate", "check", scan.string(), "--calib", ours.string(), "--json"});
+    if (cv::norm(calibTruth->leftToRight.t - truth->leftToRight.t) > 1e-9) {
+        ADD_FAILURE() << "the simulator's calib and plane captures of one seed are different rigs";
+        return;
+    }
+    r = runVeinlight({"calibrate", "check", scan.string(), "--calib",
+                      (calib.parent_path() / "calib.yaml").string(), "--json"});
     std::printf("our calibration:\n%s", r.out.c_str());
     EXPECT_EQ(r.exitStatus, 0) << r.err;
+}
+
+// Seed 1 end to end (one rendering shared by the steps: a capture takes minutes to render).
+TEST(SimulatedRig, Seed1CalibratesWithinTheLimitsAndChecks) {
+    const fs::path calib = renderCalib("sim-seed1", 1);
+    projectorCommandWithinLimits(calib, 1);
+    camerasCommandWithinLimits(calib);
+    keepsTheCameraNodes(calib);
+    checkOnAPlane(calib, 1);
+}
+
+TEST(SimulatedRig, Seed2CalibratesWithinTheLimits) {
+    projectorCommandWithinLimits(renderCalib("sim-seed2", 2), 2);
 }
 
 } // namespace
