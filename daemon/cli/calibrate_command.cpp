@@ -99,6 +99,9 @@ int runCameras(int argc, char** argv) {
 
     calibrate::printStereoReport(*cal, views);
     std::printf("(* = left out of that camera's calibration)\n");
+    if (cal->left.cornersLeftOut + cal->right.cornersLeftOut > 0)
+        std::printf("single corners far off the fit, left out: %d left, %d right\n",
+                    cal->left.cornersLeftOut, cal->right.cornersLeftOut);
     calibrate::printCamera("left camera", cal->left.camera, cal->left.rmsPx,
                            static_cast<int>(cal->left.used.size()));
     calibrate::printCamera("right camera", cal->right.camera, cal->right.rmsPx,

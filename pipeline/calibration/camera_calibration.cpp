@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <string>
 
@@ -47,14 +48,21 @@ struct Fit {
     double rms = 0.0;
 };
 
+// Calibrates on the used views, each with its used corners (mask).
 Expected<Fit> fit(std::span<const BoardView> views, const std::vector<int>& use,
-                  const Chessboard& board, cv::Size imageSize, DistortionModel model) {
+                  const std::vector<std::vector<uint8_t>>& masks, const Chessboard& board,
+                  cv::Size imageSize, DistortionModel model) {
     const std::vector<cv::Point3f> object = board.objectPoints();
-    std::vector<std::vector<cv::Point3f>> objectPoints(use.size(), object);
-    std::vector<std::vector<cv::Point2f>> imagePoints;
-    imagePoints.reserve(use.size());
-    for (int i : use)
-        imagePoints.push_back(views[static_cast<size_t>(i)].corners);
+    std::vector<std::vector<cv::Point3f>> objectPoints(use.size());
+    std::vector<std::vector<cv::Point2f>> imagePoints(use.size());
+    for (size_t k = 0; k < use.size(); ++k) {
+        const auto i = static_cast<size_t>(use[k]);
+        for (size_t c = 0; c < object.size(); ++c)
+            if (masks[i][c]) {
+                objectPoints[k].push_back(object[c]);
+                imagePoints[k].push_back(views[i].corners[c]);
+            }
+    }
     Fit f;
     cv::Mat stdExtrinsics;
     try {
@@ -115,6 +123,8 @@ Expected<CameraCalibration> calibrateCamera(std::span<const BoardView> views,
 
     CameraCalibration out;
     out.views.resize(views.size());
+    out.cornerMask.assign(views.size(),
+                          std::vector<uint8_t>(static_cast<size_t>(board.cornerCount()), 1));
     std::vector<int> use;
     for (size_t i = 0; i < views.size(); ++i) {
         out.views[i].name = views[i].name;
@@ -122,8 +132,9 @@ Expected<CameraCalibration> calibrateCamera(std::span<const BoardView> views,
     }
 
     Fit f;
+    bool cornersChecked = false;
     for (;;) {
-        auto r = fit(views, use, board, imageSize, params.model);
+        auto r = fit(views, use, out.cornerMask, board, imageSize, params.model);
         if (!r)
             return r.error();
         f = std::move(*r);
@@ -133,8 +144,33 @@ Expected<CameraCalibration> calibrateCamera(std::span<const BoardView> views,
         const double limit =
             std::max(params.outlierMinPx, params.outlierFactor * ErrorStats::of(errors).median);
         const auto worst = std::max_element(errors.begin(), errors.end());
-        if (*worst <= limit || static_cast<int>(use.size()) <= minViews)
-            break;
+        if (*worst <= limit || static_cast<int>(use.size()) <= minViews) {
+            // The views agree; now single corners far off the fit (a refinement window that
+            // reached the board's edge or a reflection), once.
+            if (cornersChecked || !std::isfinite(params.outlierFactor) ||
+                !std::isfinite(params.cornerOutlierFactor))
+                break;
+            cornersChecked = true;
+            const double cornerLimit =
+                std::max(params.cornerOutlierMinPx, params.cornerOutlierFactor * f.rms);
+            const std::vector<cv::Point3f> object = board.objectPoints();
+            int dropped = 0;
+            for (size_t k = 0; k < use.size(); ++k) {
+                const auto i = static_cast<size_t>(use[k]);
+                std::vector<cv::Point2f> projected;
+                cv::projectPoints(object, f.rvecs[k], f.tvecs[k], f.K, f.dist, projected);
+                for (size_t c = 0; c < object.size(); ++c)
+                    if (out.cornerMask[i][c] &&
+                        cv::norm(projected[c] - views[i].corners[c]) > cornerLimit) {
+                        out.cornerMask[i][c] = 0;
+                        ++dropped;
+                    }
+            }
+            if (dropped == 0)
+                break;
+            out.cornersLeftOut = dropped;
+            continue;
+        }
         const size_t k = static_cast<size_t>(worst - errors.begin());
         ViewReport& rep = out.views[static_cast<size_t>(use[k])];
         rep.used = false;

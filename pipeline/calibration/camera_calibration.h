@@ -2,6 +2,7 @@
 // with per-view errors, outlier views left out and degenerate view sets refused.
 #pragma once
 
+#include <cstdint>
 #include <span>
 #include <vector>
 
@@ -22,6 +23,13 @@ struct CameraCalibrationParams {
     // blur; it would pull the whole fit.
     double outlierFactor = 3.0;
     double outlierMinPx = 1.0;
+    // Then, once, a single corner whose error exceeds max(cornerOutlierMinPx, cornerOutlierFactor
+    // x the fit's RMS) is left out of its view (a refinement window that reached the board's
+    // edge, a reflection): on OpenCV's sample pairs, 10 of 1296 corners, which kept were up to
+    // 3.9 px off their epipolar lines. An infinite outlierFactor (keep every view) keeps every
+    // corner too.
+    double cornerOutlierFactor = 4.0;
+    double cornerOutlierMinPx = 1.0;
     int minViews = 3;
     // Degenerate view sets: boards all (nearly) parallel to each other leave the focal length
     // undetermined (Zhang 2000, section 3.3); they are refused when the normals of all boards lie
@@ -33,10 +41,12 @@ struct CameraCalibrationParams {
 
 struct CameraCalibration {
     geometry::CameraModel camera;
-    double rmsPx = 0.0;            // over the used views
-    std::vector<ViewReport> views; // one per input view, input order
-    std::vector<int> used;         // indices of the used views
-    std::vector<cv::Vec3d> rvecs;  // board -> camera, per used view
+    double rmsPx = 0.0;                           // over the used views
+    std::vector<ViewReport> views;                // one per input view, input order
+    std::vector<int> used;                        // indices of the used views
+    std::vector<std::vector<uint8_t>> cornerMask; // per input view: 1 = corner used
+    int cornersLeftOut = 0;
+    std::vector<cv::Vec3d> rvecs; // board -> camera, per used view
     std::vector<cv::Vec3d> tvecs;
     cv::Vec4d intrinsicStd;     // standard deviations of fx, fy, cx, cy
     double tiltSpreadDeg = 0.0; // largest angle between two used boards' normals

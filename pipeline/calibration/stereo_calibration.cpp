@@ -50,10 +50,37 @@ std::optional<cv::Matx33d> boardRotation(const std::vector<cv::Point3f>& object,
 }
 
 struct PairSet {
-    std::vector<int> index;                     // into the input views
-    std::vector<std::vector<cv::Point2f>> left; // corners, right possibly reordered
+    std::vector<int> index;                       // into the input views
+    std::vector<std::vector<cv::Point3f>> object; // the board corners used in both images
+    std::vector<std::vector<cv::Point2f>> left;   // their image points, right possibly reordered
     std::vector<std::vector<cv::Point2f>> right;
+    std::vector<bool> reversed; // right order turned by 180 degrees
 };
+
+// Keeps of each pair the corners both cameras' fits kept (masks per input view, in detection
+// order; a reversed right view's mask is reversed with it).
+void applyCornerMasks(PairSet& set, const std::vector<std::vector<uint8_t>>& leftMask,
+                      const std::vector<std::vector<uint8_t>>& rightMask) {
+    for (size_t k = 0; k < set.index.size(); ++k) {
+        const auto i = static_cast<size_t>(set.index[k]);
+        const size_t n = set.left[k].size();
+        std::vector<cv::Point3f> object;
+        std::vector<cv::Point2f> l, r;
+        for (size_t c = 0; c < n; ++c) {
+            const bool useLeft = leftMask[i].empty() || leftMask[i][c];
+            const bool useRight =
+                rightMask[i].empty() || rightMask[i][set.reversed[k] ? n - 1 - c : c];
+            if (useLeft && useRight) {
+                object.push_back(set.object[k][c]);
+                l.push_back(set.left[k][c]);
+                r.push_back(set.right[k][c]);
+            }
+        }
+        set.object[k] = std::move(object);
+        set.left[k] = std::move(l);
+        set.right[k] = std::move(r);
+    }
+}
 
 // Chooses for each candidate pair the right-corner order (as detected, or turned by 180
 // degrees) whose relative pose agrees with the most other pairs; a pair that agrees with
@@ -137,8 +164,10 @@ PairSet consistentPairs(std::span<const StereoView> views, const std::vector<int
             ++reordered;
         }
         set.index.push_back(i);
+        set.object.push_back(object);
         set.left.push_back(v.left->corners);
         set.right.push_back(std::move(r));
+        set.reversed.push_back(choice == 1);
     }
     return set;
 }
@@ -151,12 +180,10 @@ struct JointFit {
     ErrorStats epipolar;
 };
 
-Expected<JointFit> fitPairs(PairSet set, const Chessboard& board, geometry::CameraModel left,
-                            geometry::CameraModel right, bool refine,
-                            const StereoCalibrationParams& params,
+Expected<JointFit> fitPairs(PairSet set, geometry::CameraModel left, geometry::CameraModel right,
+                            bool refine, const StereoCalibrationParams& params,
                             std::vector<ViewReport>& reports) {
     const int minViews = std::max(3, params.camera.minViews);
-    const std::vector<cv::Point3f> object = board.objectPoints();
     const int flags = refine ? (cv::CALIB_USE_INTRINSIC_GUESS | modelFlags(params.camera.model))
                              : cv::CALIB_FIX_INTRINSIC;
     JointFit out;
@@ -166,7 +193,6 @@ Expected<JointFit> fitPairs(PairSet set, const Chessboard& board, geometry::Came
                                    " usable stereo pair(s) (board found and consistent in both "
                                    "cameras), at least " +
                                    std::to_string(minViews) + " needed");
-        std::vector<std::vector<cv::Point3f>> objectPoints(set.index.size(), object);
         cv::Mat K1(left.K), K2(right.K);
         // Row vectors held in variables: stereoCalibrate may reallocate them (14 coefficients
         // for the rational model), which a temporary header would not allow.
@@ -175,7 +201,7 @@ Expected<JointFit> fitPairs(PairSet set, const Chessboard& board, geometry::Came
         cv::Mat R, T, E, F, perView;
         try {
             out.rms = cv::stereoCalibrate(
-                objectPoints, set.left, set.right, K1, D1, K2, D2, left.size, R, T, E, F, perView,
+                set.object, set.left, set.right, K1, D1, K2, D2, left.size, R, T, E, F, perView,
                 flags,
                 cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 100, 1e-6));
         } catch (const cv::Exception& e) {
@@ -200,8 +226,10 @@ Expected<JointFit> fitPairs(PairSet set, const Chessboard& board, geometry::Came
             rep.note =
                 "outlier: " + fixed(*worst, 3) + " px > limit " + fixed(limit, 3) + " px, left out";
             set.index.erase(set.index.begin() + static_cast<long>(k));
+            set.object.erase(set.object.begin() + static_cast<long>(k));
             set.left.erase(set.left.begin() + static_cast<long>(k));
             set.right.erase(set.right.begin() + static_cast<long>(k));
+            set.reversed.erase(set.reversed.begin() + static_cast<long>(k));
             continue;
         }
         for (size_t k = 0; k < errors.size(); ++k)
@@ -293,7 +321,13 @@ Expected<StereoCalibration> calibrateStereo(std::span<const StereoView> views,
             candidates.push_back(static_cast<int>(i));
     PairSet set = consistentPairs(views, candidates, board, out.left.camera, out.right.camera,
                                   params.maxPoseDisagreementDeg, out.pairs, out.reorderedPairs);
-    auto joint = fitPairs(std::move(set), board, out.left.camera, out.right.camera,
+    std::vector<std::vector<uint8_t>> leftMask(views.size()), rightMask(views.size());
+    for (size_t k = 0; k < leftOf.size(); ++k)
+        leftMask[static_cast<size_t>(leftOf[k])] = out.left.cornerMask[k];
+    for (size_t k = 0; k < rightOf.size(); ++k)
+        rightMask[static_cast<size_t>(rightOf[k])] = out.right.cornerMask[k];
+    applyCornerMasks(set, leftMask, rightMask);
+    auto joint = fitPairs(std::move(set), out.left.camera, out.right.camera,
                           params.refineIntrinsics, params, out.pairs);
     if (!joint)
         return joint.error();
@@ -335,7 +369,7 @@ Expected<StereoExtrinsics> calibrateStereoExtrinsics(std::span<const StereoView>
     int reordered = 0;
     PairSet set = consistentPairs(views, candidates, board, left, right,
                                   params.maxPoseDisagreementDeg, out.pairs, reordered);
-    auto joint = fitPairs(std::move(set), board, left, right, false, params, out.pairs);
+    auto joint = fitPairs(std::move(set), left, right, false, params, out.pairs);
     if (!joint)
         return joint.error();
     out.leftToRight = joint->leftToRight;

@@ -86,21 +86,28 @@ TEST(OpenCvStereo, FixedIntrinsicsReproduceTheEpipolarReference) {
 }
 
 // By default the pair 02 is left out: its board is visibly bent (a hand-held clipboard), and its
-// corners are 1.2 px off the best plane in both cameras where the other pairs are at 0.15 - 0.6.
+// corners are 1.2 px off the best plane in both cameras where the other pairs are at 0.15 - 0.6;
+// and single corners far off the fit are left out of their views.
 TEST(OpenCvStereo, NamesTheBentBoardAsAnOutlier) {
     VL_REQUIRE_DATA(dir, "opencv_stereo");
     const std::vector<StereoView> views = loadViews(dir);
     auto cal = calibrateStereo(views, kBoard, {640, 480}, {640, 480});
     ASSERT_TRUE(cal.ok()) << cal.error().message;
     std::printf("opencv_stereo, outliers left out: rms left %.4f right %.4f stereo %.4f px, "
-                "epipolar mean %.4f px, pairs %d\n",
-                cal->left.rmsPx, cal->right.rmsPx, cal->rmsPx, cal->epipolar.mean, cal->pairsUsed);
+                "epipolar mean %.4f max %.4f px, pairs %d, corners left out %d + %d\n",
+                cal->left.rmsPx, cal->right.rmsPx, cal->rmsPx, cal->epipolar.mean,
+                cal->epipolar.max, cal->pairsUsed, cal->left.cornersLeftOut,
+                cal->right.cornersLeftOut);
     printPairs(*cal);
     EXPECT_EQ(cal->pairsUsed, 12);
     EXPECT_FALSE(cal->pairs[1].used);
     EXPECT_NE(cal->pairs[1].note.find("outlier"), std::string::npos);
-    EXPECT_LT(cal->rmsPx, 0.35);
+    EXPECT_LT(cal->rmsPx, 0.3);
     EXPECT_LE(cal->epipolar.mean, 0.2);
+    // right05.jpg's first column of corners lies next to the board's edge, which their 23 x 23
+    // refinement windows reach: kept, they are up to 3.9 px off their epipolar lines.
+    EXPECT_GE(cal->right.cornersLeftOut, 3);
+    EXPECT_LT(cal->epipolar.max, 1.5);
 }
 
 // Which model the data supports: the rational model's extra terms lower the fit RMS a little and
