@@ -1,25 +1,30 @@
-// plane_overlay_pipeline.h - the 2D overlay: veins found in the left view, drawn into the
-// projector frame through the plane homography at the working distance. The worker's first
-// pipeline, and the fallback when stereo fails.
+// plane_overlay_pipeline.h - the 2D overlay: veins segmented in the left view (IAS method,
+// pipeline/segmentation), drawn into the projector frame through a warp from the left view:
+//  - through the scanned skin, while the hand is where it was scanned (exact on the skin);
+//  - else through the plane at the scanned skin's median depth;
+//  - else (no scan yet) through the plane at the configured working distance.
+// The worker's first pipeline, and the fallback when stereo fails.
 #pragma once
 
 #include "daemon/service/overlay_pipeline.h"
-#include "daemon/service/ridge_stand_in.h"
 #include "pipeline/render/plane_warp.h"
+#include "pipeline/segmentation/segmenter.h"
 
 namespace vl::service {
 
 class PlaneOverlayPipeline final : public OverlayPipeline {
 public:
-    // `warp` must read a half-resolution left image (sourceScale 0.5).
-    PlaneOverlayPipeline(cv::Size frameSize, render::PlaneWarp warp);
+    // `warp` reads the left image at full resolution (sourceScale 1).
+    PlaneOverlayPipeline(const segmentation::SegmentationParams& params, render::PlaneWarp warp);
 
-    [[nodiscard]] const char* name() const override { return "2d-plane (ridge stand-in)"; }
-    Expected<OverlayResult> process(const cv::Mat& left, const cv::Mat& right, double budgetMs,
+    [[nodiscard]] const char* name() const override { return "2d-plane"; }
+    Expected<OverlayResult> process(const cv::Mat& left, const cv::Mat& right,
+                                    const OverlayContext& context,
                                     cv::Mat& projectorFrame) override;
 
 private:
-    RidgeStandIn detector_;
+    segmentation::Segmenter segmenter_;
+    segmentation::SegmentationResult result_;
     render::PlaneWarp warp_;
     cv::Mat scratch_;
 };

@@ -47,16 +47,130 @@ struct Xorshift {
     }
 };
 
-inline float bilinear(const cv::Mat& m, float x, float y) {
-    const int w = m.cols, h = m.rows;
-    x = std::clamp(x, 0.0f, static_cast<float>(w - 1));
-    y = std::clamp(y, 0.0f, static_cast<float>(h - 1));
-    const int ix = std::min(static_cast<int>(x), w - 2), iy = std::min(static_cast<int>(y), h - 2);
+// A CV_32F image as a pointer and a stride: the per-pixel lookups below stay free of
+// cv::Mat's bookkeeping.
+struct FloatImage {
+    const float* data;
+    int w, h;
+    size_t stride; // floats per row
+    explicit FloatImage(const cv::Mat& m)
+        : data(m.ptr<float>(0))
+        , w(m.cols)
+        , h(m.rows)
+        , stride(m.step1()) {}
+};
+
+inline float bilinear(const FloatImage& m, float x, float y) {
+    x = std::clamp(x, 0.0f, static_cast<float>(m.w - 1));
+    y = std::clamp(y, 0.0f, static_cast<float>(m.h - 1));
+    const int ix = std::min(static_cast<int>(x), m.w - 2),
+              iy = std::min(static_cast<int>(y), m.h - 2);
     const float fx = x - static_cast<float>(ix), fy = y - static_cast<float>(iy);
-    const float* r0 = m.ptr<float>(iy) + ix;
-    const float* r1 = m.ptr<float>(iy + 1) + ix;
+    const float* r0 = m.data + static_cast<size_t>(iy) * m.stride + static_cast<size_t>(ix);
+    const float* r1 = r0 + m.stride;
     return (1 - fy) * ((1 - fx) * r0[0] + fx * r0[1]) + fy * ((1 - fx) * r1[0] + fx * r1[1]);
 }
+
+// Separable Gaussian passes with the radius a template parameter, so that the inner loops unroll
+// and vectorise.
+template <int R>
+void blurRow(const float* s, float* o, int w, const float* k) {
+    const int interiorEnd = std::max(R, w - R);
+    for (int x = 0; x < std::min(R, w); ++x) {
+        float acc = 0;
+        for (int j = -R; j <= R; ++j)
+            acc += k[j + R] * s[std::clamp(x + j, 0, w - 1)];
+        o[x] = acc;
+    }
+    for (int x = R; x < interiorEnd; ++x) {
+        float acc = 0;
+        for (int j = -R; j <= R; ++j)
+            acc += k[j + R] * s[x + j];
+        o[x] = acc;
+    }
+    for (int x = std::max(interiorEnd, R); x < w; ++x) {
+        float acc = 0;
+        for (int j = -R; j <= R; ++j)
+            acc += k[j + R] * s[std::clamp(x + j, 0, w - 1)];
+        o[x] = acc;
+    }
+}
+
+template <int R>
+void blurImage(cv::Mat& image, cv::Mat& tmp, const float* k) {
+    const int w = image.cols, h = image.rows;
+    for (int y = 0; y < h; ++y)
+        blurRow<R>(image.ptr<float>(y), tmp.ptr<float>(y), w, k);
+    // Vertical: one pass per output row over the 2R+1 input rows (the tap loop unrolls).
+    const float* rows[2 * R + 1];
+    for (int y = 0; y < h; ++y) {
+        for (int j = 0; j <= 2 * R; ++j)
+            rows[j] = tmp.ptr<float>(std::clamp(y - R + j, 0, h - 1));
+        float* o = image.ptr<float>(y);
+        for (int x = 0; x < w; ++x) {
+            float acc = 0;
+            for (int j = 0; j <= 2 * R; ++j)
+                acc += k[j] * rows[j][x];
+            o[x] = acc;
+        }
+    }
+}
+
+// One output row of the vertical pass: the 2R+1 rows around y of `src`.
+template <int R>
+void blurColumnRow(const cv::Mat& src, int y, const float* k, float* o) {
+    const float* rows[2 * R + 1];
+    for (int j = 0; j <= 2 * R; ++j)
+        rows[j] = src.ptr<float>(std::clamp(y - R + j, 0, src.rows - 1));
+    for (int x = 0; x < src.cols; ++x) {
+        float acc = 0;
+        for (int j = 0; j <= 2 * R; ++j)
+            acc += k[j] * rows[j][x];
+        o[x] = acc;
+    }
+}
+
+// Radius dispatch: the kernels are Gaussians of radius 0..8.
+template <template <int> class Op, class... Args>
+void withRadius(int radius, Args&&... args) {
+    switch (radius) {
+    case 0:
+        return Op<0>::run(args...);
+    case 1:
+        return Op<1>::run(args...);
+    case 2:
+        return Op<2>::run(args...);
+    case 3:
+        return Op<3>::run(args...);
+    case 4:
+        return Op<4>::run(args...);
+    case 5:
+        return Op<5>::run(args...);
+    case 6:
+        return Op<6>::run(args...);
+    case 7:
+        return Op<7>::run(args...);
+    default:
+        return Op<8>::run(args...);
+    }
+}
+template <int R>
+struct RowOp {
+    static void run(const float* s, float* o, int w, const float* k) { blurRow<R>(s, o, w, k); }
+};
+template <int R>
+struct ColumnOp {
+    static void run(const cv::Mat& src, int y, const float* k, float* o) {
+        blurColumnRow<R>(src, y, k, o);
+    }
+};
+template <int R>
+struct ImageOp {
+    static void run(cv::Mat& image, cv::Mat& tmp, const float* k) {
+        if constexpr (R > 0)
+            blurImage<R>(image, tmp, k);
+    }
+};
 
 } // namespace
 
@@ -78,37 +192,71 @@ void FrameComposer::Kernel::set(double s) {
 FrameComposer::FrameComposer(cv::Size cameraSize, cv::Size projectorSize)
     : cam_(cameraSize)
     , proj_(projectorSize) {
-    radiance_.create(cam_, CV_32F);
     tmp_.create(cam_, CV_32F);
+    rest_.create(cam_, CV_32F);
+    rowA_.resize(static_cast<size_t>(cam_.width));
+    rowB_.resize(static_cast<size_t>(cam_.width));
     projector_.create(proj_, CV_32F);
     projTmp_.create(proj_, CV_32F);
     scatter_.create((proj_.height + 1) / 2, (proj_.width + 1) / 2, CV_32F);
     scatterTmp_.create(scatter_.size(), CV_32F);
+    noise_.resize(static_cast<size_t>(cam_.width) + 5);
     (void)normalTable(); // build the table now, not in the first frame
 }
 
-void FrameComposer::baseLight(const ViewMaps& maps, double ledFraction,
-                              const ExposureRequest& request) {
-    const auto led = static_cast<float>(ledFraction);
-    const auto amb = static_cast<float>(request.ambientScale);
+void FrameComposer::lightRow(const ViewMaps& maps, int y, float led, float amb,
+                             const ExposureRequest& request, bool projector, float* r) const {
     if (!request.warp) {
-        for (int y = 0; y < cam_.height; ++y) {
-            const float* n = maps.nir.ptr<float>(y);
-            const float* a = maps.ambient.ptr<float>(y);
-            float* r = radiance_.ptr<float>(y);
-            for (int x = 0; x < cam_.width; ++x)
-                r[x] = led * n[x] + amb * a[x];
+        const float* n = maps.nir.ptr<float>(y);
+        const float* a = maps.ambient.ptr<float>(y);
+        for (int x = 0; x < cam_.width; ++x)
+            r[x] = led * n[x] + amb * a[x];
+    } else {
+        // Moved hand: the rest light (combined in compose()) looked up through the homography:
+        // exact every 16 pixels, linear in between (a hand's motion homography is nearly affine;
+        // the error is far below a thousandth of a pixel).
+        const FloatImage rest(rest_);
+        const cv::Matx33d& H = *request.warp;
+        constexpr int kBlock = 16;
+        const float maxX = static_cast<float>(cam_.width - 2);
+        const float maxY = static_cast<float>(cam_.height - 2);
+        for (int x0 = 0; x0 < cam_.width; x0 += kBlock) {
+            const int x1 = std::min(x0 + kBlock, cam_.width);
+            auto at = [&](int x) {
+                const double w = H(2, 0) * x + H(2, 1) * y + H(2, 2);
+                return cv::Point2f(static_cast<float>((H(0, 0) * x + H(0, 1) * y + H(0, 2)) / w),
+                                   static_cast<float>((H(1, 0) * x + H(1, 1) * y + H(1, 2)) / w));
+            };
+            const cv::Point2f a = at(x0), b = at(x1);
+            const float dx = (b.x - a.x) / static_cast<float>(x1 - x0);
+            const float dy = (b.y - a.y) / static_cast<float>(x1 - x0);
+            const bool inside = std::min(a.x, b.x) >= 0 && std::max(a.x, b.x) < maxX &&
+                                std::min(a.y, b.y) >= 0 && std::max(a.y, b.y) < maxY;
+            for (int x = x0; x < x1; ++x) {
+                const float sx = a.x + dx * static_cast<float>(x - x0);
+                const float sy = a.y + dy * static_cast<float>(x - x0);
+                if (!inside) {
+                    r[x] = bilinear(rest, sx, sy);
+                    continue;
+                }
+                const int ix = static_cast<int>(sx), iy = static_cast<int>(sy);
+                const float fx = sx - static_cast<float>(ix), fy = sy - static_cast<float>(iy);
+                const float* p =
+                    rest.data + static_cast<size_t>(iy) * rest.stride + static_cast<size_t>(ix);
+                const float top = p[0] + fx * (p[1] - p[0]);
+                const float bottom = p[rest.stride] + fx * (p[rest.stride + 1] - p[rest.stride]);
+                r[x] = top + fy * (bottom - top);
+            }
         }
-        return;
     }
-    const cv::Matx33d& H = *request.warp;
-    for (int y = 0; y < cam_.height; ++y) {
-        float* r = radiance_.ptr<float>(y);
-        double X = H(0, 1) * y + H(0, 2), Y = H(1, 1) * y + H(1, 2), W = H(2, 1) * y + H(2, 2);
-        for (int x = 0; x < cam_.width; ++x, X += H(0, 0), Y += H(1, 0), W += H(2, 0)) {
-            const auto sx = static_cast<float>(X / W), sy = static_cast<float>(Y / W);
-            r[x] = led * bilinear(maps.nir, sx, sy) + amb * bilinear(maps.ambient, sx, sy);
-        }
+    if (projector) {
+        addProjectorRow(maps, y, r);
+    } else if (uniformProjector_ > 0) {
+        const auto d = static_cast<float>(uniformProjector_);
+        const float* g = maps.projGain.ptr<float>(y);
+        const float* sg = maps.projScatterGain.ptr<float>(y);
+        for (int x = 0; x < cam_.width; ++x)
+            r[x] += d * (g[x] + sg[x]);
     }
 }
 
@@ -125,25 +273,43 @@ bool FrameComposer::projectorLight(const ProjectorOptics& p, const Illumination&
         if (!e.image || e.image->empty())
             continue;
         const cv::Mat& img = *e.image;
-        if (img.size() != proj_ || (img.type() != CV_8UC3 && img.type() != CV_8UC1))
-            continue; // not what a projector frame is; the sim camera ignores it
+        if (img.type() != CV_8UC3 && img.type() != CV_8UC1)
+            continue; // not a frame a projector could show (the daemon's are 8-bit BGR)
         const float scale = static_cast<float>(e.fraction * (1 - p.blackLevel) / 255.0);
         const auto wb = static_cast<float>(p.bgrResponse[0] * scale);
         const auto wg = static_cast<float>(p.bgrResponse[1] * scale);
         const auto wr = static_cast<float>(p.bgrResponse[2] * scale);
         const float wsum = wb + wg + wr;
-        for (int y = 0; y < proj_.height; ++y) {
-            float* o = projector_.ptr<float>(y);
-            if (img.type() == CV_8UC3) {
-                const uint8_t* s = img.ptr<uint8_t>(y);
-                for (int x = 0; x < proj_.width; ++x, s += 3) {
-                    const float v = wb * s[0] + wg * s[1] + wr * s[2];
-                    o[x] = any ? o[x] + v : v;
+        const bool colour = img.type() == CV_8UC3;
+        if (img.size() == proj_) {
+            for (int y = 0; y < proj_.height; ++y) {
+                float* o = projector_.ptr<float>(y);
+                const uint8_t* src = img.ptr<uint8_t>(y);
+                if (colour) {
+                    for (int x = 0; x < proj_.width; ++x, src += 3) {
+                        const float v = wb * src[0] + wg * src[1] + wr * src[2];
+                        o[x] = any ? o[x] + v : v;
+                    }
+                } else {
+                    for (int x = 0; x < proj_.width; ++x) {
+                        const float v = wsum * src[x];
+                        o[x] = any ? o[x] + v : v;
+                    }
                 }
-            } else {
-                const uint8_t* s = img.ptr<uint8_t>(y);
+            }
+        } else {
+            // A frame of another size fills the projector's image, as a scaler would show it
+            // (nearest neighbour): light is never silently dropped.
+            for (int y = 0; y < proj_.height; ++y) {
+                float* o = projector_.ptr<float>(y);
+                const uint8_t* src = img.ptr<uint8_t>(
+                    std::min(img.rows - 1, static_cast<int>((y + 0.5) * img.rows / proj_.height)));
                 for (int x = 0; x < proj_.width; ++x) {
-                    const float v = wsum * s[x];
+                    const int sx = std::min(img.cols - 1,
+                                            static_cast<int>((x + 0.5) * img.cols / proj_.width));
+                    const float v =
+                        colour ? wb * src[3 * sx] + wg * src[3 * sx + 1] + wr * src[3 * sx + 2]
+                               : wsum * src[sx];
                     o[x] = any ? o[x] + v : v;
                 }
             }
@@ -176,93 +342,77 @@ bool FrameComposer::projectorLight(const ProjectorOptics& p, const Illumination&
     return true;
 }
 
-void FrameComposer::addProjector(const ViewMaps& maps) {
-    for (int y = 0; y < cam_.height; ++y) {
-        const float* g = maps.projGain.ptr<float>(y);
-        const float* u = maps.projU.ptr<float>(y);
-        const float* v = maps.projV.ptr<float>(y);
-        const float* sg = maps.projScatterGain.ptr<float>(y);
-        float* r = radiance_.ptr<float>(y);
-        for (int x = 0; x < cam_.width; ++x) {
-            if (g[x] > 0)
-                r[x] += g[x] * bilinear(projector_, u[x], v[x]);
-            if (sg[x] > 0)
-                r[x] += sg[x] * bilinear(scatter_, 0.5f * (u[x] - 0.5f), 0.5f * (v[x] - 0.5f));
+void FrameComposer::addProjectorRow(const ViewMaps& maps, int y, float* r) const {
+    const float* direct = projector_.ptr<float>(0);
+    const float* scattered = scatter_.ptr<float>(0);
+    const int dw = projector_.cols, sw = scatter_.cols; // both continuous
+    constexpr float kFrac = 1.0f / 65535;
+    const float* g = maps.projGain.ptr<float>(y);
+    const float* sg = maps.projScatterGain.ptr<float>(y);
+    const int* dt = maps.projTap.ptr<int>(y);
+    const uint16_t* df = maps.projFrac.ptr<uint16_t>(y);
+    const int* st = maps.scatterTap.ptr<int>(y);
+    const uint16_t* sf = maps.scatterFrac.ptr<uint16_t>(y);
+    for (int x = 0; x < cam_.width; ++x) {
+        if (dt[x] < 0)
+            continue;
+        float add = 0;
+        if (g[x] > 0) {
+            const float* p = direct + dt[x];
+            const float fx = kFrac * df[2 * x], fy = kFrac * df[2 * x + 1];
+            const float top = p[0] + fx * (p[1] - p[0]);
+            const float bottom = p[dw] + fx * (p[dw + 1] - p[dw]);
+            add += g[x] * (top + fy * (bottom - top));
         }
+        if (sg[x] > 0) {
+            const float* p = scattered + st[x];
+            const float fx = kFrac * sf[2 * x], fy = kFrac * sf[2 * x + 1];
+            const float top = p[0] + fx * (p[1] - p[0]);
+            const float bottom = p[sw] + fx * (p[sw + 1] - p[sw]);
+            add += sg[x] * (top + fy * (bottom - top));
+        }
+        r[x] += add;
     }
 }
 
 void FrameComposer::blur(cv::Mat& image, cv::Mat& tmp, const Kernel& k) {
-    if (k.radius == 0)
-        return;
-    const int w = image.cols, h = image.rows, r = k.radius;
-    for (int y = 0; y < h; ++y) {
-        const float* s = image.ptr<float>(y);
-        float* o = tmp.ptr<float>(y);
-        for (int x = 0; x < w; ++x) {
-            float acc = 0;
-            if (x >= r && x + r < w) {
-                for (int j = -r; j <= r; ++j)
-                    acc += k.w[static_cast<size_t>(j + r)] * s[x + j];
-            } else {
-                for (int j = -r; j <= r; ++j)
-                    acc += k.w[static_cast<size_t>(j + r)] * s[std::clamp(x + j, 0, w - 1)];
-            }
-            o[x] = acc;
-        }
-    }
-    for (int y = 0; y < h; ++y) {
-        float* o = image.ptr<float>(y);
-        const float* rows[17];
-        for (int j = -r; j <= r; ++j)
-            rows[j + r] = tmp.ptr<float>(std::clamp(y + j, 0, h - 1));
-        for (int x = 0; x < w; ++x) {
-            float acc = 0;
-            for (int j = 0; j <= 2 * r; ++j)
-                acc += k.w[static_cast<size_t>(j)] * rows[j][x];
-            o[x] = acc;
-        }
-    }
+    withRadius<ImageOp>(k.radius, image, tmp, k.w.data());
 }
 
-void FrameComposer::toSensor(const ViewMaps& maps, const SensorParams& s,
-                             const ExposureRequest& request, cv::Mat& out) {
+void FrameComposer::sensorRow(const ViewMaps& maps, const SensorParams& s,
+                              const ExposureRequest& request, int y, const float* r, uint8_t* o) {
     const auto scale = static_cast<float>(request.exposureS * request.gain * s.dnPerUnit);
     // sigma_DN^2 = DN * gain / e_per_DN + (read_e * gain / e_per_DN)^2
     const auto shot = static_cast<float>(request.gain / s.electronsPerDn);
     const auto read2 =
         static_cast<float>(std::pow(s.readNoiseE * request.gain / s.electronsPerDn, 2));
     const auto black = static_cast<float>(s.blackLevelDn);
-    const float* table = normalTable().v;
-    for (int y = 0; y < cam_.height; ++y) {
-        const float* r = radiance_.ptr<float>(y);
-        const float* off = maps.offset.ptr<float>(y);
-        uint8_t* o = out.ptr<uint8_t>(y);
-        Xorshift rng{mix64(request.noiseSeed ^ mix64(static_cast<uint64_t>(y) + 1)) | 1};
-        if (!request.noise) {
-            for (int x = 0; x < cam_.width; ++x) {
-                const float v = black + scale * r[x] + off[x];
-                o[x] = static_cast<uint8_t>(std::clamp(std::lround(v), 0L, 255L));
-            }
-            continue;
-        }
-        const float rowOffset =
-            static_cast<float>(s.rowNoiseDn * request.gain) * table[rng.next() >> 52];
-        uint64_t bits = 0;
-        int left = 0;
+    const float* off = maps.offset.ptr<float>(y);
+    if (!request.noise) {
         for (int x = 0; x < cam_.width; ++x) {
-            if (left == 0) {
-                bits = rng.next();
-                left = 5;
-            }
-            const float z = table[bits & 4095];
-            bits >>= 12;
-            --left;
-            const float signal = std::max(0.0f, scale * r[x]);
-            const float v =
-                black + signal + std::sqrt(signal * shot + read2) * z + off[x] + rowOffset;
-            o[x] = static_cast<uint8_t>(std::clamp(std::lround(v), 0L, 255L));
+            const float v = black + scale * r[x] + off[x];
+            o[x] = static_cast<uint8_t>(std::clamp(v, 0.0f, 255.0f) + 0.5f);
         }
+        return;
+    }
+    const float* table = normalTable().v;
+    Xorshift rng{mix64(request.noiseSeed ^ mix64(static_cast<uint64_t>(y) + 1)) | 1};
+    const float rowOffset =
+        static_cast<float>(s.rowNoiseDn * request.gain) * table[rng.next() >> 52];
+    // Standard normal samples for the row first (the serial part: the generator), then the
+    // arithmetic in a loop the compiler vectorises.
+    float* z = noise_.data();
+    for (int x = 0; x < cam_.width; x += 5) {
+        uint64_t bits = rng.next();
+        for (int k = 0; k < 5; ++k, bits >>= 12)
+            z[x + k] = table[bits & 4095]; // noise_ has 5 spare entries for the tail
+    }
+    const float base = black + rowOffset;
+    for (int x = 0; x < cam_.width; ++x) {
+        const float signal = std::max(0.0f, scale * r[x]);
+        const float v = base + signal + std::sqrt(signal * shot + read2) * z[x] + off[x];
+        // Round half up (v >= 0 after the clamp, so truncating v + 0.5 rounds).
+        o[x] = static_cast<uint8_t>(std::clamp(v, 0.0f, 255.0f) + 0.5f);
     }
 }
 
@@ -273,21 +423,31 @@ void FrameComposer::compose(const ViewMaps& maps, const SensorParams& sensor,
     lens_.set(sensor.lensBlurPx);
     defocus_.set(projector.defocusPx);
     scatterKernel_.set(0.5 * projector.skinScatterPx);
-    baseLight(maps, std::clamp(light.nirLedFraction, 0.0, 1.0), request);
-    if (projectorLight(projector, light)) {
-        addProjector(maps);
-    } else if (uniformProjector_ > 0) {
-        const auto d = static_cast<float>(uniformProjector_);
+    const auto led = static_cast<float>(std::clamp(light.nirLedFraction, 0.0, 1.0));
+    const auto amb = static_cast<float>(request.ambientScale);
+    const bool lit = projectorLight(projector, light);
+    if (request.warp) {
         for (int y = 0; y < cam_.height; ++y) {
-            const float* g = maps.projGain.ptr<float>(y);
-            const float* sg = maps.projScatterGain.ptr<float>(y);
-            float* r = radiance_.ptr<float>(y);
+            const float* n = maps.nir.ptr<float>(y);
+            const float* a = maps.ambient.ptr<float>(y);
+            float* t = rest_.ptr<float>(y);
             for (int x = 0; x < cam_.width; ++x)
-                r[x] += d * (g[x] + sg[x]);
+                t[x] = led * n[x] + amb * a[x];
         }
     }
-    blur(radiance_, tmp_, lens_);
-    toSensor(maps, sensor, request, out);
+    // Pass 1, per row: all the light, then the horizontal half of the lens blur.
+    float* row = rowA_.data();
+    const float* k = lens_.w.data();
+    for (int y = 0; y < cam_.height; ++y) {
+        lightRow(maps, y, led, amb, request, lit, row);
+        withRadius<RowOp>(lens_.radius, row, tmp_.ptr<float>(y), cam_.width, k);
+    }
+    // Pass 2, per row: the vertical half, then the sensor.
+    float* blurred = rowB_.data();
+    for (int y = 0; y < cam_.height; ++y) {
+        withRadius<ColumnOp>(lens_.radius, tmp_, y, k, blurred);
+        sensorRow(maps, sensor, request, y, blurred, out.ptr<uint8_t>(y));
+    }
 }
 
 } // namespace vl::sim
