@@ -27,8 +27,11 @@ function(veinlight_add_gtest name)
     veinlight_target(${name})
     target_link_libraries(${name} PRIVATE veinlight_test_support ${T_LIBS}
         GTest::gtest GTest::gmock GTest::gtest_main)
+    # The label list is passed as one escaped argument: gtest_discover_tests would otherwise
+    # read the second label as the name of another property.
+    string(REPLACE ";" "\\;" labels "${T_LABELS}")
     gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60
-        PROPERTIES LABELS "${T_LABELS}" TIMEOUT ${T_TIMEOUT})
+        PROPERTIES LABELS "${labels}" TIMEOUT ${T_TIMEOUT})
 endfunction()
 
 file(GLOB test_dirs LIST_DIRECTORIES true ${CMAKE_CURRENT_SOURCE_DIR}/*)

@@ -12,6 +12,10 @@ cd "$(dirname "$0")/.."
 quick=0
 [ "${1:-}" = "--quick" ] && quick=1
 jobs=$(nproc)
+# ccache hits across clones: paths relative to the checkout, and the build directory (which
+# -g embeds) not hashed. CI builds a fresh clone each time.
+export CCACHE_BASEDIR="$PWD"
+export CCACHE_NOHASHDIR=1
 stage() { printf '\n==== %s (%s)\n' "$1" "$(date +%T)"; }
 
 stage "packages"
