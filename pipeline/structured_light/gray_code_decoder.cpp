@@ -23,8 +23,10 @@ constexpr size_t kBlock = 16; // lines transposed together in the sub-stripe pas
 // The bit is pos > neg, unreliable when |pos - neg| < thr. Where scattered light dominates
 // (Lg > Ld, Moreno & Taubin) the bit is 1 if pos >= Lg and neg <= Ld, 0 if pos <= Ld and
 // neg >= Lg, and unreliable otherwise.
+// Also keeps pos - neg in `diff`, for the sub-stripe pass.
 void accumulateBit(const uint8_t* p, const uint8_t* q, const int16_t* thr, const int16_t* ld,
-                   const int16_t* lg, bool separate, uint16_t* gray, uint16_t* weak, int width) {
+                   const int16_t* lg, bool separate, uint16_t* gray, uint16_t* weak, int16_t* diff,
+                   int width) {
     int x = 0;
 #if CV_SIMD128
     using namespace cv;
@@ -33,6 +35,7 @@ void accumulateBit(const uint8_t* p, const uint8_t* q, const int16_t* thr, const
     const auto half = [&](const v_uint16x8& pu, const v_uint16x8& qu, int at) {
         const v_int16x8 ps = v_reinterpret_as_s16(pu), qs = v_reinterpret_as_s16(qu);
         const v_int16x8 d = ps - qs;
+        v_store(diff + at, d);
         v_int16x8 bitMask = d > zero;
         v_int16x8 weakMask = v_reinterpret_as_s16(v_abs(d)) < v_load(thr + at);
         if (separate) {
@@ -56,6 +59,7 @@ void accumulateBit(const uint8_t* p, const uint8_t* q, const int16_t* thr, const
 #endif
     for (; x < width; ++x) {
         const int pi = p[x], qi = q[x], d = pi - qi;
+        diff[x] = static_cast<int16_t>(d);
         bool bit = d > 0;
         bool unreliable = std::abs(d) < thr[x];
         if (separate && lg[x] > ld[x]) {
@@ -256,6 +260,7 @@ Status GrayCodeDecoder::decode(std::span<const cv::Mat> images, DecodedView& out
     lmin_.resize(width);
     grayRow_.resize(width);
     weakRow_.resize(width);
+    diffRow_.resize(width * static_cast<size_t>(std::max(columns_.bits, rows_.bits)));
     const auto longest = static_cast<size_t>(std::max(size.width, size.height));
     crossPos_.resize(longest);
     crossCode_.resize(longest);
@@ -287,7 +292,8 @@ Status GrayCodeDecoder::decode(std::span<const cv::Mat> images, DecodedView& out
     out.v.create(size, CV_32FC1);
     out.cell.create(size, CV_32SC1);
     out.flags.create(size, CV_8UC1);
-    out.flags.setTo(0);
+    for (int y = 0; y < size.height; ++y) // (cv::Mat::setTo allocates a scratch buffer)
+        std::memset(out.flags.ptr<uint8_t>(y), 0, static_cast<size_t>(size.width));
     refineAxis(0, out);
     refineAxis(1, out);
 
@@ -367,14 +373,13 @@ void GrayCodeDecoder::decodeAxisRow(std::span<const cv::Mat> images, int y, int 
     std::fill(gray, gray + width, uint16_t{0});
     std::fill(weak, weak + width, uint16_t{0});
     const bool separate = separate_;
-    const uint8_t* pos[16] = {};
-    const uint8_t* neg[16] = {};
-    for (int k = 0; k < ax.bits; ++k) {
-        pos[k] = images[static_cast<size_t>(base + 2 * k)].ptr<uint8_t>(y);
-        neg[k] = images[static_cast<size_t>(base + 2 * k + 1)].ptr<uint8_t>(y);
-        accumulateBit(pos[k], neg[k], threshold_.data(), direct_.data(), global_.data(), separate,
-                      gray, weak, width);
-    }
+    const auto w = static_cast<size_t>(width);
+    for (int k = 0; k < ax.bits; ++k)
+        accumulateBit(images[static_cast<size_t>(base + 2 * k)].ptr<uint8_t>(y),
+                      images[static_cast<size_t>(base + 2 * k + 1)].ptr<uint8_t>(y),
+                      threshold_.data(), direct_.data(), global_.data(), separate, gray, weak,
+                      diffRow_.data() + static_cast<size_t>(k) * w, width);
+    const int16_t* diff = diffRow_.data();
 
     int16_t* code = code_[axis].ptr<int16_t>(y);
     int16_t* dLo = dLower_[axis].ptr<int16_t>(y);
@@ -391,8 +396,8 @@ void GrayCodeDecoder::decodeAxisRow(std::span<const cv::Mat> images, int y, int 
         code[x] = static_cast<int16_t>(c);
         const int lo = tab.lowerBit[static_cast<size_t>(c)];
         const int hi = tab.upperBit[static_cast<size_t>(c)];
-        dLo[x] = lo < 0 ? int16_t{0} : static_cast<int16_t>(pos[lo][x] - neg[lo][x]);
-        dHi[x] = hi < 0 ? int16_t{0} : static_cast<int16_t>(pos[hi][x] - neg[hi][x]);
+        dLo[x] = lo < 0 ? int16_t{0} : diff[static_cast<size_t>(lo) * w + static_cast<size_t>(x)];
+        dHi[x] = hi < 0 ? int16_t{0} : diff[static_cast<size_t>(hi) * w + static_cast<size_t>(x)];
     }
 }
 

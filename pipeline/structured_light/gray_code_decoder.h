@@ -117,6 +117,7 @@ private:
     std::vector<int16_t> threshold_, direct_, global_, rowMax_;
     std::vector<uint8_t> lmax_, lmin_;
     std::vector<uint16_t> grayRow_, weakRow_;
+    std::vector<int16_t> diffRow_; // pos - neg of every bit of the row's current axis
     // The sub-stripe pass: crossings of one line, and a block of transposed lines.
     std::vector<float> crossPos_;
     std::vector<int> crossCode_, crossLeft_, crossRight_;

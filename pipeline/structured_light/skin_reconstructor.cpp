@@ -14,6 +14,12 @@ namespace {
 constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
 constexpr uint8_t kBothPrecise = DecodedView::kUPrecise | DecodedView::kVPrecise;
 
+// Sets a row of a float image to NaN (cv::Mat::setTo allocates a scratch buffer per call).
+void clearRow(cv::Mat& m, int y) {
+    float* row = m.ptr<float>(y);
+    std::fill(row, row + m.cols, kNaN);
+}
+
 // The point lambda * (rx, ry, 1) of frame A seen from frame B (X_B = R X_A + t) at normalised
 // coordinates (p, q): least squares over the two image equations X_x - p X_z = 0 and
 // X_y - q X_z = 0, each linear in lambda, weighted wp and wq. err2 is the squared residual and
@@ -164,7 +170,8 @@ Status SkinReconstructor::reconstruct(const DecodedView* left, const DecodedView
     out.points.clear();
     out.stats = {};
     out.leftDepth.create(rig_.left.size, CV_32FC1);
-    out.leftDepth.setTo(kNaN);
+    for (int y = 0; y < out.leftDepth.rows; ++y)
+        clearRow(out.leftDepth, y);
     std::fill(leftCellCount_.begin(), leftCellCount_.end(), uint16_t{0});
     std::fill(checks_.begin(), checks_.end(), CellCheck{});
     if (stereo) {
@@ -318,12 +325,13 @@ void SkinReconstructor::addRightOnly(const DecodedView& right, SkinCloud& out) {
     // and read out.
     if (rightDepth_.size() != rig_.right.size) {
         rightDepth_.create(rig_.right.size, CV_32FC1);
-        rightDepth_.setTo(kNaN);
+        for (int y = 0; y < rightDepth_.rows; ++y)
+            clearRow(rightDepth_, y);
         rightRows_.assign(static_cast<size_t>(rig_.right.size.height), 0);
     }
     for (int y = 0; y < rightDepth_.rows; ++y)
         if (rightRows_[static_cast<size_t>(y)]) {
-            rightDepth_.row(y).setTo(kNaN);
+            clearRow(rightDepth_, y);
             rightRows_[static_cast<size_t>(y)] = 0;
         }
     ReconstructionStats& st = out.stats;

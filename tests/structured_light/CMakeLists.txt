@@ -36,3 +36,8 @@ veinlight_add_gtest(structured_light_accuracy_test
     LIBS veinlight_hal
     LABELS slow
     TIMEOUT 1200)
+
+# Replaces operator new to count allocations: a binary of its own.
+veinlight_add_gtest(structured_light_alloc_test
+    SOURCES scan_allocation_test.cpp
+    LIBS veinlight_pipeline structured_light_synthetic)

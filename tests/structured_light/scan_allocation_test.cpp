@@ -1,0 +1,61 @@
+// A second scan of the same sizes allocates only its output: the decoders', the
+// reconstructor's and the model builder's buffers are reused. Counted through operator new,
+// which every std container and every cv::Mat allocation (its UMatData) goes through.
+#include <atomic>
+#include <cstdlib>
+#include <new>
+
+#include <gtest/gtest.h>
+
+#include "pipeline/structured_light/skin_scanner.h"
+#include "tests/structured_light/synthetic_scan.h"
+
+namespace {
+std::atomic<long> gAllocations{0};
+}
+
+void* operator new(std::size_t n) {
+    gAllocations.fetch_add(1, std::memory_order_relaxed);
+    if (void* p = std::malloc(n ? n : 1))
+        return p;
+    throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept {
+    std::free(p);
+}
+void operator delete(void* p, std::size_t) noexcept {
+    std::free(p);
+}
+
+namespace vl::structured_light {
+namespace {
+
+TEST(SkinScanner, ASecondScanAllocatesOnlyItsModel) {
+    const cv::Size camera(400, 320);
+    const geometry::Rig rig = test::syntheticRig(camera);
+    const GrayCodeLayout layout(rig.projector->size, 2);
+    const auto surface = test::sphereSurface({0, 0, 380}, 90);
+    test::SyntheticOptions o;
+    const auto left =
+        test::renderSequence(layout, camera, test::rigMapping(rig, false, surface), o);
+    o.seed = 3;
+    const auto right =
+        test::renderSequence(layout, camera, test::rigMapping(rig, true, surface), o);
+    SkinScanner scanner(rig, layout, StructuredLightParams{});
+    auto first = scanner.scan(left, right);
+    ASSERT_TRUE(first.ok()) << first.error().message;
+    const size_t points = scanner.cloud().points.size();
+    ASSERT_GT(points, 10000u);
+
+    const long before = gAllocations.load();
+    auto second = scanner.scan(left, right);
+    const long during = gAllocations.load() - before;
+    ASSERT_TRUE(second.ok());
+    EXPECT_EQ(scanner.cloud().points.size(), points);
+    // The model only: its three node grids (OpenCV allocates each Mat's header data with new),
+    // the copy of the camera's distortion vector, and the shared_ptr (make_shared: one block).
+    EXPECT_LE(during, 6) << during << " allocations in a repeated scan";
+}
+
+} // namespace
+} // namespace vl::structured_light
