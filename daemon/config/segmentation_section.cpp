@@ -14,6 +14,10 @@ void bindSegmentation(SectionSchema& s, segmentation::SegmentationParams& p) {
     s.add("hand_mask", h.enabled).doc("find the hand when no FOV mask is given");
     s.add("hand_smooth_px", h.smoothPx).range(0.0, 256.0).unit("px").doc("blur before threshold");
     s.add("hand_threshold_scale", h.thresholdScale).range(0.1, 4.0).doc("times Otsu's threshold");
+    s.add("hand_finger_width_px", h.fingerWidthPx)
+        .range(0.0, 1024.0)
+        .unit("px")
+        .doc("narrower parts of the hand removed");
     s.add("hand_border_px", h.borderPx).range(0.0, 256.0).unit("px").doc("erosion of the mask");
     s.add("hand_min_area_fraction", h.minAreaFraction).range(0.0, 1.0).doc("smaller: no hand");
 
@@ -26,6 +30,8 @@ void bindSegmentation(SectionSchema& s, segmentation::SegmentationParams& p) {
     s.add("scales", e.scales).range(1, 8).doc("Hessian scales");
     s.add("gamma", e.gamma).range(0.0, 3.0).doc("scale normalisation exponent");
     s.add("threshold", e.threshold).range(0.1, 100.0).doc("rough segmentation, noise units");
+    s.add("threshold_slope", e.thresholdSlope).range(-3.0, 3.0).doc("per-scale threshold slope");
+    s.add("along_px", e.alongPx).range(0.0, 256.0).unit("px").doc("averaging along the vein");
     s.add("low_threshold", e.lowThreshold).range(0.0, 100.0).doc("gap repair, noise units");
     s.add("side_sigmas", e.sideSigmas).range(0.0, 10.0).doc("both-sides test distance, scales");
 
@@ -48,6 +54,7 @@ void bindSegmentation(SectionSchema& s, segmentation::SegmentationParams& p) {
     s.add("region_margin_px", r.regionMarginPx).range(0.0, 256.0).unit("px").doc("region margin");
     s.add("kmeans_iterations", r.kmeansIterations).range(1, 100).doc("Lloyd iterations");
     s.add("fuzzy_width_factor", r.fuzzyWidthFactor).range(0.0, 20.0).doc("fuzzy kept within");
+    s.add("refine_keep_rough", r.keepRough).doc("refined mask keeps the rough segmentation");
     s.add("closing_radius_px", r.closingRadiusPx).range(0.0, 64.0).unit("px").doc("closing");
     s.add("min_component_area_px2", r.minComponentAreaPx2)
         .range(0.0, 1e6)

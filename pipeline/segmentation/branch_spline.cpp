@@ -43,6 +43,15 @@ float bilinear(const cv::Mat1f& img, float x, float y) {
 
 } // namespace
 
+void BranchSpline::reserve(cv::Size s) {
+    // A branch has at most as many pixels as the frame; the spline has fewer pieces.
+    const size_t n = static_cast<size_t>(s.area()) + 8;
+    for (auto* v : {&t_, &weight_, &wt_, &wv_, &wcoef_, &band_, &coef_})
+        v->reserve(n);
+    for (auto* v : {&values_, &rhs_})
+        v->reserve(2 * n);
+}
+
 void BranchSpline::refineToRidge(std::span<cv::Point2f> points, const cv::Mat1f& ridge,
                                  const cv::Mat1f& dirX, const cv::Mat1f& dirY) {
     if (points.size() < 3)
@@ -140,7 +149,8 @@ void BranchSpline::solve(std::span<const float> t, std::span<const float> weight
 }
 
 float BranchSpline::widthAt(cv::Point2f p, cv::Point2f tan, const cv::Mat1f& iuwt,
-                            float edgeFraction, float maxWidth, float fallback) const {
+                            float edgeFraction, float maxWidth, float fallback,
+                            float* centreValue) const {
     const cv::Point2f nrm(-tan.y, tan.x);
     // The centre value: the best of a small search across the line (the spline may sit a
     // fraction of a pixel off the ridge).
@@ -152,6 +162,7 @@ float BranchSpline::widthAt(cv::Point2f p, cv::Point2f tan, const cv::Mat1f& iuw
             centreOffset = o;
         }
     }
+    *centreValue = std::max(0.f, centre);
     if (!(centre > 0.f))
         return fallback;
     const float thr = edgeFraction * centre;
@@ -221,28 +232,45 @@ CenterlineBranch BranchSpline::fit(std::span<const cv::Point2f> pixels, bool pin
     const float lambda = s.smoothness * static_cast<float>(n) / static_cast<float>(spans);
     solve(t_, weight_, spans, lambda, values_, 2, coef_);
 
+    // The fitted curve's own length (the pixel chain's is longer: it zigzags).
+    const auto evaluate = [&](float t, cv::Point2f& pos, cv::Point2f& der) {
+        int i;
+        float u, b[4], db[4];
+        spanOf(t, spans, i, u);
+        basis(u, b);
+        basisDerivative(u, db);
+        pos = der = cv::Point2f(0.f, 0.f);
+        for (int a = 0; a < 4; ++a) {
+            const cv::Point2f c(coef_[static_cast<size_t>((i + a) * 2)],
+                                coef_[static_cast<size_t>((i + a) * 2 + 1)]);
+            pos += b[a] * c;
+            der += db[a] * c;
+        }
+    };
+    float curveLength = 0.f;
+    {
+        const int steps = 8 * spans;
+        cv::Point2f prev, der;
+        evaluate(0.f, prev, der);
+        for (int k = 1; k <= steps; ++k) {
+            cv::Point2f p;
+            evaluate(static_cast<float>(spans) * static_cast<float>(k) / static_cast<float>(steps),
+                     p, der);
+            curveLength += std::hypot(p.x - prev.x, p.y - prev.y);
+            prev = p;
+        }
+    }
     // Resample at the output spacing.
-    const int samples = std::max(2, static_cast<int>(std::lround(length / s.sampleSpacing)) + 1);
+    const int samples =
+        std::max(2, static_cast<int>(std::lround(curveLength / s.sampleSpacing)) + 1);
     wt_.resize(static_cast<size_t>(samples));
     wv_.resize(static_cast<size_t>(samples));
     weight_.assign(static_cast<size_t>(samples), 1.f);
     for (int k = 0; k < samples; ++k) {
         const float t =
             static_cast<float>(spans) * static_cast<float>(k) / static_cast<float>(samples - 1);
-        int i;
-        float u, b[4], db[4];
-        spanOf(t, spans, i, u);
-        basis(u, b);
-        basisDerivative(u, db);
         CenterlinePoint cp;
-        for (int a = 0; a < 4; ++a) {
-            const float cx = coef_[static_cast<size_t>((i + a) * 2)];
-            const float cy = coef_[static_cast<size_t>((i + a) * 2 + 1)];
-            cp.position.x += b[a] * cx;
-            cp.position.y += b[a] * cy;
-            cp.tangent.x += db[a] * cx;
-            cp.tangent.y += db[a] * cy;
-        }
+        evaluate(t, cp.position, cp.tangent);
         const float tl = std::hypot(cp.tangent.x, cp.tangent.y);
         if (tl > 1e-6f)
             cp.tangent /= tl;
@@ -253,8 +281,8 @@ CenterlineBranch BranchSpline::fit(std::span<const cv::Point2f> pixels, bool pin
         const float fallback =
             scaleWidth[std::min<size_t>(scaleIndex(py, px), scaleWidth.size() - 1)];
         wt_[static_cast<size_t>(k)] = t;
-        wv_[static_cast<size_t>(k)] =
-            widthAt(cp.position, cp.tangent, iuwt, s.widthEdgeFraction, s.maxWidth, fallback);
+        wv_[static_cast<size_t>(k)] = widthAt(cp.position, cp.tangent, iuwt, s.widthEdgeFraction,
+                                              s.maxWidth, fallback, &cp.contrast);
         graph.points.push_back(cp);
     }
     // The nodes are where the branches meet: the end points sit exactly on them.
@@ -276,7 +304,7 @@ CenterlineBranch BranchSpline::fit(std::span<const cv::Point2f> pixels, bool pin
         widthSum += wv;
     }
     out.pointCount = static_cast<uint32_t>(samples);
-    out.length = length;
+    out.length = curveLength;
     out.meanWidth = static_cast<float>(widthSum / samples);
     return out;
 }

@@ -22,7 +22,7 @@ namespace vl::segmentation {
 struct SplineSettings { // in working pixels
     float knotSpacing = 6.f;
     float sampleSpacing = 0.5f;
-    float smoothness = 0.05f;
+    float smoothness = 0.01f;
     float endWeight = 4.f; // weight of a junction end in the fit
     float widthEdgeFraction = 0.5f;
     float maxWidth = 16.f;
@@ -30,6 +30,9 @@ struct SplineSettings { // in working pixels
 
 class BranchSpline {
 public:
+    // Sizes every buffer for frames of this working size, so that later frames of that size
+    // allocate nothing whatever their content.
+    void reserve(cv::Size workSize);
     // Moves each interior point across the vein (along the normal of the direction image) to
     // the peak of `ridge`, by a parabola through three samples one pixel apart: the skeleton
     // pixels are whole working pixels, the vein's centre is not. Shifts are limited to one
@@ -51,8 +54,9 @@ private:
     // into coef (spans + 3 of them, for each of `dims` value columns).
     void solve(std::span<const float> t, std::span<const float> weight, int spans, float lambda,
                std::span<const float> values, int dims, std::vector<float>& coef);
+    // Width across the centreline; the profile's centre value goes to *centreValue.
     float widthAt(cv::Point2f p, cv::Point2f tangent, const cv::Mat1f& iuwt, float edgeFraction,
-                  float maxWidth, float fallback) const;
+                  float maxWidth, float fallback, float* centreValue) const;
 
     std::vector<float> t_, weight_, values_, coef_, band_, rhs_, wt_, wv_, wcoef_;
 };

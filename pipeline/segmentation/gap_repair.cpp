@@ -14,6 +14,10 @@ constexpr float kMaxTurnCos = 0.5f; // the field is ignored where it turns by mo
 
 } // namespace
 
+void GapRepairer::reserve(cv::Size s) {
+    path_.reserve(static_cast<size_t>(s.width + s.height) * 2);
+}
+
 int GapRepairer::repair(cv::Mat1b& skel, const SkeletonGraph& graph, const cv::Mat1i& label,
                         const HessianFeatures& f, const cv::Mat1b& mask,
                         const GapRepairSettings& s) {

@@ -24,6 +24,9 @@ struct GapRepairSettings { // in working pixels
 
 class GapRepairer {
 public:
+    // Sizes every buffer for frames of this working size, so that later frames of that size
+    // allocate nothing whatever their content.
+    void reserve(cv::Size workSize);
     // Draws the accepted extensions and bridges into `skel` (inside `mask`); returns how many.
     int repair(cv::Mat1b& skel, const SkeletonGraph& graph, const cv::Mat1i& label,
                const HessianFeatures& features, const cv::Mat1b& mask, const GapRepairSettings& s);

@@ -5,8 +5,10 @@
 // thresholded by Otsu's method (thresholdScale < 1 moves the threshold towards the darkest
 // value), the largest bright component kept and
 // its holes filled (veins and tendons are darker than the skin around them but inside the
-// hand), then eroded by borderPx so that the silhouette's dark rim, an edge that the Hessian
-// would answer like a vein, stays out.
+// hand), optionally opened with a square as wide as a finger (the dorsal veins are sought on
+// the back of the hand and the forearm; the folds at the roots of the fingers are dark lines
+// that look like veins), then eroded by borderPx so that the silhouette's dark rim, an edge that
+// the Hessian would answer like a vein, stays out.
 #pragma once
 
 #include <vector>
@@ -19,19 +21,25 @@ namespace vl::segmentation {
 
 class HandMasker {
 public:
+    // Sizes every buffer for frames of this working size, so that later frames of that size
+    // allocate nothing whatever their content.
+    void reserve(cv::Size workSize);
     // image: working-resolution intensities, or any increasing function of them (the log);
     // `inverted` when they decrease with the intensity (the segmenter's bright-vessel image).
     // pxScale converts the params' input pixels to working pixels. mask (0/1, image's size) is
     // written; returns the mask's share of the image (0 when it is below minAreaFraction: no hand).
+    // `core`, when given, receives the mask opened by the finger width (where veins are sought;
+    // the whole hand still serves for the statistics and the continuation outside it, so that
+    // the cut across a finger's root is no edge).
     double compute(const cv::Mat1f& image, bool inverted, const HandMaskParams& p, double pxScale,
-                   cv::Mat1b& mask);
+                   cv::Mat1b& mask, cv::Mat1b* core = nullptr);
 
     // Convenience for callers at the input resolution: an 8- or 16-bit frame, analysed at
-    // 1/downsample; mask (0/255) at the input size. Allocates on first use only.
+    // 1/downsample; mask (0/255) at the input size. Allocates (not for the per-frame path).
     double compute(const cv::Mat& frame, int downsample, const HandMaskParams& p, cv::Mat1b& mask);
 
 private:
-    cv::Mat1f smooth_, tmp_, work_, up_;
+    cv::Mat1f smooth_, tmp_, work_, frameWork_;
     cv::Mat1b small_, visited_, erodeTmp_;
     std::vector<float> taps_, scratch_;
     std::vector<int> stack_, members_;

@@ -41,6 +41,14 @@ bool darkerThanBothSides(const HessianFeatures& f, int x, int y, float sideSigma
     return f.fine(y, x) > std::max(a, b);
 }
 
+void HessianAnalyzer::reserve(cv::Size s) {
+    for (cv::Mat1f* m : {&smooth_, &tmp_, &response_, &bestResp_, &hxx_, &hxy_, &hyy_})
+        kernels::viewOf(*m, s);
+    taps_.reserve(1024);
+    scratch_.reserve(static_cast<size_t>(s.width) + 2048);
+    samples_.reserve(static_cast<size_t>(s.area()) / 4 + 16);
+}
+
 void HessianAnalyzer::analyze(const cv::Mat1f& src, const cv::Mat1b& mask, const HessianParams& p,
                               double sigmaScale, HessianFeatures& out) {
     const cv::Size size = src.size();
@@ -63,62 +71,68 @@ void HessianAnalyzer::analyze(const cv::Mat1f& src, const cv::Mat1b& mask, const
         out.sigma[static_cast<size_t>(k)] =
             static_cast<float>(n == 1 ? s0 : s0 * std::pow(s1 / s0, double(k) / (n - 1)));
 
-    best.setTo(-1e30f);
-    out.ratio.setTo(-1e30f);
-    out.scale.setTo(0);
+    kernels::fill(best, -1e30f);
+    kernels::fill(out.ratio, -1e30f);
+    kernels::fill(out.scale, 0);
     for (int k = 0; k < n; ++k) {
         const float sigma = out.sigma[static_cast<size_t>(k)];
         kernels::gaussianKernel(sigma, taps_);
         kernels::convolveSeparable(src, taps_, 1, tmp, smooth, scratch_);
         if (k == 0)
-            smooth.copyTo(out.fine);
+            kernels::copy(smooth, out.fine);
         const float norm = std::pow(sigma, static_cast<float>(p.gamma));
-        // response = -sigma^gamma * lambda2, kept with the Hessian for the direction later.
+        const uint8_t kk = static_cast<uint8_t>(k);
+        // One pass per row: the Hessian by finite differences, response = -sigma^gamma *
+        // lambda2, and the best scale so far (by response) with its Hessian, kept for the
+        // direction. Written without branches so that the compiler vectorises it.
         for (int y = 0; y < h; ++y) {
             const float* __restrict up = smooth.ptr<float>(std::max(0, y - 1));
             const float* __restrict c = smooth.ptr<float>(y);
             const float* __restrict dn = smooth.ptr<float>(std::min(h - 1, y + 1));
             float* __restrict r = resp.ptr<float>(y);
-            for (int x = 0; x < w; ++x) {
-                const int xl = x > 0 ? x - 1 : 0;
-                const int xr = x < w - 1 ? x + 1 : w - 1;
+            float* __restrict bst = best.ptr<float>(y);
+            uint8_t* __restrict sc = out.scale.ptr<uint8_t>(y);
+            float* __restrict ha = hxx.ptr<float>(y);
+            float* __restrict hb = hxy.ptr<float>(y);
+            float* __restrict hc = hyy.ptr<float>(y);
+            const auto at = [&](int x, int xl, int xr) {
                 const float a = c[xl] - 2.f * c[x] + c[xr];
                 const float cc = up[x] - 2.f * c[x] + dn[x];
                 const float b = 0.25f * (dn[xr] - dn[xl] - up[xr] + up[xl]);
-                r[x] = -norm * lambda2Of(a, b, cc);
-            }
+                const float rv = -norm * lambda2Of(a, b, cc);
+                r[x] = rv;
+                const bool better = rv > bst[x];
+                bst[x] = better ? rv : bst[x];
+                sc[x] = better ? kk : sc[x];
+                ha[x] = better ? a : ha[x];
+                hb[x] = better ? b : hb[x];
+                hc[x] = better ? cc : hc[x];
+            };
+            at(0, 0, std::min(1, w - 1));
+            for (int x = 1; x < w - 1; ++x)
+                at(x, x - 1, x + 1);
+            if (w > 1)
+                at(w - 1, w - 2, w - 1);
         }
         const float noise = std::max(
             1e-12f, kernels::sampleQuantile(resp, mask, 2, 0.5, /*absolute=*/true, samples_));
         out.noise[static_cast<size_t>(k)] = noise;
-        const float invNoise = 1.f / noise;
+        // The per-scale threshold t2_k = threshold * (sigma_k / sigma_min)^thresholdSlope is
+        // folded into the ratio, so that `ratio > threshold` is the rough test at every scale.
+        const float slope = static_cast<float>(std::pow(sigma / out.sigma[0], -p.thresholdSlope));
+        const float invNoise = slope / noise;
         for (int y = 0; y < h; ++y) {
-            const float* __restrict up = smooth.ptr<float>(std::max(0, y - 1));
-            const float* __restrict c = smooth.ptr<float>(y);
-            const float* __restrict dn = smooth.ptr<float>(std::min(h - 1, y + 1));
             const float* __restrict r = resp.ptr<float>(y);
-            float* __restrict bst = best.ptr<float>(y);
             float* __restrict rat = out.ratio.ptr<float>(y);
-            uint8_t* __restrict sc = out.scale.ptr<uint8_t>(y);
-            float* __restrict a = hxx.ptr<float>(y);
-            float* __restrict bb = hxy.ptr<float>(y);
-            float* __restrict cc = hyy.ptr<float>(y);
-            for (int x = 0; x < w; ++x) {
+            for (int x = 0; x < w; ++x)
                 rat[x] = std::max(rat[x], r[x] * invNoise);
-                if (r[x] > bst[x]) {
-                    bst[x] = r[x];
-                    sc[x] = static_cast<uint8_t>(k);
-                    const int xl = x > 0 ? x - 1 : 0;
-                    const int xr = x < w - 1 ? x + 1 : w - 1;
-                    a[x] = c[xl] - 2.f * c[x] + c[xr];
-                    cc[x] = up[x] - 2.f * c[x] + dn[x];
-                    bb[x] = 0.25f * (dn[xr] - dn[xl] - up[xr] + up[xl]);
-                }
-            }
         }
     }
     const float thr = static_cast<float>(p.threshold);
-    // (d) the direction image, from the Hessian at each pixel's best scale.
+    // (d) the direction image, from the Hessian at each pixel's best scale: v1, the
+    // eigenvector of the smaller-magnitude eigenvalue lambda1 (along the vessel). With
+    // lambda2 < 0 that is the larger eigenvalue, lambda1 = mean + d. Of its two algebraically
+    // equal forms the better conditioned one is taken; (0, 0) where there is no ridge.
     for (int y = 0; y < h; ++y) {
         const float* __restrict rat = out.ratio.ptr<float>(y);
         const float* __restrict a = hxx.ptr<float>(y);
@@ -127,33 +141,55 @@ void HessianAnalyzer::analyze(const cv::Mat1f& src, const cv::Mat1b& mask, const
         float* __restrict dx = out.dirX.ptr<float>(y);
         float* __restrict dy = out.dirY.ptr<float>(y);
         for (int x = 0; x < w; ++x) {
-            if (rat[x] <= 0.f) {
-                dx[x] = 0.f;
-                dy[x] = 0.f;
-                continue;
-            }
-            // v1 = eigenvector of the smaller-magnitude eigenvalue lambda1 (along the vessel):
-            // with lambda2 < 0 that is the larger eigenvalue, lambda1 = mean + d.
             const float mean = 0.5f * (a[x] + cc[x]);
             const float half = 0.5f * (a[x] - cc[x]);
             const float d = std::sqrt(half * half + bb[x] * bb[x]);
             const float l1 = mean + d;
-            // Two algebraically equal forms; take the better conditioned one.
-            float ex = bb[x], ey = l1 - a[x];
-            const float fx = l1 - cc[x], fy = bb[x];
-            if (fx * fx + fy * fy > ex * ex + ey * ey) {
-                ex = fx;
-                ey = fy;
-            }
-            const float len = std::sqrt(ex * ex + ey * ey);
-            if (len > 1e-20f) {
-                dx[x] = ex / len;
-                dy[x] = ey / len;
-            } else {
-                dx[x] = 1.f; // isotropic: any direction
-                dy[x] = 0.f;
+            const float e1x = bb[x], e1y = l1 - a[x];
+            const float e2x = l1 - cc[x], e2y = bb[x];
+            const float n1 = e1x * e1x + e1y * e1y, n2 = e2x * e2x + e2y * e2y;
+            const bool second = n2 > n1;
+            const float ex = second ? e2x : e1x, ey = second ? e2y : e1y;
+            const float len2 = second ? n2 : n1;
+            const bool valid = len2 > 1e-30f;
+            const float inv = valid ? 1.f / std::sqrt(valid ? len2 : 1.f) : 0.f;
+            const bool ridge = rat[x] > 0.f;
+            // Isotropic Hessian: any direction will do.
+            dx[x] = ridge ? (valid ? ex * inv : 1.f) : 0.f;
+            dy[x] = ridge ? (valid ? ey * inv : 0.f) : 0.f;
+        }
+    }
+    // Optional: the ratio averaged along the vein direction over +-alongPx. Veins are long and
+    // noise is not: this integrates a faint vein's response along it (as a matched filter's
+    // long kernel does) before the rough threshold.
+    if (const int along = static_cast<int>(std::lround(p.alongPx * sigmaScale)); along > 0) {
+        cv::Mat1f sm = resp; // free now: reused for the averaged ratio
+        for (int y = 0; y < h; ++y) {
+            const float* __restrict rat = out.ratio.ptr<float>(y);
+            const float* __restrict ux = out.dirX.ptr<float>(y);
+            const float* __restrict uy = out.dirY.ptr<float>(y);
+            float* __restrict o = sm.ptr<float>(y);
+            for (int x = 0; x < w; ++x) {
+                if (rat[x] <= 0.f) {
+                    o[x] = rat[x];
+                    continue;
+                }
+                float sum = rat[x];
+                int cnt = 1;
+                for (int k = 1; k <= along; ++k)
+                    for (int sgn = -1; sgn <= 1; sgn += 2) {
+                        const float t = static_cast<float>(sgn * k);
+                        const int xx = static_cast<int>(std::lround(static_cast<float>(x) + t * ux[x]));
+                        const int yy = static_cast<int>(std::lround(static_cast<float>(y) + t * uy[x]));
+                        if (xx < 0 || yy < 0 || xx >= w || yy >= h)
+                            continue;
+                        sum += std::max(0.f, out.ratio(yy, xx));
+                        ++cnt;
+                    }
+                o[x] = sum / static_cast<float>(cnt);
             }
         }
+        kernels::copy(sm, out.ratio);
     }
     for (int y = 0; y < h; ++y) {
         const float* __restrict rat = out.ratio.ptr<float>(y);
@@ -163,7 +199,7 @@ void HessianAnalyzer::analyze(const cv::Mat1f& src, const cv::Mat1b& mask, const
         for (int x = 0; x < w; ++x) {
             const float r = rat[x];
             rough[x] = (r > thr && m[x]) ? 1 : 0;
-            v[x] = r > 0.f ? std::log1p(r * r) : 0.f;
+            v[x] = (r > 0.f && m[x]) ? std::log1p(r * r) : 0.f;
         }
     }
 }

@@ -50,6 +50,9 @@ bool darkerThanBothSides(const HessianFeatures& f, int x, int y, float sideSigma
 
 class HessianAnalyzer {
 public:
+    // Sizes every buffer for frames of this working size, so that later frames of that size
+    // allocate nothing whatever their content.
+    void reserve(cv::Size workSize);
     // src: the (bright-vessel) image; mask: where the statistics are taken (same size). The
     // features must already have src's size. sigmaScale converts the params' pixels to src's.
     void analyze(const cv::Mat1f& src, const cv::Mat1b& mask, const HessianParams& p,

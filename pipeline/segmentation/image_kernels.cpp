@@ -128,6 +128,43 @@ void upsampleRows(const cv::Mat1f& src, int f, cv::Rect roi, cv::Size dstSize,
     }
 }
 
+// 8-bit input: the block sums are small integers, so they are summed as such and mapped
+// through a table (which also makes the log free).
+void downsample8(const cv::Mat& src, int f, bool invert, bool logScale, cv::Mat1f& dst,
+                 std::vector<float>& scratch) {
+    const int w = src.cols / f;
+    const int h = src.rows / f;
+    dst.create(h, w);
+    const int maxSum = 255 * f * f;
+    const size_t lutSize = static_cast<size_t>(maxSum) + 1;
+    // scratch: [LUT | row accumulator as uint16 pairs]; uint16 is enough for 8 rows of 255.
+    scratch.resize(lutSize + static_cast<size_t>(src.cols) / 2 + 1);
+    float* lut = scratch.data();
+    const float norm = 1.f / static_cast<float>(maxSum);
+    for (int v = 0; v <= maxSum; ++v) {
+        const float x = static_cast<float>(v) * norm;
+        lut[v] = logScale ? (invert ? -std::log(x + kLogOffset) : std::log(x + kLogOffset))
+                          : (invert ? 1.f - x : x);
+    }
+    uint16_t* acc = reinterpret_cast<uint16_t*>(lut + lutSize);
+    for (int oy = 0; oy < h; ++oy) {
+        std::fill(acc, acc + src.cols, uint16_t{0});
+        for (int k = 0; k < f; ++k) {
+            const uint8_t* __restrict s = src.ptr<uint8_t>(oy * f + k);
+            uint16_t* __restrict a = acc;
+            for (int x = 0; x < src.cols; ++x)
+                a[x] = static_cast<uint16_t>(a[x] + s[x]);
+        }
+        float* __restrict d = dst.ptr<float>(oy);
+        for (int ox = 0; ox < w; ++ox) {
+            int sum = 0;
+            for (int k = 0; k < f; ++k)
+                sum += acc[ox * f + k];
+            d[ox] = lut[sum];
+        }
+    }
+}
+
 } // namespace
 
 void downsampleBox(const cv::Mat& src, int factor, bool invert, bool logScale, cv::Mat1f& dst,
@@ -135,6 +172,10 @@ void downsampleBox(const cv::Mat& src, int factor, bool invert, bool logScale, c
     CV_Assert(src.channels() == 1 && factor >= 1);
     switch (src.depth()) {
     case CV_8U:
+        if (factor <= 8) {
+            downsample8(src, factor, invert, logScale, dst, scratch);
+            break;
+        }
         downsampleTyped<uint8_t>(src, factor, invert, logScale, 1.f / 255.f, dst, scratch);
         break;
     case CV_16U:
@@ -324,7 +365,7 @@ void dilateSquare(const cv::Mat1b& src, int r, cv::Mat1b& tmp, cv::Mat1b& dst) {
     dst.create(h, w);
     if (r <= 0) {
         if (dst.data != src.data)
-            src.copyTo(dst);
+            copy(src, dst);
         return;
     }
     for (int y = 0; y < h; ++y) {
@@ -359,7 +400,7 @@ void erodeSquare(const cv::Mat1b& src, int r, cv::Mat1b& tmp, cv::Mat1b& dst) {
     dst.create(h, w);
     if (r <= 0) {
         if (dst.data != src.data)
-            src.copyTo(dst);
+            copy(src, dst);
         return;
     }
     for (int y = 0; y < h; ++y) {
@@ -393,7 +434,7 @@ void removeSmallComponents(cv::Mat1b& mask, int minArea, cv::Mat1b& visited,
         return;
     const int w = mask.cols;
     visited.create(mask.size());
-    visited.setTo(0);
+    fill(visited, 0);
     for (int y = 0; y < mask.rows; ++y) {
         const uint8_t* m = mask.ptr<uint8_t>(y);
         const uint8_t* v = visited.ptr<uint8_t>(y);
@@ -412,7 +453,7 @@ int keepLargestComponent(cv::Mat1b& mask, cv::Mat1b& visited, std::vector<int>& 
                          std::vector<int>& members) {
     const int w = mask.cols;
     visited.create(mask.size());
-    visited.setTo(0);
+    fill(visited, 0);
     int bestSeed = -1;
     size_t bestArea = 0;
     for (int y = 0; y < mask.rows; ++y)
@@ -425,7 +466,7 @@ int keepLargestComponent(cv::Mat1b& mask, cv::Mat1b& visited, std::vector<int>& 
                 bestSeed = y * w + x;
             }
         }
-    visited.setTo(0);
+    fill(visited, 0);
     if (bestSeed >= 0)
         flood(mask, visited, bestSeed, true, stack, members);
     for (int y = 0; y < mask.rows; ++y) {
@@ -618,7 +659,7 @@ void nearestSeed(cv::Mat1i& seedId, cv::Mat1f& distance) {
 void upsampleBilinear(const cv::Mat1f& src, int factor, cv::Rect roi, cv::Mat1f& dst,
                       std::vector<float>& scratch) {
     CV_Assert(!dst.empty());
-    dst.setTo(0);
+    fill(dst, 0);
     roi &= cv::Rect(0, 0, dst.cols, dst.rows);
     if (roi.empty() || src.empty())
         return;
@@ -632,15 +673,84 @@ void upsampleBilinear(const cv::Mat1f& src, int factor, cv::Rect roi, cv::Mat1f&
 void upsampleThreshold(const cv::Mat1f& src, int factor, cv::Rect roi, float threshold, uint8_t on,
                        cv::Mat1b& dst, std::vector<float>& scratch) {
     CV_Assert(!dst.empty());
-    dst.setTo(0);
+    fill(dst, 0);
     roi &= cv::Rect(0, 0, dst.cols, dst.rows);
     if (roi.empty() || src.empty())
         return;
-    upsampleRows(src, factor, roi, dst.size(), scratch, [&](int y, auto sample, int x0, int x1) {
-        uint8_t* d = dst.ptr<uint8_t>(y);
-        for (int x = x0; x < x1; ++x)
-            d[x] = sample(x) >= threshold ? on : 0;
-    });
+    const int f = factor;
+    // Input pixel x samples the work image at u = (x - (f-1)/2) / f, i.e. between work pixels
+    // floor(u) and floor(u)+1. Where all four work pixels around a block of input pixels are on
+    // the same side of the threshold, the whole block is too (bilinear interpolation stays
+    // between its corners): most blocks, filled without interpolating.
+    const int sw = src.cols, sh = src.rows;
+    const float half = 0.5f * static_cast<float>(f - 1);
+    const auto cell = [&](int x) { // work cell index of input coordinate x (clamped)
+        const float u = (static_cast<float>(x) - half) / static_cast<float>(f);
+        return std::clamp(static_cast<int>(std::floor(u)), -1, sw - 1);
+    };
+    const auto cellY = [&](int y) {
+        const float v = (static_cast<float>(y) - half) / static_cast<float>(f);
+        return std::clamp(static_cast<int>(std::floor(v)), -1, sh - 1);
+    };
+    const auto at = [&](int j, int i) {
+        return src(std::clamp(j, 0, sh - 1), std::clamp(i, 0, sw - 1)) >= threshold;
+    };
+    // Column runs (input columns sharing one work-column pair), found once: scratch holds the
+    // start of each run and its cell, as floats (exact below 2^24).
+    scratch.clear();
+    for (int x = roi.x; x < roi.x + roi.width;) {
+        const int i = cell(x);
+        scratch.push_back(static_cast<float>(x));
+        scratch.push_back(static_cast<float>(i));
+        int x1 = x + 1;
+        while (x1 < roi.x + roi.width && cell(x1) == i)
+            ++x1;
+        x = x1;
+    }
+    const size_t runs = scratch.size() / 2;
+    // Walk the input rows in runs that share one work-row pair.
+    int y = roi.y;
+    while (y < roi.y + roi.height) {
+        const int j = cellY(y);
+        int y1 = y + 1;
+        while (y1 < roi.y + roi.height && cellY(y1) == j)
+            ++y1;
+        for (size_t run = 0; run < runs; ++run) {
+            const int x = static_cast<int>(scratch[2 * run]);
+            const int i = static_cast<int>(scratch[2 * run + 1]);
+            const int x1 =
+                run + 1 < runs ? static_cast<int>(scratch[2 * run + 2]) : roi.x + roi.width;
+            const bool a = at(j, i), b = at(j, i + 1), c = at(j + 1, i), d = at(j + 1, i + 1);
+            if (a == b && b == c && c == d) {
+                if (a)
+                    for (int yy = y; yy < y1; ++yy)
+                        std::fill(dst.ptr<uint8_t>(yy) + x, dst.ptr<uint8_t>(yy) + x1, on);
+            } else {
+                for (int yy = y; yy < y1; ++yy) {
+                    const float v =
+                        std::clamp((static_cast<float>(yy) - half) / static_cast<float>(f), 0.f,
+                                   static_cast<float>(sh - 1));
+                    const int j0 = std::min(static_cast<int>(v), std::max(0, sh - 2));
+                    const float wy = sh > 1 ? v - static_cast<float>(j0) : 0.f;
+                    const float* r0 = src.ptr<float>(j0);
+                    const float* r1 = src.ptr<float>(std::min(j0 + 1, sh - 1));
+                    uint8_t* o = dst.ptr<uint8_t>(yy);
+                    for (int xx = x; xx < x1; ++xx) {
+                        const float u =
+                            std::clamp((static_cast<float>(xx) - half) / static_cast<float>(f), 0.f,
+                                       static_cast<float>(sw - 1));
+                        const int i0 = std::min(static_cast<int>(u), std::max(0, sw - 2));
+                        const int i1 = std::min(i0 + 1, sw - 1);
+                        const float wx = sw > 1 ? u - static_cast<float>(i0) : 0.f;
+                        const float top = r0[i0] + wx * (r0[i1] - r0[i0]);
+                        const float bot = r1[i0] + wx * (r1[i1] - r1[i0]);
+                        o[xx] = top + wy * (bot - top) >= threshold ? on : 0;
+                    }
+                }
+            }
+        }
+        y = y1;
+    }
 }
 
 } // namespace vl::segmentation::kernels

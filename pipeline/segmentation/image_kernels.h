@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <cstdint>
 #include <span>
+#include <type_traits>
 #include <vector>
 
 #include <opencv2/core.hpp>
@@ -24,6 +25,22 @@ cv::Mat_<T> viewOf(cv::Mat_<T>& buffer, cv::Size size) {
     if (buffer.rows < size.height || buffer.cols < size.width)
         buffer.create(std::max(buffer.rows, size.height), std::max(buffer.cols, size.width));
     return buffer(cv::Rect(0, 0, size.width, size.height));
+}
+
+// Fills / copies an image row by row. cv::Mat::setTo allocates a temporary on every call;
+// the per-frame path uses these instead. The Mat_ headers are taken by value (views share the
+// pixels, and a header costs no allocation).
+template <class T>
+void fill(cv::Mat_<T> m, std::type_identity_t<T> v) {
+    for (int y = 0; y < m.rows; ++y)
+        std::fill(m.template ptr<T>(y), m.template ptr<T>(y) + m.cols, v);
+}
+template <class T>
+void copy(const cv::Mat_<T>& src, cv::Mat_<T> dst) {
+    CV_Assert(src.size() == dst.size());
+    for (int y = 0; y < src.rows; ++y)
+        std::copy(src.template ptr<T>(y), src.template ptr<T>(y) + src.cols,
+                  dst.template ptr<T>(y));
 }
 
 // Box-averages `src` (CV_8U, CV_16U or CV_32F, one channel) by an integer factor into `dst`

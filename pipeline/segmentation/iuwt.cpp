@@ -12,6 +12,12 @@ namespace {
 constexpr std::array<float, 5> kB3 = {1.f / 16, 4.f / 16, 6.f / 16, 4.f / 16, 1.f / 16};
 } // namespace
 
+void Iuwt::reserve(cv::Size s) {
+    for (cv::Mat1f* m : {&a_, &b_, &tmp_, &keep_})
+        kernels::viewOf(*m, s);
+    scratch_.reserve(static_cast<size_t>(s.width) + 2048);
+}
+
 void Iuwt::compute(const cv::Mat1f& src, const IuwtParams& p, cv::Mat1f& enhanced,
                    cv::Mat1f* smoothed) {
     const int first = std::clamp(p.firstLevel, 1, 8);
@@ -26,14 +32,14 @@ void Iuwt::compute(const cv::Mat1f& src, const IuwtParams& p, cv::Mat1f& enhance
     cv::Mat1f* bufs[2] = {&a, &b};
     int which = 0;
     if (first == 1)
-        src.copyTo(keep);
+        kernels::copy(src, keep);
     for (int j = 1; j <= last; ++j) {
         cv::Mat1f& next = *bufs[which];
         kernels::convolveSeparable(*current, kB3, 1 << (j - 1), tmp, next, scratch_);
         current = &next;
         which ^= 1;
         if (j == first - 1)
-            current->copyTo(keep);
+            kernels::copy(*current, keep);
     }
     for (int y = 0; y < src.rows; ++y) {
         const float* __restrict k = keep.ptr<float>(y);
@@ -44,7 +50,7 @@ void Iuwt::compute(const cv::Mat1f& src, const IuwtParams& p, cv::Mat1f& enhance
     }
     if (smoothed) {
         CV_Assert(smoothed->size() == src.size());
-        keep.copyTo(*smoothed);
+        kernels::copy(keep, *smoothed);
     }
 }
 

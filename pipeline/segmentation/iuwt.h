@@ -17,6 +17,9 @@ namespace vl::segmentation {
 
 class Iuwt {
 public:
+    // Sizes every buffer for frames of this working size, so that later frames of that size
+    // allocate nothing whatever their content.
+    void reserve(cv::Size workSize);
     // enhanced = sum of wavelet planes p.firstLevel .. p.lastLevel of src. `smoothed`, when
     // not null, receives c_{firstLevel-1} (the lightly denoised image). The outputs must
     // already have src's size (views of the caller's buffers); src may be a ROI.

@@ -23,6 +23,19 @@ constexpr float kOutsideWeight = 0.25f;
 
 } // namespace
 
+void MaskRefiner::reserve(cv::Size s) {
+    kernels::viewOf(seed_, s);
+    kernels::viewOf(dist_, s);
+    kernels::viewOf(tmp_, s);
+    kernels::viewOf(visited_, s);
+    const size_t n = static_cast<size_t>(s.area());
+    samples_.reserve(n);
+    for (auto* v : {&seedV_, &pointV_, &pointU_})
+        v->reserve(n);
+    stack_.reserve(n);
+    members_.reserve(n);
+}
+
 void MaskRefiner::refine(const CenterlineGraph& graph, const cv::Mat1f& similarity,
                          const cv::Mat1f& iuwt, const cv::Mat1b& mask, const RefineSettings& s,
                          cv::Mat1b& refined, cv::Mat1f& soft) {
@@ -33,15 +46,15 @@ void MaskRefiner::refine(const CenterlineGraph& graph, const cv::Mat1f& similari
     cv::Mat1f dist = kernels::viewOf(dist_, size);
     cv::Mat1b tmp = kernels::viewOf(tmp_, size);
     cv::Mat1b visited = kernels::viewOf(visited_, size);
-    refined.setTo(0);
-    soft.setTo(0);
+    kernels::fill(refined, 0);
+    kernels::fill(soft, 0.f);
     if (graph.points.empty())
         return;
 
     // Centreline pixels as seeds, each carrying the index of its nearest branch point, and
     // the features at each point (the best of its 3x3 neighbourhood: the spline may sit a
     // fraction of a pixel off the ridge).
-    seed.setTo(-1);
+    kernels::fill(seed, -1);
     const size_t np = graph.points.size();
     pointV_.resize(np);
     pointU_.resize(np);

@@ -39,6 +39,9 @@ struct RefineSettings { // in working pixels
 
 class MaskRefiner {
 public:
+    // Sizes every buffer for frames of this working size, so that later frames of that size
+    // allocate nothing whatever their content.
+    void reserve(cv::Size workSize);
     // graph: the fitted branches in the same (working, ROI) coordinates as the images.
     // mask: where the output may be set. Writes `refined` (0/1) and `soft` (0..1).
     void refine(const CenterlineGraph& graph, const cv::Mat1f& similarity, const cv::Mat1f& iuwt,

@@ -17,6 +17,8 @@ struct HandMaskParams {
     double smoothPx = 12.0;        // box blur before the threshold, px
     double thresholdScale = 1.0;   // Otsu's threshold, scaled from the darkest value (< 1 takes
                                    // in darker skin)
+    double fingerWidthPx = 0.0;    // parts of the mask narrower than this (fingers) are
+                                   // removed by an opening, px; 0 = keep them
     double borderPx = 8.0;         // the mask is eroded by this much: the silhouette's dark rim
                                    // is an edge, not a vein, px
     double minAreaFraction = 0.03; // a bright region smaller than this share of the frame is
@@ -44,6 +46,12 @@ struct HessianParams {
     // `threshold` times that scale's noise level (the per-scale threshold t2 of the paper,
     // made relative to a robust noise estimate so that it holds across exposures).
     double threshold = 3.0;
+    // The per-scale threshold is threshold * (sigma / sigmaMin)^thresholdSlope: < 0 asks less
+    // of the coarse scales (wide veins are fewer and smoother than fine noise), > 0 more.
+    double thresholdSlope = 0.0;
+    // The ratio is averaged along the vein direction over +-alongPx before the threshold
+    // (0 = not): integrates faint, straight veins like a matched filter's long kernel, px.
+    double alongPx = 0.0;
     // Hysteresis level used to extend centrelines and bridge gaps along the direction image.
     double lowThreshold = 1.5;
     // A vein is darker than the skin on both sides: a centreline branch is dropped when most
@@ -64,7 +72,7 @@ struct CenterlineParams {
     double gapMaxWeakPx = 16.0;     // longest stretch below lowThreshold a bridge may cross, px
     double knotSpacingPx = 24.0;    // spline piece length, px
     double sampleSpacingPx = 2.0;   // spacing of the output centreline points, px
-    double smoothness = 0.05;       // spline roughness penalty (0 = plain least squares)
+    double smoothness = 0.01;       // spline roughness penalty (0 = plain least squares)
     double widthEdgeFraction = 0.5; // vein edge where the IUWT profile falls to this fraction
                                     // of its centre value
     double maxWidthPx = 64.0;       // widths are clamped to this, px
@@ -75,11 +83,13 @@ struct CenterlineParams {
 // Refinement of the mask around the fitted branches: per-pixel features (vein similarity V,
 // IUWT response) clustered by k-means into vein / fuzzy / background.
 struct RefineParams {
-    bool enabled = true;                // false: the mask is the rough segmentation
-    double regionWidthFactor = 2.0;     // region = pixels within this many half-widths of a branch
-    double regionMarginPx = 4.0;        // ... plus this margin, px
-    int kmeansIterations = 8;           // Lloyd iterations (warm-started from the last frame)
-    double fuzzyWidthFactor = 1.0;      // fuzzy pixels count as vein within this many half-widths
+    bool enabled = true;            // false: the mask is the rough segmentation
+    double regionWidthFactor = 2.0; // region = pixels within this many half-widths of a branch
+    double regionMarginPx = 4.0;    // ... plus this margin, px
+    int kmeansIterations = 8;       // Lloyd iterations (warm-started from the last frame)
+    double fuzzyWidthFactor = 1.0;  // fuzzy pixels count as vein within this many half-widths
+    bool keepRough = false; // the refined mask keeps the rough segmentation too (the clustering
+                            // then only adds vein around the branches)
     double closingRadiusPx = 4.0;       // morphological closing, px
     double minComponentAreaPx2 = 400.0; // smaller vein components are removed, px^2
 

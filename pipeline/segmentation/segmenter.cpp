@@ -78,17 +78,42 @@ const char* stageName(Stage s) {
 }
 
 Segmenter::Segmenter(const SegmentationParams& params)
-    : params_(params) {
-    // Room for a busy frame, so that the graph's vectors do not grow during the first frames.
-    workGraph_.points.reserve(32768);
-    workGraph_.branches.reserve(2048);
-    workGraph_.nodes.reserve(2048);
-    skeleton_.pixels.reserve(32768);
-    skeleton_.branches.reserve(2048);
-    skeleton_.nodes.reserve(2048);
-    skeleton_.nodePixels.reserve(8192);
-    nodeMap_.reserve(2048);
-    branchPts_.reserve(8192);
+    : params_(params) {}
+
+void Segmenter::reserve(cv::Size ws, cv::Size inputSize) {
+    for (cv::Mat1f* m :
+         {&work_, &iuwt_, &soft_, &softFull_, &maskF_, &featureStore_.similarity,
+          &featureStore_.dirX, &featureStore_.dirY, &featureStore_.ratio, &featureStore_.fine})
+        kernels::viewOf(*m, ws);
+    for (cv::Mat1b* m : {&region_, &analysis_, &skel_, &refined_, &visited_, &state_,
+                         &featureStore_.rough, &featureStore_.scale})
+        kernels::viewOf(*m, ws);
+    kernels::viewOf(label_, ws);
+    wavelet_.reserve(ws);
+    hessian_.reserve(ws);
+    thinning_.reserve(ws);
+    tracer_.reserve(ws);
+    gaps_.reserve(ws);
+    spline_.reserve(ws);
+    refiner_.reserve(ws);
+    hand_.reserve(ws);
+    // Bounds: a skeleton has at most one pixel per working pixel, a node or a branch at least
+    // a few of them; the graph's points are as many as the branches' lengths in samples.
+    const size_t n = static_cast<size_t>(ws.area());
+    skeleton_.pixels.reserve(n);
+    skeleton_.nodePixels.reserve(n);
+    skeleton_.nodes.reserve(n / 2);
+    skeleton_.branches.reserve(n / 2);
+    workGraph_.nodes.reserve(n / 2);
+    workGraph_.branches.reserve(n / 2);
+    workGraph_.points.reserve(4 * n);
+    branchPts_.reserve(n + 2);
+    nodeMap_.reserve(n / 2);
+    for (auto* v : {&stack_, &members_, &queue_})
+        v->reserve(n);
+    scratch_.reserve(3 * static_cast<size_t>(inputSize.width) + 255 * 64 + 16);
+    scaleWidth_.reserve(kMaxScales);
+    reservedFor_ = ws;
 }
 
 void Segmenter::clearOutputs(const cv::Mat& image, SegmentationResult& out,
@@ -98,11 +123,11 @@ void Segmenter::clearOutputs(const cv::Mat& image, SegmentationResult& out,
     out.analysedBox = {};
     if (what.mask) {
         out.mask.create(image.size());
-        out.mask.setTo(0);
+        kernels::fill(out.mask, 0);
     }
     if (what.vesselness) {
         out.vesselness.create(image.size());
-        out.vesselness.setTo(0);
+        kernels::fill(out.vesselness, 0.f);
     }
 }
 
@@ -148,11 +173,22 @@ Status Segmenter::run(const cv::Mat& image, const cv::Mat& fov, SegmentationResu
                                std::to_string(f));
     StageClock clock(out.timing);
     const double toW = 1.0 / f;
+    const cv::Size ws(image.cols / f, image.rows / f);
+    if (ws != reservedFor_)
+        reserve(ws, image.size());
+    // The caller's result object reaches its capacity on its first frame.
+    const size_t bound = static_cast<size_t>(ws.area());
+    if (out.graph.points.capacity() < 4 * bound) {
+        out.graph.points.reserve(4 * bound);
+        out.graph.branches.reserve(bound / 2);
+        out.graph.nodes.reserve(bound / 2);
+    }
 
     // --- prepare ---------------------------------------------------------------------------
     kernels::downsampleBox(image, f, p.darkVessels, p.logIntensity, work_, scratch_);
-    const cv::Size ws = work_.size();
     region_.create(ws);
+    analysis_.create(ws);
+    bool separateAnalysis = false;
     if (!fov.empty()) {
         kernels::downsampleMask(fov, f, region_);
         if (const int e = toWork(p.fovBorderPx, f); e > 0) {
@@ -160,14 +196,15 @@ Status Segmenter::run(const cv::Mat& image, const cv::Mat& fov, SegmentationResu
             kernels::erodeSquare(region_, e, tmp, region_);
         }
     } else if (p.hand.enabled) {
-        hand_.compute(work_, p.darkVessels, p.hand, toW, region_);
+        hand_.compute(work_, p.darkVessels, p.hand, toW, region_, &analysis_);
+        separateAnalysis = true;
     } else {
-        region_.setTo(1);
+        kernels::fill(region_, 1);
     }
     maskF_.create(ws);
-    maskF_.setTo(0);
+    kernels::fill(maskF_, 0.f);
     softFull_.create(ws);
-    softFull_.setTo(0);
+    kernels::fill(softFull_, 0.f);
     const cv::Rect box = kernels::nonZeroBounds(region_);
     if (box.empty()) {
         roi_ = {};
@@ -185,6 +222,9 @@ Status Segmenter::run(const cv::Mat& image, const cv::Mat& fov, SegmentationResu
     const cv::Size rs = roi_.size();
     cv::Mat1f img = work_(roi_);
     cv::Mat1b region = region_(roi_);
+    // Veins are sought in `analysis` (the hand without its fingers); `region` (the whole hand
+    // or FOV) serves for the statistics and the continuation outside it.
+    cv::Mat1b analysis = separateAnalysis ? analysis_(roi_) : region;
     cv::Mat1b state = kernels::viewOf(state_, rs);
     kernels::fillOutsideMask(img, region, margin, state, queue_);
     clock.lap(Stage::Prepare);
@@ -204,11 +244,18 @@ Status Segmenter::run(const cv::Mat& image, const cv::Mat& fov, SegmentationResu
     hf.ratio = kernels::viewOf(featureStore_.ratio, rs);
     hf.fine = kernels::viewOf(featureStore_.fine, rs);
     hessian_.analyze(img, region, p.hessian, toW, hf);
+    if (separateAnalysis)
+        for (int y = 0; y < rs.height; ++y) {
+            uint8_t* r = hf.rough.ptr<uint8_t>(y);
+            const uint8_t* a = analysis.ptr<uint8_t>(y);
+            for (int x = 0; x < rs.width; ++x)
+                r[x] &= a[x];
+        }
     clock.lap(Stage::Hessian);
 
     // --- thinning of the cleaned rough segmentation ---------------------------------------
     cv::Mat1b skel = kernels::viewOf(skel_, rs);
-    hf.rough.copyTo(skel);
+    kernels::copy(hf.rough, skel);
     cv::Mat1b visited = kernels::viewOf(visited_, rs);
     const double area = 1.0 / (f * f);
     kernels::removeSmallComponents(skel,
@@ -230,7 +277,7 @@ Status Segmenter::run(const cv::Mat& image, const cv::Mat& fov, SegmentationResu
     gs.maxSteps = toWork(p.centerline.gapMaxPx, f);
     gs.maxWeakSteps = toWork(p.centerline.gapMaxWeakPx, f);
     gs.lowThreshold = static_cast<float>(p.hessian.lowThreshold);
-    if (gs.maxSteps > 0 && gaps_.repair(skel, skeleton_, label, hf, region, gs) > 0) {
+    if (gs.maxSteps > 0 && gaps_.repair(skel, skeleton_, label, hf, analysis, gs) > 0) {
         thinning_.thin(skel);
         tracer_.trace(skel, skeleton_, label);
         if (SkeletonTracer::prune(skel, skeleton_, minSpur, minBranch))
@@ -301,13 +348,20 @@ Status Segmenter::run(const cv::Mat& image, const cv::Mat& fov, SegmentationResu
         rset.fuzzyWidthFactor = static_cast<float>(p.refine.fuzzyWidthFactor);
         rset.closingRadius = toWork(p.refine.closingRadiusPx, f);
         rset.minComponentArea = static_cast<int>(std::lround(p.refine.minComponentAreaPx2 * area));
-        refiner_.refine(workGraph_, hf.similarity, enhanced, region, rset, refined, soft);
+        refiner_.refine(workGraph_, hf.similarity, enhanced, analysis, rset, refined, soft);
+        if (p.refine.keepRough) // the refinement only adds to the rough segmentation
+            for (int y = 0; y < rs.height; ++y) {
+                uint8_t* o = refined.ptr<uint8_t>(y);
+                const uint8_t* r = hf.rough.ptr<uint8_t>(y);
+                for (int x = 0; x < rs.width; ++x)
+                    o[x] |= r[x];
+            }
     } else {
-        hf.rough.copyTo(refined);
+        kernels::copy(hf.rough, refined);
         const float scale = 1.f / static_cast<float>(2.0 * std::max(1e-3, p.hessian.threshold));
         for (int y = 0; y < rs.height; ++y)
             for (int x = 0; x < rs.width; ++x)
-                soft(y, x) = region(y, x) ? std::clamp(hf.ratio(y, x) * scale, 0.f, 1.f) : 0.f;
+                soft(y, x) = analysis(y, x) ? std::clamp(hf.ratio(y, x) * scale, 0.f, 1.f) : 0.f;
     }
     for (int y = 0; y < rs.height; ++y) {
         const uint8_t* r = refined.ptr<uint8_t>(y);
@@ -315,7 +369,7 @@ Status Segmenter::run(const cv::Mat& image, const cv::Mat& fov, SegmentationResu
         for (int x = 0; x < rs.width; ++x)
             m[x] = r[x] ? 1.f : 0.f;
     }
-    soft.copyTo(softFull_(roi_));
+    kernels::copy(soft, softFull_(roi_));
     clock.lap(Stage::Refine);
 
     // --- outputs at the input resolution ---------------------------------------------------

@@ -10,9 +10,10 @@
 // Real time: all stages run at 1/downsample of the input (the veins of a hand are 15-40 px
 // wide at 1280x1024; 1/4 keeps them 4-10 px wide, plenty for the Hessian and the centreline,
 // which is sub-pixel after the spline fit), and only inside the bounding box of the hand. All
-// buffers are members sized on the first frame: a steady stream of frames of one size does
-// not allocate. The k-means centroids are carried from frame to frame. `downsample = 1` is
-// the full-accuracy path (used for retinal images).
+// buffers are members, sized for the whole working frame (vectors to their bounds) on the
+// first frame of a size: later frames of that size allocate nothing, whatever they show
+// (tests/segmentation/allocation_test.cpp counts it). The k-means centroids are carried from frame
+// to frame. `downsample = 1` is the full-accuracy path (used for retinal images).
 //
 // Not thread-safe: one Segmenter per camera view.
 #pragma once
@@ -87,8 +88,9 @@ public:
 
     // Working-resolution images of the last run (full working size, valid until the next
     // run), for inspection and tests.
-    [[nodiscard]] const cv::Mat1b& workRegion() const { return region_; } // hand / FOV, 0/1
-    [[nodiscard]] const cv::Mat1f& workMask() const { return maskF_; }    // refined, 0/1
+    [[nodiscard]] const cv::Mat1b& workRegion() const { return region_; }     // hand / FOV, 0/1
+    [[nodiscard]] const cv::Mat1b& workAnalysis() const { return analysis_; } // without fingers
+    [[nodiscard]] const cv::Mat1f& workMask() const { return maskF_; }        // refined, 0/1
     [[nodiscard]] const cv::Mat1f& workVesselness() const { return softFull_; }
     [[nodiscard]] cv::Rect workRoi() const { return roi_; }
     // The Hessian feature images of the last run, as views of size workRoi().size().
@@ -96,6 +98,8 @@ public:
     [[nodiscard]] cv::Mat1f iuwtImage() const { return iuwt_(cv::Rect(cv::Point(), roi_.size())); }
 
 private:
+    // Sizes every buffer for this working (and input) size: see the class comment.
+    void reserve(cv::Size workSize, cv::Size inputSize);
     // Erases the skeleton branches most of whose pixels fail darkerThanBothSides.
     bool dropOneSidedBranches(cv::Mat1b& skel, float sideSigmas);
     void clearOutputs(const cv::Mat& image, SegmentationResult& out,
@@ -112,7 +116,7 @@ private:
     HandMasker hand_;
 
     cv::Mat1f work_, iuwt_, contrast_, soft_, softFull_, maskF_;
-    cv::Mat1b region_, fovSmall_, skel_, refined_, visited_, state_;
+    cv::Mat1b region_, analysis_, skel_, refined_, visited_, state_;
     cv::Mat1i label_;
     HessianFeatures features_, featureStore_;
     SkeletonGraph skeleton_;
@@ -121,6 +125,7 @@ private:
     std::vector<int> nodeMap_, stack_, members_, queue_;
     std::vector<float> scratch_, scaleWidth_;
     cv::Rect roi_;
+    cv::Size reservedFor_;
 };
 
 } // namespace vl::segmentation

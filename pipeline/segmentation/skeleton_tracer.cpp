@@ -12,13 +12,19 @@ constexpr int kDy[8] = {-1, -1, 0, 1, 1, 1, 0, -1};
 
 } // namespace
 
+void SkeletonTracer::reserve(cv::Size s) {
+    kernels::viewOf(count_, s);
+    for (auto* v : {&fg_, &stack_, &members_})
+        v->reserve(static_cast<size_t>(s.area()));
+}
+
 void SkeletonTracer::trace(const cv::Mat1b& skel, SkeletonGraph& graph, cv::Mat1i& label) {
     graph.clear();
     const int w = skel.cols;
     const int h = skel.rows;
     CV_Assert(label.size() == skel.size());
     cv::Mat1b count = kernels::viewOf(count_, skel.size());
-    label.setTo(kNoLabel);
+    kernels::fill(label, kNoLabel);
     fg_.clear();
     for (int y = 1; y < h - 1; ++y) {
         const uint8_t* up = skel.ptr<uint8_t>(y - 1);

@@ -52,6 +52,9 @@ constexpr int kNoLabel = -1;
 
 class SkeletonTracer {
 public:
+    // Sizes every buffer for frames of this working size, so that later frames of that size
+    // allocate nothing whatever their content.
+    void reserve(cv::Size workSize);
     // skel: 0/1 with a background frame one pixel wide. label (CV_32S, skel's size) receives
     // the branch index of each chain pixel, nodeLabel(n) for node pixels, kNoLabel elsewhere.
     void trace(const cv::Mat1b& skel, SkeletonGraph& graph, cv::Mat1i& label);

@@ -12,3 +12,8 @@ set(VL_SEGMENTATION_SOURCES
     ${CMAKE_CURRENT_LIST_DIR}/skeleton_tracer.cpp
     ${CMAKE_CURRENT_LIST_DIR}/thinning.cpp)
 list(APPEND VL_PIPELINE_SOURCES ${VL_SEGMENTATION_SOURCES})
+# The per-frame kernels are plain loops written for the vectoriser; GCC's -O2 only vectorises
+# loops whose trip count is known, so optimised builds use -O3 here. -fno-math-errno lets
+# sqrt/log vectorise (errno is never read).
+set_source_files_properties(${VL_SEGMENTATION_SOURCES} PROPERTIES COMPILE_OPTIONS
+    "$<$<CONFIG:Release,RelWithDebInfo,MinSizeRel>:-O3;-fno-math-errno>")

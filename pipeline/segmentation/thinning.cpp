@@ -1,6 +1,7 @@
 // thinning.cpp - see thinning.h.
 #include "pipeline/segmentation/thinning.h"
 
+#include <algorithm>
 #include <bit>
 
 namespace vl::segmentation {
@@ -57,17 +58,25 @@ Thinning::Thinning() {
     }
 }
 
+void Thinning::reserve(cv::Size s) {
+    list_.reserve(static_cast<size_t>(s.area()));
+    deletions_.reserve(static_cast<size_t>(s.area()));
+}
+
 void Thinning::thin(cv::Mat1b& image) {
     const int w = image.cols;
     const int h = image.rows;
     if (w < 3 || h < 3) {
-        image.setTo(0);
+        for (int y = 0; y < h; ++y)
+            std::fill(image.ptr<uint8_t>(y), image.ptr<uint8_t>(y) + w, uint8_t{0});
         return;
     }
-    image.row(0).setTo(0);
-    image.row(h - 1).setTo(0);
-    image.col(0).setTo(0);
-    image.col(w - 1).setTo(0);
+    std::fill(image.ptr<uint8_t>(0), image.ptr<uint8_t>(0) + w, uint8_t{0});
+    std::fill(image.ptr<uint8_t>(h - 1), image.ptr<uint8_t>(h - 1) + w, uint8_t{0});
+    for (int y = 0; y < h; ++y) {
+        image(y, 0) = 0;
+        image(y, w - 1) = 0;
+    }
     const size_t step = image.step[0];
     uint8_t* base = image.data;
     list_.clear();

@@ -18,6 +18,9 @@ namespace vl::segmentation {
 class Thinning {
 public:
     Thinning();
+    // Sizes every buffer for frames of this working size, so that later frames of that size
+    // allocate nothing whatever their content.
+    void reserve(cv::Size workSize);
     // Thins `image` (0/1, CV_8U) in place. Its outermost rows and columns are cleared first
     // (the neighbourhood look-ups need a background frame).
     void thin(cv::Mat1b& image);

@@ -17,7 +17,6 @@ namespace vl::structured_light {
 namespace {
 
 constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
-constexpr size_t kBlock = 16; // lines transposed together in the sub-stripe pass along y
 
 // One bit of one row: gray = gray << 1 | bit, weak = weak << 1 | (bit unreliable).
 // The bit is pos > neg, unreliable when |pos - neg| < thr. Where scattered light dominates
@@ -461,37 +460,44 @@ void GrayCodeDecoder::refineAxis(int axis, DecodedView& out) {
     // read once and whole cache lines are used), refine its columns, copy the results back.
     for (int x0 = 0; x0 < width; x0 += static_cast<int>(kBlock)) {
         const auto nb = std::min(kBlock, static_cast<size_t>(width - x0));
-        // (Full blocks copy a constant size, which the compiler turns into a few moves.)
-        const auto gather = [&](size_t count) {
-            for (int y = 0; y < height; ++y) {
-                const size_t at = static_cast<size_t>(y) * kBlock;
-                std::memcpy(&blockCode_[at], code_[axis].ptr<int16_t>(y) + x0, count * 2);
-                std::memcpy(&blockLower_[at], dLower_[axis].ptr<int16_t>(y) + x0, count * 2);
-                std::memcpy(&blockUpper_[at], dUpper_[axis].ptr<int16_t>(y) + x0, count * 2);
-                std::memcpy(&blockContrast_[at], contrast_.ptr<int16_t>(y) + x0, count * 2);
-                std::memcpy(&blockFlags_[at], out.flags.ptr<uint8_t>(y) + x0, count);
-            }
-        };
+        // Full blocks copy a compile-time size (a few vector moves, no memcpy calls).
         if (nb == kBlock)
-            gather(kBlock);
+            gatherBlock<kBlock>(axis, x0, out.flags);
         else
-            gather(nb);
+            gatherBlock<0>(axis, x0, out.flags, nb);
         for (size_t i = 0; i < nb; ++i)
             refineLine(ax,
                        {&blockCode_[i], &blockLower_[i], &blockUpper_[i], &blockContrast_[i],
                         &blockValue_[i], &blockFlags_[i], height, static_cast<int>(kBlock)},
                        flag);
-        const auto scatter = [&](size_t count) {
-            for (int y = 0; y < height; ++y) {
-                const size_t at = static_cast<size_t>(y) * kBlock;
-                std::memcpy(coord.ptr<float>(y) + x0, &blockValue_[at], count * sizeof(float));
-                std::memcpy(out.flags.ptr<uint8_t>(y) + x0, &blockFlags_[at], count);
-            }
-        };
         if (nb == kBlock)
-            scatter(kBlock);
+            scatterBlock<kBlock>(x0, coord, out.flags);
         else
-            scatter(nb);
+            scatterBlock<0>(x0, coord, out.flags, nb);
+    }
+}
+
+template <size_t N>
+void GrayCodeDecoder::gatherBlock(int axis, int x0, const cv::Mat& flags, size_t count) {
+    // With N > 0 every size is a constant: memcpy becomes a couple of vector moves.
+    const size_t n = N ? N : count;
+    for (int y = 0; y < contrast_.rows; ++y) {
+        const size_t at = static_cast<size_t>(y) * kBlock;
+        std::memcpy(&blockCode_[at], code_[axis].ptr<int16_t>(y) + x0, n * sizeof(int16_t));
+        std::memcpy(&blockLower_[at], dLower_[axis].ptr<int16_t>(y) + x0, n * sizeof(int16_t));
+        std::memcpy(&blockUpper_[at], dUpper_[axis].ptr<int16_t>(y) + x0, n * sizeof(int16_t));
+        std::memcpy(&blockContrast_[at], contrast_.ptr<int16_t>(y) + x0, n * sizeof(int16_t));
+        std::memcpy(&blockFlags_[at], flags.ptr<uint8_t>(y) + x0, n);
+    }
+}
+
+template <size_t N>
+void GrayCodeDecoder::scatterBlock(int x0, cv::Mat& coord, cv::Mat& flags, size_t count) {
+    const size_t n = N ? N : count;
+    for (int y = 0; y < coord.rows; ++y) {
+        const size_t at = static_cast<size_t>(y) * kBlock;
+        std::memcpy(coord.ptr<float>(y) + x0, &blockValue_[at], n * sizeof(float));
+        std::memcpy(flags.ptr<uint8_t>(y) + x0, &blockFlags_[at], n);
     }
 }
 

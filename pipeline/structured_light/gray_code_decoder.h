@@ -99,6 +99,13 @@ private:
     void rejectPartlyLit(int y);
     [[nodiscard]] bool scanAlongX(int axis) const;
     void refineAxis(int axis, DecodedView& out);
+    // The sub-stripe pass along y works on kBlock columns at a time, copied into a narrow
+    // row-major block (each row read once, whole cache lines used) and back.
+    static constexpr size_t kBlock = 16;
+    template <size_t N>
+    void gatherBlock(int axis, int x0, const cv::Mat& flags, size_t count = N);
+    template <size_t N>
+    void scatterBlock(int x0, cv::Mat& coord, cv::Mat& flags, size_t count = N);
     void refineLine(const GrayAxis& axis, const Line& line, uint8_t preciseFlag);
 
     GrayAxis columns_;

@@ -70,9 +70,10 @@ SkinReconstructor::SkinReconstructor(const geometry::Rig& rig, const GrayAxis& c
     , params_(params)
     , leftRays_(rig.left)
     , rightRays_(rig.right)
+    , rightRaysInterp_(rig.right, 2)
     , rightToLeft_(rig.leftToRight.inverse()) {
     if (rig_.hasProjector()) {
-        projectorRays_ = RayTable(*rig_.projector);
+        projectorRays_ = RayTable(*rig_.projector, 2);
         leftToProjector_ = makePair(*rig_.leftToProjector, *rig_.projector);
         rightToProjector_ = makePair(rig_.leftToProjector->after(rightToLeft_), *rig_.projector);
     }
@@ -272,7 +273,7 @@ void SkinReconstructor::triangulateLeft(const DecodedView& left, bool projector,
             if (stereo && m.x0 == m.x0 && (!requirePrecise || (uPrecise && vPrecise)) &&
                 (perPixel || !haveP || !nearCheck)) {
                 const float du = u[x] - m.uref, dv = v[x] - m.vref;
-                if (rightRays_.interpolate(m.x0 + m.xu * du + m.xv * dv,
+                if (rightRaysInterp_.interpolate(m.x0 + m.xu * du + m.xv * dv,
                                            m.y0 + m.yu * du + m.yv * dv, n) &&
                     triangulate(leftToRight_.R, leftToRight_.t, rx, ry, n.x, n.y, 1.0f, 1.0f, f)) {
                     if (f.err2 > epiR * epiR * f.zB * f.zB) {

@@ -137,7 +137,9 @@ private:
     geometry::Rig rig_;
     GrayAxis columns_, rows_;
     ReconstructionParams params_;
-    RayTable leftRays_, rightRays_, projectorRays_;
+    // Direct lookups per pixel (left, right), and half-resolution tables for interpolation at
+    // scattered positions (right, projector).
+    RayTable leftRays_, rightRays_, rightRaysInterp_, projectorRays_;
     Pair leftToProjector_, leftToRight_, rightToProjector_;
     geometry::RigidTransform rightToLeft_;
 

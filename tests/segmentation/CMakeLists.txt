@@ -1,8 +1,31 @@
-# Segmentation: unit tests per stage (fast, default run), real-data accuracy (label data;
-# the whole-data-set suites also slow), and the evaluation tool used for tuning and reports.
-add_library(veinlight_segmentation_eval STATIC segmentation_metrics.cpp eval_data.cpp)
+# Segmentation: unit tests per stage and of the whole segmenter on synthetic images (fast,
+# default run), the allocation count (its own binary: it replaces operator new and malloc),
+# the CLI, real-data accuracy (DRIVE, NIR forearms: labels data and slow), simulated hands
+# (rendered from seeds: slow), and the evaluation tool used for tuning and reports.
+add_library(veinlight_segmentation_eval STATIC
+    segmentation_metrics.cpp eval_data.cpp synthetic_images.cpp)
 veinlight_target(veinlight_segmentation_eval)
 target_link_libraries(veinlight_segmentation_eval PUBLIC veinlight_test_support veinlight_pipeline)
+
+veinlight_add_gtest(segmentation_test
+    SOURCES stage_test.cpp segmenter_test.cpp
+    LIBS veinlight_segmentation_eval)
+veinlight_add_gtest(segmentation_alloc_test
+    SOURCES allocation_test.cpp
+    LIBS veinlight_segmentation_eval)
+veinlight_add_gtest(segment_command_test
+    SOURCES segment_command_test.cpp
+    LIBS veinlight_segmentation_eval veinlight_cli)
+veinlight_add_gtest(segmentation_data_test
+    SOURCES drive_test.cpp nir_forearm_test.cpp
+    LIBS veinlight_segmentation_eval veinlight_core
+    LABELS data slow
+    TIMEOUT 900)
+veinlight_add_gtest(segmentation_sim_test
+    SOURCES sim_hand_test.cpp
+    LIBS veinlight_segmentation_eval veinlight_core
+    LABELS slow
+    TIMEOUT 900)
 
 add_executable(segmentation_eval segmentation_eval.cpp)
 veinlight_target(segmentation_eval)

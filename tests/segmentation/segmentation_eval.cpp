@@ -7,9 +7,11 @@
 //   segmentation_eval observer          (DRIVE test: 2nd observer against the 1st)
 //   --dump DIR writes mask / soft map per image; --quiet prints only the means.
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <ctime>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -263,6 +265,10 @@ int main(int argc, char** argv) {
                 dirs.push_back(e.path());
         std::sort(dirs.begin(), dirs.end());
         double dice[2] = {}, rec[2] = {}, prec[2] = {}, rec5[2] = {}, ms = 0;
+        std::array<double, static_cast<size_t>(Stage::kCount)> stageMs{};
+        double cpuMs = 0;
+        double stageRec[2][3] = {};
+        double baseDice[2] = {}, baseRec[2] = {}, baseRecThin[2] = {};
         int n = 0;
         Segmenter seg(params);
         for (const fs::path& d : dirs) {
@@ -271,19 +277,95 @@ int main(int argc, char** argv) {
                 const auto& sv = views[v];
                 SegmentationResult r;
                 seg.reset();
-                if (auto st = seg.run(sv.nir, cv::Mat(), r); !st) {
+                timespec c0{}, c1{};
+                clock_gettime(CLOCK_THREAD_CPUTIME_ID, &c0);
+                const auto st = seg.run(sv.nir, cv::Mat(), r);
+                clock_gettime(CLOCK_THREAD_CPUTIME_ID, &c1);
+                cpuMs += 1e3 * static_cast<double>(c1.tv_sec - c0.tv_sec) +
+                         1e-6 * static_cast<double>(c1.tv_nsec - c0.tv_nsec);
+                if (!st) {
                     std::fprintf(stderr, "%s\n", st.error().message.c_str());
                     return 1;
                 }
                 const auto s = metrics::compare(r.mask, sv.veins, sv.hand);
+                if (std::getenv("BRANCHES")) {
+                    cv::Mat1f dv, dh;
+                    cv::distanceTransform(sv.veins == 0, dv, cv::DIST_L2, 3);
+                    cv::distanceTransform(sv.hand, dh, cv::DIST_L2, 3);
+                    for (const auto& b : r.graph.branches) {
+                        const auto pts = r.graph.pointsOf(b);
+                        double tp = 0, w = 0, c = 0, sg = 0, dmin = 1e9;
+                        for (const auto& q : pts) {
+                            const int x = std::clamp(cvRound(q.position.x), 0, dv.cols - 1);
+                            const int y = std::clamp(cvRound(q.position.y), 0, dv.rows - 1);
+                            tp += dv(y, x) <= 3;
+                            w += q.width;
+                            c += q.contrast;
+                            sg += q.strength;
+                            dmin = std::min<double>(dmin, dh(y, x));
+                        }
+                        const double np = static_cast<double>(pts.size());
+                        const cv::Point2f chord = pts.back().position - pts.front().position;
+                        std::printf("BR %s %d len %.0f width %.1f contrast %.4f strength %.2f "
+                                    "straight %.2f edgeDist %.0f\n",
+                                    sv.name.c_str(), tp / np > 0.5 ? 1 : 0, b.length, w / np,
+                                    c / np, sg / np,
+                                    std::hypot(chord.x, chord.y) / std::max(1.f, b.length), dmin);
+                    }
+                }
                 const cv::Mat1b lines = metrics::drawCenterlines(r.graph, sv.nir.size());
                 const double rc = metrics::recallWithin(sv.centreline, lines, 2.0);
                 const double pr = metrics::recallWithin(lines, sv.centreline, 2.0, sv.hand);
                 rec5[v] += metrics::recallWithin(sv.centreline, lines, 5.0);
+                {
+                    // Where is recall lost? The rough segmentation, the analysed area, the mask.
+                    cv::Mat1b roughFull(sv.nir.size(), uint8_t{0}), area(sv.nir.size(), uint8_t{0});
+                    const int f = params.downsample;
+                    const cv::Rect roi = seg.workRoi();
+                    for (int y = 0; y < roughFull.rows; ++y)
+                        for (int x = 0; x < roughFull.cols; ++x) {
+                            const int wx = x / f - roi.x, wy = y / f - roi.y;
+                            if (wx >= 0 && wy >= 0 && wx < roi.width && wy < roi.height)
+                                roughFull(y, x) = seg.features().rough(wy, wx) ? 255 : 0;
+                            const int ax = std::min(x / f, seg.workAnalysis().cols - 1),
+                                      ay = std::min(y / f, seg.workAnalysis().rows - 1);
+                            area(y, x) = seg.workAnalysis()(ay, ax) ? 255 : 0;
+                        }
+                    stageRec[v][0] += metrics::recallWithin(sv.centreline, area, 0.0);
+                    if (const char* q = std::getenv("IUWT_TOP")) {
+                        // Baseline: the IUWT image thresholded at its top q inside the hand.
+                        cv::Mat1f iu(sv.nir.size(), -1e9f);
+                        const cv::Mat1f wi = seg.iuwtImage();
+                        for (int y = 0; y < iu.rows; ++y)
+                            for (int x = 0; x < iu.cols; ++x) {
+                                const int wx = x / f - roi.x, wy = y / f - roi.y;
+                                if (wx >= 0 && wy >= 0 && wx < roi.width && wy < roi.height &&
+                                    sv.hand(y, x))
+                                    iu(y, x) = wi(wy, wx);
+                            }
+                        std::vector<float> vals;
+                        for (int y = 0; y < iu.rows; y += 2)
+                            for (int x = 0; x < iu.cols; x += 2)
+                                if (sv.hand(y, x))
+                                    vals.push_back(iu(y, x));
+                        std::sort(vals.begin(), vals.end());
+                        const float t = vals[static_cast<size_t>((1.0 - std::atof(q)) *
+                                                                 static_cast<double>(vals.size()))];
+                        const cv::Mat1b base = iu > t;
+                        baseDice[v] += metrics::compare(base, sv.veins, sv.hand).dice;
+                        baseRec[v] += metrics::recallWithin(sv.centreline, base, 2.0);
+                        baseRecThin[v] +=
+                            metrics::recallWithin(sv.centreline, metrics::centerlineOf(base), 2.0);
+                    }
+                    stageRec[v][1] += metrics::recallWithin(sv.centreline, roughFull, 2.0);
+                    stageRec[v][2] += metrics::recallWithin(sv.centreline, r.mask, 2.0);
+                }
                 if (!o.quiet)
                     std::printf(
                         "%-16s dice %.3f  centreline recall@2px %.3f precision@2px %.3f  %.1f ms\n",
                         sv.name.c_str(), s.dice, rc, pr, r.timing.totalMs);
+                for (size_t k = 0; k < stageMs.size(); ++k)
+                    stageMs[k] += r.timing.ms[k];
                 dice[v] += s.dice;
                 rec[v] += rc;
                 prec[v] += pr;
@@ -315,7 +397,22 @@ int main(int argc, char** argv) {
                         "precision@2px %.3f  (recall@5px %.3f)\n",
                         v == 0 ? "left " : "right", n, dice[v] / n, rec[v] / n, prec[v] / n,
                         rec5[v] / n);
-        std::printf("mean segmentation time %.2f ms\n", ms / (2.0 * n));
+        for (int v = 0; v < 2; ++v)
+            std::printf("  %s: true centreline in the analysed area %.3f, within 2 px of the rough "
+                        "segmentation %.3f, of the mask %.3f\n",
+                        v == 0 ? "left " : "right", stageRec[v][0] / n, stageRec[v][1] / n,
+                        stageRec[v][2] / n);
+        if (std::getenv("IUWT_TOP"))
+            for (int v = 0; v < 2; ++v)
+                std::printf("  plain IUWT top %s: dice %.3f, centreline recall@2px of the mask "
+                            "%.3f, of its thinning %.3f\n",
+                            std::getenv("IUWT_TOP"), baseDice[v] / n, baseRec[v] / n,
+                            baseRecThin[v] / n);
+        std::printf("mean segmentation time %.2f ms (thread CPU %.2f ms):", ms / (2.0 * n),
+                    cpuMs / (2.0 * n));
+        for (size_t k = 0; k < stageMs.size(); ++k)
+            std::printf(" %s %.2f", stageName(static_cast<Stage>(k)), stageMs[k] / (2.0 * n));
+        std::printf("\n");
         return 0;
     }
     if (o.dataset == "nir") {

@@ -1,0 +1,203 @@
+// The whole segmenter on synthetic vein images with known truth: topology of the centreline
+// graph (a Y gives one junction and three ends), sub-pixel centrelines, widths, the mask,
+// bad input, no hand.
+#include <cmath>
+
+#include <gtest/gtest.h>
+#include <opencv2/imgproc.hpp>
+
+#include "pipeline/segmentation/segmenter.h"
+#include "tests/segmentation/segmentation_metrics.h"
+#include "tests/segmentation/synthetic_images.h"
+
+namespace vl::segmentation {
+namespace {
+
+// Parameters for the synthetic scenes below (vessels 8-12 px wide), independent of the
+// device defaults so that tuning those does not move these tests.
+SegmentationParams syntheticParams() {
+    SegmentationParams p;
+    p.downsample = 2;
+    p.hand.enabled = false;
+    p.hessian.sigmaMinPx = 3;
+    p.hessian.sigmaMaxPx = 6;
+    p.hessian.scales = 3;
+    p.centerline.minSpurPx = 12;
+    p.centerline.minBranchPx = 20;
+    p.centerline.knotSpacingPx = 24;
+    p.centerline.sampleSpacingPx = 2;
+    p.refine.closingRadiusPx = 2;
+    p.refine.minComponentAreaPx2 = 100;
+    return p;
+}
+
+float distanceToSegment(cv::Point2f p, cv::Point2f a, cv::Point2f b) {
+    const cv::Point2f ab = b - a;
+    const float t = std::clamp((p - a).dot(ab) / ab.dot(ab), 0.f, 1.f);
+    const cv::Point2f q = a + t * ab - p;
+    return std::hypot(q.x, q.y);
+}
+
+TEST(Segmenter, YShapedVeinsGiveOneJunctionThreeEndsAndTheirWidths) {
+    synthetic::Scene s;
+    s.size = {400, 320};
+    s.noise = 0.01f;
+    s.blurSigma = 1.5f;
+    const cv::Point2f fork(200, 170), a(200, 305), b(60, 30), c(345, 40);
+    std::vector<synthetic::Vessel> v(3);
+    v[0].polyline = {a, fork};
+    v[0].width = 12;
+    v[1].polyline = {fork, b};
+    v[1].width = 9;
+    v[2].polyline = {fork, c};
+    v[2].width = 9;
+    for (auto& x : v)
+        x.contrast = 0.25f;
+    const auto r = synthetic::render(s, v);
+    Segmenter seg(syntheticParams());
+    SegmentationResult out;
+    ASSERT_TRUE(seg.run(r.image, cv::Mat(), out).ok());
+
+    const CenterlineGraph& g = out.graph;
+    int ends = 0, junctions = 0;
+    for (const auto& n : g.nodes) {
+        if (n.kind == NodeKind::End)
+            ++ends;
+        if (n.kind == NodeKind::Junction) {
+            ++junctions;
+            EXPECT_EQ(n.degree, 3);
+            EXPECT_LT(cv::norm(n.position - fork), 8.0) << n.position;
+        }
+    }
+    EXPECT_EQ(junctions, 1);
+    EXPECT_EQ(ends, 3);
+    EXPECT_EQ(g.branches.size(), 3u);
+    for (const auto& br : g.branches) {
+        ASSERT_GE(br.pointCount, 2u);
+        const auto pts = g.pointsOf(br);
+        // Ends of a branch sit on its nodes.
+        EXPECT_EQ(pts.front().position, g.nodes[static_cast<size_t>(br.startNode)].position);
+        EXPECT_EQ(pts.back().position, g.nodes[static_cast<size_t>(br.endNode)].position);
+        // Its points follow one of the true vessels, and its width is that vessel's.
+        int best = 0;
+        double bestDist = 1e9;
+        for (int k = 0; k < 3; ++k) {
+            double d = 0;
+            for (const auto& p : pts)
+                d += distanceToSegment(p.position, v[static_cast<size_t>(k)].polyline[0],
+                                       v[static_cast<size_t>(k)].polyline[1]);
+            if (d < bestDist) {
+                bestDist = d;
+                best = k;
+            }
+        }
+        EXPECT_LT(bestDist / static_cast<double>(pts.size()), 1.5) << "branch off its vessel";
+        EXPECT_NEAR(br.meanWidth, v[static_cast<size_t>(best)].width,
+                    0.3 * v[static_cast<size_t>(best)].width);
+        for (size_t i = 1; i < pts.size(); ++i) { // tangents point along the branch
+            const cv::Point2f step = pts[i].position - pts[i - 1].position;
+            EXPECT_GT(step.dot(pts[i].tangent), 0.f);
+        }
+    }
+    ASSERT_EQ(out.mask.size(), r.image.size());
+    EXPECT_GT(metrics::compare(out.mask, r.truth, cv::Mat()).dice, 0.8);
+}
+
+TEST(Segmenter, CentrelineIsSubPixelAccurate) {
+    synthetic::Scene s;
+    s.size = {360, 280};
+    s.noise = 0.01f;
+    s.blurSigma = 1.5f;
+    const auto vessel = synthetic::straight({180, 140}, 17, 600, 10, 0.25f);
+    const auto r = synthetic::render(s, {vessel});
+    Segmenter seg(syntheticParams());
+    SegmentationResult out;
+    ASSERT_TRUE(seg.run(r.image, cv::Mat(), out, {false, false}).ok());
+    ASSERT_FALSE(out.graph.points.empty());
+    double sum = 0;
+    int n = 0;
+    for (const auto& p : out.graph.points) {
+        if (p.position.x < 30 || p.position.x > 330) // away from the image border
+            continue;
+        sum += distanceToSegment(p.position, vessel.polyline[0], vessel.polyline[1]);
+        ++n;
+    }
+    ASSERT_GT(n, 100);
+    EXPECT_LT(sum / n, 0.6); // pixels at working resolution are 2 px here
+}
+
+TEST(Segmenter, SoftMapRanksVesselsAboveBackground) {
+    synthetic::Scene s;
+    s.size = {320, 240};
+    s.noise = 0.015f;
+    const auto r = synthetic::render(s, {synthetic::straight({160, 120}, 60, 500, 8, 0.2f),
+                                         synthetic::straight({160, 120}, 150, 500, 6, 0.15f)});
+    Segmenter seg(syntheticParams());
+    SegmentationResult out;
+    ASSERT_TRUE(seg.run(r.image, cv::Mat(), out, {true, true}).ok());
+    EXPECT_GT(metrics::auc(out.vesselness, r.truth, cv::Mat()), 0.95);
+    for (const auto& p : out.graph.points) {
+        EXPECT_GE(p.strength, 0.f);
+        EXPECT_LE(p.strength, 1.f);
+    }
+}
+
+TEST(Segmenter, FovLimitsTheWorkAndTheOutput) {
+    synthetic::Scene s;
+    s.size = {320, 240};
+    const auto r = synthetic::render(s, {synthetic::straight({160, 120}, 0, 500, 8, 0.25f)});
+    cv::Mat1b fov(s.size, uint8_t{0});
+    fov.colRange(0, 160).setTo(255);
+    Segmenter seg(syntheticParams());
+    SegmentationResult out;
+    ASSERT_TRUE(seg.run(r.image, fov, out, {true, true}).ok());
+    EXPECT_GT(cv::countNonZero(out.mask.colRange(0, 150)), 500);
+    EXPECT_EQ(cv::countNonZero(out.mask.colRange(160, 320)), 0);
+    for (const auto& p : out.graph.points)
+        EXPECT_LT(p.position.x, 162.f);
+}
+
+TEST(Segmenter, NoHandMeansNoVeins) {
+    const cv::Mat1b dark(1024, 1280, uint8_t{6});
+    Segmenter seg; // device defaults: the hand mask is on
+    SegmentationResult out;
+    ASSERT_TRUE(seg.run(dark, cv::Mat(), out).ok());
+    EXPECT_TRUE(out.graph.branches.empty());
+    EXPECT_TRUE(out.analysedBox.empty());
+    EXPECT_EQ(out.mask.size(), dark.size());
+    EXPECT_EQ(cv::countNonZero(out.mask), 0);
+}
+
+TEST(Segmenter, RejectsBadInputAsBadInput) {
+    Segmenter seg;
+    SegmentationResult out;
+    const auto bad = [&](const cv::Mat& img, const cv::Mat& fov) {
+        const Status s = seg.run(img, fov, out);
+        return !s.ok() && s.error().kind == ErrorKind::BadInput && !s.error().message.empty();
+    };
+    EXPECT_TRUE(bad(cv::Mat(), cv::Mat()));
+    EXPECT_TRUE(bad(cv::Mat(200, 200, CV_8UC3, cv::Scalar::all(100)), cv::Mat()));
+    EXPECT_TRUE(bad(cv::Mat(200, 200, CV_64FC1, cv::Scalar(0.5)), cv::Mat()));
+    EXPECT_TRUE(bad(cv::Mat1b(200, 200, uint8_t{100}), cv::Mat1b(100, 200, uint8_t{255})));
+    EXPECT_TRUE(bad(cv::Mat1b(200, 200, uint8_t{100}), cv::Mat1f(200, 200, 1.f)));
+    EXPECT_TRUE(bad(cv::Mat1b(20, 20, uint8_t{100}), cv::Mat())); // too small for downsample 4
+}
+
+TEST(Segmenter, StageTimesAreMeasured) {
+    synthetic::Scene s;
+    s.size = {320, 240};
+    const auto r = synthetic::render(s, {synthetic::straight({160, 120}, 30, 500, 8, 0.25f)});
+    Segmenter seg(syntheticParams());
+    SegmentationResult out;
+    ASSERT_TRUE(seg.run(r.image, cv::Mat(), out).ok());
+    double sum = 0;
+    for (double t : out.timing.ms) {
+        EXPECT_GE(t, 0.0);
+        sum += t;
+    }
+    EXPECT_GT(out.timing.totalMs, 0.0);
+    EXPECT_LE(sum, out.timing.totalMs + 1e-6);
+}
+
+} // namespace
+} // namespace vl::segmentation
