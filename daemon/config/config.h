@@ -24,7 +24,8 @@ struct CameraConfig {
     double nirGain = 2.0;
     int scanExposureUs = 6000;
     double scanGain = 1.0;
-    int timeoutMs = 1000; // no frame for this long = a stalled camera
+    int timeoutMs = 1000;             // no frame for this long = a stalled camera
+    std::string pixelFormat = "auto"; // libcamera / v4l2: format name, or auto (best for gray)
     std::string replayDir;
     double replayFps = 30.0;
 
@@ -64,6 +65,7 @@ struct DisplayConfig {
     std::string card = "auto";
     std::string connector = "auto";
     std::string mode = "auto";
+    std::string kmsApi = "auto"; // auto | atomic | legacy
 
     bool operator==(const DisplayConfig&) const = default;
 };
@@ -103,6 +105,7 @@ struct LogConfig {
 struct MetricsConfig {
     double intervalS = 5.0;
     std::string stateDir = "/var/lib/veinlight";
+    bool recordScans = true; // keep the last skin scan as a capture directory in state_dir
 
     bool operator==(const MetricsConfig&) const = default;
 };

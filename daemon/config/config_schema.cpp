@@ -23,6 +23,7 @@ void bindCamera(SectionSchema& s, CameraConfig& c) {
     s.add("scan_exposure_us", c.scanExposureUs).range(20, 200000).unit("us").doc("scan exposure");
     s.add("scan_gain", c.scanGain).range(1.0, 64.0).doc("scan analogue gain");
     s.add("timeout_ms", c.timeoutMs).range(50, 60000).unit("ms").doc("stall detection");
+    s.add("pixel_format", c.pixelFormat).nonEmpty().doc("libcamera/v4l2 pixel format or auto");
     s.add("replay_dir", c.replayDir).doc("capture directory played by the replay backend");
     s.add("replay_fps", c.replayFps).range(0.1, 240.0).unit("Hz").doc("replay frame rate");
 }
@@ -56,6 +57,7 @@ void bindDisplay(SectionSchema& s, DisplayConfig& c) {
     s.add("card", c.card).nonEmpty().doc("DRM card path or auto");
     s.add("connector", c.connector).nonEmpty().doc("DRM connector name or auto");
     s.add("mode", c.mode).nonEmpty().doc("mode WIDTHxHEIGHT[@HZ] or auto");
+    s.add("kms_api", c.kmsApi).oneOf({"auto", "atomic", "legacy"}).doc("KMS modesetting API");
 }
 
 void bindPipeline(SectionSchema& s, PipelineConfig& c) {
@@ -89,6 +91,7 @@ void bindLog(SectionSchema& s, LogConfig& c) {
 void bindMetrics(SectionSchema& s, MetricsConfig& c) {
     s.add("interval_s", c.intervalS).range(0.2, 3600.0).unit("s").doc("metrics period");
     s.add("state_dir", c.stateDir).nonEmpty().doc("folder of status.json");
+    s.add("record_scans", c.recordScans).doc("keep the last scan as a capture in state_dir");
 }
 
 } // namespace

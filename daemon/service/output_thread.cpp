@@ -11,13 +11,15 @@ constexpr uint32_t kSeqMask = 0xffffff; // the tag's trigger counter has 24 bits
 } // namespace
 
 OutputThread::OutputThread(const OutputDevices& devices, OverlayRing& overlays,
-                           const ScanPlan& plan, PatternTimeline& timeline, ControlState& control,
+                           const ScanPlan& plan, PatternTimeline& timeline,
+                           PatternTimeline& litTimeline, ControlState& control,
                            RuntimeMetrics& metrics, hal::Clock& clock,
                            const OutputSettings& settings)
     : dev_(devices)
     , overlays_(overlays)
     , plan_(plan)
     , timeline_(timeline)
+    , lit_(litTimeline)
     , control_(control)
     , metrics_(metrics)
     , clock_(clock)
@@ -60,11 +62,18 @@ void OutputThread::setLeds(bool on, int64_t now) {
     if (on)
         control_.nirValidFromNs.store(ledsSettledNs_, std::memory_order_relaxed);
     if (dev_.gpio && dev_.ledLine >= 0) {
-        if (auto s = dev_.gpio->set(dev_.ledLine, on); !s)
+        if (auto s = dev_.gpio->set(dev_.ledLine, on); !s) {
             spdlog::error("output: cannot switch the NIR LEDs {}: {}", on ? "on" : "off",
                           s.error().message);
-        else
+        } else {
             spdlog::info("NIR LEDs {}", on ? "on" : "off");
+            const hal::GpioLineTiming t = dev_.gpio->timing(dev_.ledLine);
+            metrics_.ledsOn.store(on, std::memory_order_relaxed);
+            metrics_.ledSwitches.store(t.switches, std::memory_order_relaxed);
+            metrics_.ledLastSwitchNs.store(t.lastChangeNs ? t.lastChangeNs : now,
+                                           std::memory_order_relaxed);
+            metrics_.ledMaxSetNs.store(t.maxSetNs, std::memory_order_relaxed);
+        }
     }
 }
 
@@ -157,6 +166,9 @@ void OutputThread::recordFlip(const Expected<hal::FlipInfo>& flip) {
     metrics_.refreshes.fetch_add(1, std::memory_order_relaxed);
     if (flip) {
         lastVblankNs_ = flip->vblankNs;
+        if (lastFlipLit_)
+            lit_.end(flip->vblankNs); // the lit refresh ended with this flip
+        lastFlipLit_ = false;
         if (!displayOk_)
             spdlog::info("output: {} is back", dev_.display->describe());
         displayOk_ = true;
@@ -208,6 +220,8 @@ void OutputThread::showOverlayOrBlank(Mode mode, int64_t now) {
         auto flip = dev_.display->show(current_.image);
         recordFlip(flip);
         if (flip) {
+            lit_.begin(0, hal::TriggerTag::Kind::None, 0, flip->vblankNs);
+            lastFlipLit_ = true;
             metrics_.overlaysShown.fetch_add(1, std::memory_order_relaxed);
             metrics_.latencyUs.record(static_cast<double>(flip->vblankNs - current_.captureNs) *
                                       1e-3);
