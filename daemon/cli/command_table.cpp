@@ -6,6 +6,7 @@
 
 namespace vl::cli {
 
+int runSegment(int argc, char** argv);
 int runSimulate(int argc, char** argv);
 int runProcess(int argc, char** argv);
 int runCalibrate(int argc, char** argv);
@@ -17,6 +18,7 @@ namespace {
 // In the order a developer meets them: data in, processing, calibration, devices, the running
 // service.
 constexpr std::array kCommands{
+    Command{"segment", "segment the veins of one image: mask, soft map, centrelines", runSegment},
     Command{"simulate", "render a simulated capture directory with ground truth", runSimulate},
     Command{"process", "run the pipeline on a capture directory (skin.ply, ...)", runProcess},
     Command{"calibrate", "calibrate cameras and projector, or check a calibration", runCalibrate},

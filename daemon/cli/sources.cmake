@@ -9,6 +9,7 @@ list(APPEND VL_CLI_SOURCES
     ${CMAKE_CURRENT_LIST_DIR}/list_devices_command.cpp
     ${CMAKE_CURRENT_LIST_DIR}/process_command.cpp
     ${CMAKE_CURRENT_LIST_DIR}/simulate_command.cpp
+    ${CMAKE_CURRENT_LIST_DIR}/segment_command.cpp
     ${CMAKE_CURRENT_LIST_DIR}/status_command.cpp)
 
 # support-bundle and the archive writer it uses.
