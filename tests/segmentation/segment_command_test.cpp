@@ -15,15 +15,6 @@
 #include "tests/segmentation/synthetic_images.h"
 #include "tests/support/test_support.h"
 
-namespace vl::cli {
-// fail() lives in the CLI's main.cpp, not in veinlight_cli; the same one-liner for the tests.
-int fail(std::string_view command, const Error& error) {
-    std::fprintf(stderr, "veinlight %.*s: %s\n", static_cast<int>(command.size()), command.data(),
-                 error.message.c_str());
-    return error.exitStatus();
-}
-} // namespace vl::cli
-
 namespace vl::segmentation {
 namespace {
 

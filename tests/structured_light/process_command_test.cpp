@@ -7,6 +7,8 @@
 #include <string>
 #include <vector>
 
+#include <unistd.h>
+
 #include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
 
@@ -18,14 +20,6 @@
 
 namespace vl::cli {
 int runProcess(int argc, char** argv);
-
-// fail() is defined in daemon/cli/main.cpp, outside the veinlight_cli library; the tests run the
-// command in-process, so they supply the same one-line report.
-int fail(std::string_view command, const Error& error) {
-    std::fprintf(stderr, "veinlight %.*s: %s\n", static_cast<int>(command.size()), command.data(),
-                 error.message.c_str());
-    return error.exitStatus();
-}
 } // namespace vl::cli
 
 namespace vl {
@@ -54,7 +48,9 @@ class ProcessCommand : public testing::Test {
 protected:
     // One small simulated plane capture for the whole suite (rendering dominates the time).
     static void SetUpTestSuite() {
-        source_ = test::scratchDir("process_command_source") / "capture";
+        // Per process: CTest runs each test of the suite as its own process, in parallel.
+        source_ = test::scratchDir("process_command_source_" + std::to_string(::getpid())) /
+                  "capture";
         sim::CaptureSpec spec;
         spec.kind = sim::CaptureKind::Plane;
         spec.seed = 3;
@@ -64,6 +60,10 @@ protected:
         spec.projectorSize = {320, 180};
         const auto s = sim::renderCapture(spec, source_);
         ASSERT_TRUE(s.ok()) << s.error().message;
+    }
+    static void TearDownTestSuite() {
+        std::error_code ec;
+        fs::remove_all(source_.parent_path(), ec);
     }
 
     void SetUp() override {
