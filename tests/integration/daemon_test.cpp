@@ -65,13 +65,16 @@ TEST(Daemon, RunsOnTheSimulatedRigReloadsAndStopsCleanly) {
     ASSERT_TRUE(waitFor([&] { return notify.received("WATCHDOG=1"); }, 3s));
 
     const fs::path log = dir / "log" / "veinlightd.log";
-    ASSERT_TRUE(
-        waitFor([&] { return readFile(log).find("scan 1: skin model") != std::string::npos; }, 60s))
+    // Not necessarily the first scan: on a busy machine a pattern frame can be dropped, and that
+    // scan is then retried (the log says why).
+    const auto logHas = [&](const char* pattern) {
+        return std::regex_search(readFile(log), std::regex(pattern));
+    };
+    ASSERT_TRUE(waitFor([&] { return logHas("scan [0-9]+: skin model"); }, 60s))
         << "no skin scan in the idle window; log:\n" << readFile(log);
 
     // The scan is kept as a capture directory (written at low priority after decoding).
-    ASSERT_TRUE(
-        waitFor([&] { return readFile(log).find("scan 1: recorded") != std::string::npos; }, 60s));
+    ASSERT_TRUE(waitFor([&] { return logHas("scan [0-9]+: recorded"); }, 60s));
 
     // A good reload (a hot key) and a bad one (an unknown section).
     {
