@@ -1,0 +1,160 @@
+// stereo_params.h - every parameter of the 3D vein reconstruction (IAS paper section 3.2), with
+// its default for the device: two 1280x1024 NIR cameras about 100 mm apart, 330-370 mm above
+// the back of a hand. Lengths in the images are in pixels of the input images (or of the
+// rectified pair, whose focal length is the mean of the two cameras'), 3D lengths in mm.
+#pragma once
+
+namespace vl::stereo {
+
+// Where the initial left-right transfer (the paper's SURF homography) comes from.
+enum class PriorSource {
+    // The plane through the rig's convergence point, facing the cameras: calibration only.
+    Plane,
+    // The plane fitted to the scanned skin over the left view, moved `veinDepthMm` below it
+    // (falls back to Plane without a skin model). The scan holds the table too: see
+    // docs/stereo.md for why this loses to the per-point skin prior.
+    SkinPlane,
+    // A quadratic disparity surface fitted to the scanned skin `veinDepthMm` below it: follows
+    // the dome of the hand (falls back to Plane without a skin model).
+    SkinSurface,
+};
+
+// With a skin scan the matcher also gets a per-point prior: the disparity of a point veinDepthMm
+// below the skin along each left point's ray (MatchPrior::disparity), which beats every
+// transfer above where the scan reaches; the transfer serves the other points.
+struct PriorParams {
+    PriorSource source = PriorSource::Plane;
+    // Used when the rig's optical axes do not converge in front of it (parallel cameras), mm.
+    double workingDistanceMm = 350.0;
+    // Veins lie this far below the skin (the middle of the 1-5 mm of hand veins), mm.
+    double veinDepthMm = 2.5;
+    // A left point whose skin is seen at more than this angle from its normal is a silhouette
+    // edge, not a vein under the skin: never matched, degrees.
+    double maxGrazingDeg = 70.0;
+    // Skin nodes sampled per axis over the left view to fit the skin plane / surface.
+    int skinSamples = 24;
+
+    bool operator==(const PriorParams&) const = default;
+};
+
+struct MatchParams {
+    // Round 0 (initial transfer): a candidate whose matching difference degree D (Eq. 4, px)
+    // exceeds this is no match. Covers the hand's relief around a plane (about 2 px per mm).
+    double initialMaxDifferencePx = 45.0;
+    // ... and with the skin scan's per-point prior: the veins' depth range (1-5 mm) about the
+    // assumed depth, and the scan's error, at about 2 px per mm.
+    double skinMaxDifferencePx = 12.0;
+    // Later rounds: D is limited to max(minDifferencePx, differenceSigmas x the robust spread
+    // of the refined transfer's residuals).
+    double minDifferencePx = 6.0;
+    double differenceSigmas = 4.0;
+    // Without a skin prior the initial transfer is swept over +-sweepRangePx of disparity in
+    // steps of sweepStepPx (at most the D limit, so that the steps overlap), px. 0 = no sweep.
+    double sweepRangePx = 240.0;
+    double sweepStepPx = 40.0;
+    // Rounds of (match, refine the transfer from the matched points): 1 + refinements.
+    int refinements = 2;
+    // Directions: a candidate whose vein direction differs from the transferred one by more
+    // than this is no match, degrees (the paper's cosine in the denominator of D).
+    double maxAngleDeg = 35.0;
+    // A point whose vein runs within this angle of its epipolar line is not matched directly:
+    // the crossing of two nearly parallel lines is ill-conditioned (0.1 px across -> 0.6 px
+    // along at 10 degrees). Its disparity is interpolated along the branch instead, degrees.
+    double minEpipolarAngleDeg = 12.0;
+    // Candidates per point kept for the segment-level screening (best D first).
+    int maxCandidates = 6;
+    // Segment-level screening (a Viterbi pass along each left branch): the disparity of a vein
+    // changes slowly along it. Two points whose disparities differ by more than
+    // breakPx + maxDisparitySlope x (their distance along the branch) cannot be one run (0.3 px
+    // per px: a vein 45 degrees steep to the image plane at 350 mm with a 100 mm baseline);
+    // within a run a change costs (delta / smoothPx)^2 per 2 px.
+    double breakPx = 2.5;
+    double maxDisparitySlope = 0.3;
+    double smoothPx = 1.0;
+    // Costs in units of an unmatched point: a candidate costs unmatchedCost x D / (the
+    // round's D limit); starting a run costs runStartCost (so a run must be long to pay for
+    // itself); changing to a right branch that does not meet the previous one costs
+    // branchSwitchCost.
+    double unmatchedCost = 1.0;
+    double runStartCost = 6.0;
+    double branchSwitchCost = 4.0;
+    // Runs shorter than this are dropped: a short coincidence is how false veins start, px.
+    double minRunPx = 24.0;
+    // Unmatched stretches inside a branch are bridged by interpolating the disparity when they
+    // are at most this long and the disparities on both sides agree (breakPx and the slope
+    // above), px.
+    double maxGapPx = 60.0;
+    // A run is extended over the stretch along epipolar lines at its ends (no crossing to
+    // measure there) by at most this, while the right view shows a centreline within supportPx
+    // of where the extended point should be, px.
+    double maxExtendPx = 90.0;
+    double supportPx = 3.0;
+    // With a skin model: a candidate whose point lies outside [minDepthMm, maxDepthMm] below
+    // the skin along the left ray is no match, mm. A vein is under the skin: what lies on it
+    // (creases, hairs, freckles, tendon shading) triangulates onto the skin and is refused.
+    double minDepthMm = 0.5;
+    double maxDepthMm = 9.0;
+    // ... and a run whose median depth is less than this is dropped: the skin of the back of
+    // the hand (epidermis and dermis) is about a millimetre thick and veins run beneath it, mm.
+    double minRunDepthMm = 1.0;
+    // Skin ranges are smoothed along each branch over this half-window before use (veins
+    // follow the hand's shape, not its tendon ridges), px.
+    double skinSmoothPx = 24.0;
+
+    bool operator==(const MatchParams&) const = default;
+};
+
+struct FitParams {
+    // The centreline is divided into segments of about this length; a cubic piece in each,
+    // joined with continuous second derivatives (the paper's piecewise polynomial), mm.
+    double segmentMm = 3.0;
+    // Roughness penalty on the control points (0 = plain least squares).
+    double smoothness = 0.02;
+    // Residuals beyond this many robust sigmas (and at least `minOutlierMm`) are outliers.
+    double outlierSigmas = 3.5;
+    double minOutlierMm = 0.6;
+    int robustIterations = 3;
+    // Output points along each vein, mm.
+    double sampleMm = 0.5;
+    // Radius: smoother (the calibre changes slowly), segments of this length, mm.
+    double radiusSegmentMm = 12.0;
+    // The segmentation's width is measured at half the enhanced profile, which the scattering
+    // blur widens: radius = widthScale * width / 2 (in mm at the vein's distance).
+    double widthScale = 1.0;
+    // Veins shorter than this after fitting are dropped, mm.
+    double minVeinMm = 4.0;
+
+    bool operator==(const FitParams&) const = default;
+};
+
+struct TrackParams {
+    // Pairs followed per frame (evenly spread over the matched points).
+    int maxPairs = 240;
+    // Pyramidal Lucas-Kanade: levels below the finest (the finest is 1/2 of the input).
+    int levels = 3;
+    int windowRadius = 7; // half window, pixels of each level
+    int iterations = 12;
+    double epsilonPx = 0.02;
+    // A pair is kept while both points stay this close to each other's epipolar line, px.
+    double maxEpipolarPx = 1.5;
+    // ... and while the rigid motion of the whole explains it within this, mm.
+    double maxResidualMm = 0.8;
+    // Tracking fails (full match needed) below this share of surviving pairs, or after this
+    // many tracked frames since the last full reconstruction.
+    double minSurvivingShare = 0.4;
+    int minPairs = 24;
+    int maxTrackedFrames = 30;
+
+    bool operator==(const TrackParams&) const = default;
+};
+
+struct StereoParams {
+    PriorParams prior;
+    MatchParams match;
+    FitParams fit;
+    TrackParams track;
+
+    bool operator==(const StereoParams&) const = default;
+};
+
+} // namespace vl::stereo

@@ -1,0 +1,244 @@
+// vein_reconstructor.cpp - see vein_reconstructor.h.
+#include "pipeline/stereo/vein_reconstructor.h"
+
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <string>
+
+#include "pipeline/stereo/transfer_prior.h"
+
+namespace vl::stereo {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double msSince(Clock::time_point t) {
+    return std::chrono::duration<double, std::milli>(Clock::now() - t).count();
+}
+
+std::string sizeText(cv::Size s) {
+    return std::to_string(s.width) + "x" + std::to_string(s.height);
+}
+
+// Exponential running mean; the first value starts it.
+void update(double& mean, double value) {
+    mean = mean > 0 ? 0.8 * mean + 0.2 * value : value;
+}
+
+} // namespace
+
+const char* frameModeName(FrameMode mode) {
+    return mode == FrameMode::Full ? "full" : "tracked";
+}
+
+VeinReconstructor::VeinReconstructor(const geometry::Rig& rig, const StereoParams& params)
+    : params_(params)
+    , geometry_(std::make_unique<StereoGeometry>(rig))
+    , matcher_(*geometry_, params.match)
+    , triangulator_(*geometry_)
+    , fitter_(*geometry_, params.fit)
+    , tracker_(*geometry_, params.track)
+    , prior_(buildPrior(*geometry_, params.prior, nullptr)) {
+    constexpr size_t kMatches = 8192;
+    skinRange_.reserve(kMatches);
+    skinDisparity_.reserve(kMatches);
+    skinFacing_.reserve(kMatches);
+    excluded_.reserve(kMatches);
+    points_.reserve(kMatches);
+    fitted_.reserve(kMatches);
+    valid_.reserve(kMatches);
+    inlier_.reserve(kMatches);
+    veinOf_.reserve(kMatches);
+    seeds_.reserve(kMatches);
+    match_.matches.reserve(kMatches);
+    match_.runs.reserve(1024);
+    last_.samples.reserve(kMatches);
+    last_.veins.reserve(1024);
+}
+
+void VeinReconstructor::setParams(const StereoParams& params) {
+    params_ = params;
+    matcher_.setParams(params.match);
+    fitter_.setParams(params.fit);
+    tracker_.setParams(params.track);
+    prior_ = buildPrior(*geometry_, params.prior, skin_.get());
+}
+
+void VeinReconstructor::setSkin(std::shared_ptr<const structured_light::SkinModel> skin) {
+    skin_ = skin && !skin->empty() ? std::move(skin) : nullptr;
+    prior_ = buildPrior(*geometry_, params_.prior, skin_.get());
+}
+
+FrameMode VeinReconstructor::plan(double budgetMs) const {
+    if (!haveLast_ || !tracker_.active())
+        return FrameMode::Full;
+    if (tracker_.framesSinceStart() >= params_.track.maxTrackedFrames)
+        return FrameMode::Full;
+    return fullMs_ <= budgetMs ? FrameMode::Full : FrameMode::Tracked;
+}
+
+void VeinReconstructor::computeDepths(VeinSet& veins, bool useSkin) const {
+    veins.hasDepth = useSkin;
+    if (!useSkin)
+        return;
+    for (VeinSample& s : veins.samples) {
+        const auto above = skin_->skinAbove(cv::Vec3d(s.position));
+        s.depthMm =
+            above ? static_cast<float>(above->distance) : std::numeric_limits<float>::quiet_NaN();
+    }
+}
+
+Status VeinReconstructor::reconstruct(const StereoFrame& frame, VeinFrame& out) {
+    out.veins.clear();
+    out.report = {};
+    out.report.mode = FrameMode::Full;
+    out.report.timing.segmentationMs = frame.segmentationMs;
+    if (!frame.left || !frame.right)
+        return Error::badInput("stereo frame: both centreline graphs are needed");
+    const geometry::Rig& rig = geometry_->rig();
+    if (frame.left->imageSize != rig.left.size)
+        return Error::badInput("left centreline graph is for " + sizeText(frame.left->imageSize) +
+                               " images, the left camera is " + sizeText(rig.left.size));
+    if (frame.right->imageSize != rig.right.size)
+        return Error::badInput("right centreline graph is for " + sizeText(frame.right->imageSize) +
+                               " images, the right camera is " + sizeText(rig.right.size));
+    const auto t0 = Clock::now();
+
+    // --- matching -------------------------------------------------------------------------
+    auto t = Clock::now();
+    const auto& lp = frame.left->points;
+    skinRange_.clear();
+    skinDisparity_.clear();
+    skinFacing_.clear();
+    excluded_.clear();
+    const bool useSkin = skin_ != nullptr && frame.skinMatchesHand;
+    if (useSkin) {
+        // Per left point: the skin along its ray (depth gate, bridging), the disparity of a
+        // vein veinDepthMm below it (the prior), and whether the skin is seen edge-on there.
+        const double cosGrazing = std::cos(params_.prior.maxGrazingDeg * 3.14159265358979 / 180);
+        const double fb = geometry_->focal() * geometry_->baseline();
+        constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
+        for (const auto& p : lp) {
+            const auto s = skin_->atPixel({p.position.x, p.position.y});
+            if (!s) {
+                skinRange_.push_back(kNaN);
+                skinDisparity_.push_back(kNaN);
+                skinFacing_.push_back(1.f);
+                excluded_.push_back(0);
+                continue;
+            }
+            const double range = cv::norm(s->point);
+            const double facing = std::abs(s->point.dot(s->normal)) / std::max(1e-9, range);
+            const cv::Vec3d vein = s->point - params_.prior.veinDepthMm * s->normal;
+            skinRange_.push_back(static_cast<float>(range));
+            skinDisparity_.push_back(static_cast<float>(fb / geometry_->rectifiedDepth(vein)));
+            skinFacing_.push_back(static_cast<float>(facing));
+            excluded_.push_back(facing < cosGrazing ? 1 : 0);
+        }
+    }
+    MatchPrior prior;
+    prior.transfer = prior_;
+    prior.disparity = skinDisparity_;
+    prior.skinRange = skinRange_;
+    prior.skinFacing = skinFacing_;
+    prior.excluded = excluded_;
+    if (auto s = matcher_.match(*frame.left, *frame.right, prior, match_); !s)
+        return s;
+    out.report.match = match_.stats;
+    out.report.timing.matchingMs = msSince(t);
+
+    // --- triangulation --------------------------------------------------------------------
+    t = Clock::now();
+    const size_t n = match_.matches.size();
+    points_.resize(n);
+    fitted_.resize(n);
+    valid_.resize(n);
+    inlier_.resize(n);
+    veinOf_.assign(n, -1);
+    const auto& lnorm = matcher_.leftNormalized();
+    for (size_t i = 0; i < n; ++i) {
+        const PointMatch& m = match_.matches[i];
+        const cv::Point2d rn = geometry_->unrectify(Side::Right, m.rightRect);
+        const Triangulation tr = triangulator_.triangulate(lnorm[static_cast<size_t>(m.leftPoint)],
+                                                           rn, m.leftPixel, m.rightPixel);
+        points_[i] = tr.point;
+        valid_[i] = tr.valid ? 1 : 0;
+    }
+    out.report.timing.triangulationMs = msSince(t);
+
+    // --- fitting --------------------------------------------------------------------------
+    t = Clock::now();
+    for (const MatchRun& run : match_.runs) {
+        const size_t a = run.first, c = run.count;
+        const std::span<const PointMatch> ms(match_.matches.data() + a, c);
+        const size_t before = out.veins.veins.size();
+        if (!fitter_.fit(ms, std::span<const cv::Vec3d>(points_.data() + a, c),
+                         std::span<const uint8_t>(valid_.data() + a, c), out.veins,
+                         std::span<cv::Vec3d>(fitted_.data() + a, c),
+                         std::span<uint8_t>(inlier_.data() + a, c))) {
+            std::fill(inlier_.begin() + static_cast<long>(a),
+                      inlier_.begin() + static_cast<long>(a + c), 0);
+            continue;
+        }
+        VeinCurve& v = out.veins.veins.back();
+        v.leftBranch = run.leftBranch;
+        v.rightBranch = run.rightBranch;
+        for (size_t i = a; i < a + c; ++i)
+            if (inlier_[i]) {
+                veinOf_[i] = static_cast<int32_t>(before);
+                out.report.pairs += match_.matches[i].measured ? 1 : 0;
+            }
+    }
+    out.report.timing.fittingMs = msSince(t);
+
+    // --- depth below the skin -------------------------------------------------------------
+    t = Clock::now();
+    computeDepths(out.veins, useSkin);
+    out.report.timing.depthMs = msSince(t);
+
+    // --- tracking seeds -------------------------------------------------------------------
+    seeds_.clear();
+    for (size_t i = 0; i < n; ++i)
+        if (inlier_[i] && match_.matches[i].measured)
+            seeds_.push_back(
+                {match_.matches[i].leftPixel, match_.matches[i].rightPixel, fitted_[i]});
+    if (frame.leftImage && frame.rightImage && !frame.leftImage->empty() &&
+        !frame.rightImage->empty()) {
+        t = Clock::now();
+        tracker_.start(*frame.leftImage, *frame.rightImage, seeds_);
+        out.report.timing.trackingMs = msSince(t);
+    } else {
+        tracker_.stop();
+    }
+    last_ = out.veins; // vector assignment keeps last_'s capacity
+    haveLast_ = true;
+    update(fullMs_, frame.segmentationMs + msSince(t0));
+    return {};
+}
+
+Status VeinReconstructor::track(const cv::Mat& left, const cv::Mat& right, VeinFrame& out) {
+    out.veins.clear();
+    out.report = {};
+    out.report.mode = FrameMode::Tracked;
+    if (!haveLast_ || !tracker_.active())
+        return Error::failed("no reconstruction to track");
+    geometry::RigidTransform motion;
+    const Status s = tracker_.track(left, right, motion, out.report.track);
+    out.report.timing.trackingMs = out.report.track.ms;
+    out.report.trackedFrames = tracker_.framesSinceStart();
+    update(trackMs_, out.report.track.ms);
+    if (!s)
+        return s;
+    out.veins = last_;
+    const cv::Matx33f R(motion.R);
+    const cv::Vec3f tv(motion.t);
+    for (VeinSample& v : out.veins.samples) {
+        v.position = R * v.position + tv;
+        v.tangent = R * v.tangent;
+    }
+    return {};
+}
+
+} // namespace vl::stereo

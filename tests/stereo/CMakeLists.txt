@@ -1,0 +1,14 @@
+# Stereo: 3D veins (matching, triangulation, fitting), projection, tracking, `veinlight process`.
+# Scoring against the simulator's ground truth (tests and the stereo_eval tool).
+add_library(veinlight_stereo_eval STATIC stereo_metrics.cpp truth_graphs.cpp synthetic_hand.cpp)
+veinlight_target(veinlight_stereo_eval)
+target_link_libraries(veinlight_stereo_eval PUBLIC veinlight_hal veinlight_test_support)
+
+add_executable(stereo_eval stereo_eval.cpp)
+veinlight_target(stereo_eval)
+target_link_libraries(stereo_eval PRIVATE veinlight_stereo_eval)
+
+# The stages on exact geometry and simulated hands without rendering (fast).
+veinlight_add_gtest(stereo_test
+    SOURCES stereo_test.cpp
+    LIBS veinlight_stereo_eval)

@@ -1,0 +1,470 @@
+// stereo_eval.cpp - the 3D vein reconstruction on a simulated capture, scored against its ground
+// truth: the tool behind the figures of the tests and the issue notes, and for tuning.
+//
+//   stereo_eval CAPTURE [--frame N] [--prior plane|skinplane|skinsurface] [--skin scan|truth|none]
+//                       [--priors] [--dump DIR] [--repeat K]
+//   --priors compares the initial transfers (calibrated planes, skin, ORB/AKAZE/SIFT on the fused
+//   vein feature images) on the true correspondences; --dump writes debug images.
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "hal/io/capture_dir.h"
+#include "hal/io/ply_file.h"
+#include "hal/sim/ground_truth.h"
+#include "pipeline/render/vein_projection.h"
+#include "pipeline/segmentation/segmenter.h"
+#include "pipeline/stereo/feature_homography.h"
+#include "pipeline/stereo/transfer_prior.h"
+#include "pipeline/stereo/triangulator.h"
+#include "pipeline/stereo/vein_reconstructor.h"
+#include "pipeline/structured_light/skin_scanner.h"
+#include "tests/stereo/stereo_metrics.h"
+#include "tests/stereo/truth_graphs.h"
+
+namespace fs = std::filesystem;
+using namespace vl;
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double msSince(Clock::time_point t) {
+    return std::chrono::duration<double, std::milli>(Clock::now() - t).count();
+}
+
+int usage() {
+    std::fprintf(stderr, "usage: stereo_eval CAPTURE [--frame N] [--prior plane|skinplane|"
+                         "skinsurface] [--skin scan|truth|none] [--priors] [--dump DIR] "
+                         "[--repeat K]\n");
+    return 2;
+}
+
+// Transfer error of a prior on the true correspondences (rectified px).
+struct PriorScore {
+    double median = 0, p95 = 0;
+    double correct = 0; // share of truly matched left points whose best candidate is correct
+};
+
+PriorScore scorePrior(const stereo::StereoGeometry& g, const stereo::TransferModel& m,
+                      const stereo_test::TruthIndex& truth, const sim::ViewCentrelines& left,
+                      const sim::ViewCentrelines& right) {
+    std::vector<double> e;
+    for (size_t v = 0; v < truth.veins().size(); ++v)
+        for (size_t k = 0; k < truth.veins()[v].points.size(); ++k) {
+            if (!truth.visibleInBoth(static_cast<int>(v), static_cast<int>(k)))
+                continue;
+            const cv::Point2d a = g.rectify(stereo::Side::Left, *left[v][k]);
+            const cv::Point2d b = g.rectify(stereo::Side::Right, *right[v][k]);
+            e.push_back(cv::norm(m.map(a) - b));
+        }
+    PriorScore s;
+    s.median = stereo_test::quantile(e, 0.5);
+    s.p95 = stereo_test::quantile(e, 0.95);
+    return s;
+}
+
+cv::Mat overlay(const cv::Mat& image, const segmentation::CenterlineGraph& g,
+                const sim::ViewCentrelines& truth) {
+    cv::Mat out;
+    cv::cvtColor(image, out, cv::COLOR_GRAY2BGR);
+    for (const auto& v : truth)
+        for (const auto& p : v)
+            if (p)
+                cv::circle(out, cv::Point(static_cast<int>(p->x), static_cast<int>(p->y)), 1,
+                           cv::Scalar(0, 255, 255), -1);
+    for (const auto& b : g.branches) {
+        const auto pts = g.pointsOf(b);
+        for (size_t i = 1; i < pts.size(); ++i)
+            cv::line(out, pts[i - 1].position, pts[i].position, cv::Scalar(0, 0, 255), 1);
+    }
+    return out;
+}
+
+} // namespace
+
+int main(int argc, char** argv) {
+    if (argc < 2)
+        return usage();
+    const fs::path captureDir = argv[1];
+    int frame = -1;
+    std::string prior = "skinplane", skinMode = "scan", dump;
+    bool priors = false;
+    int repeat = 1;
+    double oracleNoise = -1;    // >= 0: graphs from the ground truth with this noise (px)
+    std::vector<int> hideRight; // oracle: true veins left out of the right view
+    stereo::StereoParams params;
+    // --set name=value for the parameters tuned most.
+    const auto setParam = [&](const std::string& kv) {
+        const size_t eq = kv.find('=');
+        if (eq == std::string::npos)
+            return false;
+        const std::string k = kv.substr(0, eq);
+        const double v = std::atof(kv.substr(eq + 1).c_str());
+        auto& m = params.match;
+        auto& f = params.fit;
+        if (k == "segmentMm")
+            f.segmentMm = v;
+        else if (k == "smoothness")
+            f.smoothness = v;
+        else if (k == "radiusSegmentMm")
+            f.radiusSegmentMm = v;
+        else if (k == "widthScale")
+            f.widthScale = v;
+        else if (k == "minOutlierMm")
+            f.minOutlierMm = v;
+        else if (k == "minEpipolarAngleDeg")
+            m.minEpipolarAngleDeg = v;
+        else if (k == "maxAngleDeg")
+            m.maxAngleDeg = v;
+        else if (k == "minDepthMm")
+            m.minDepthMm = v;
+        else if (k == "maxDepthMm")
+            m.maxDepthMm = v;
+        else if (k == "minRunDepthMm")
+            m.minRunDepthMm = v;
+        else if (k == "skinSmoothPx")
+            m.skinSmoothPx = v;
+        else if (k == "minRunPx")
+            m.minRunPx = v;
+        else if (k == "runStartCost")
+            m.runStartCost = v;
+        else if (k == "breakPx")
+            m.breakPx = v;
+        else if (k == "smoothPx")
+            m.smoothPx = v;
+        else if (k == "maxExtendPx")
+            m.maxExtendPx = v;
+        else if (k == "maxGapPx")
+            m.maxGapPx = v;
+        else if (k == "veinDepthMm")
+            params.prior.veinDepthMm = v;
+        else if (k == "maxGrazingDeg")
+            params.prior.maxGrazingDeg = v;
+        else
+            return false;
+        return true;
+    };
+    for (int i = 2; i < argc; ++i) {
+        const std::string a = argv[i];
+        const auto next = [&]() -> std::string { return i + 1 < argc ? argv[++i] : ""; };
+        if (a == "--frame")
+            frame = std::atoi(next().c_str());
+        else if (a == "--prior")
+            prior = next();
+        else if (a == "--skin")
+            skinMode = next();
+        else if (a == "--priors")
+            priors = true;
+        else if (a == "--dump")
+            dump = next();
+        else if (a == "--set") {
+            if (!setParam(next()))
+                return usage();
+        } else if (a == "--hide-right")
+            hideRight.push_back(std::atoi(next().c_str()));
+        else if (a == "--oracle")
+            oracleNoise = std::atof(next().c_str());
+        else if (a == "--repeat")
+            repeat = std::max(1, std::atoi(next().c_str()));
+        else
+            return usage();
+    }
+    auto capture = io::openCapture(captureDir);
+    if (!capture) {
+        std::fprintf(stderr, "%s\n", capture.error().message.c_str());
+        return 2;
+    }
+    auto rig = capture->calib.rig("calib.yaml");
+    if (!rig) {
+        std::fprintf(stderr, "%s\n", rig.error().message.c_str());
+        return 2;
+    }
+    if (frame < 0)
+        frame = capture->nirFrames.front();
+    auto gt = sim::GroundTruth::load(captureDir);
+    if (!gt) {
+        std::fprintf(stderr, "%s\n", gt.error().message.c_str());
+        return 2;
+    }
+    const int gtFrame =
+        static_cast<int>(std::find(capture->nirFrames.begin(), capture->nirFrames.end(), frame) -
+                         capture->nirFrames.begin());
+    auto lv = gt->view(io::View::Left, gtFrame), rv = gt->view(io::View::Right, gtFrame);
+    if (!lv || !rv) {
+        std::fprintf(stderr, "ground truth views missing\n");
+        return 2;
+    }
+    const stereo_test::TruthIndex truth(gt->veins(gtFrame), lv->centrelines, rv->centrelines);
+
+    auto left = io::loadNir(*capture, io::View::Left, frame);
+    auto right = io::loadNir(*capture, io::View::Right, frame);
+    if (!left || !right)
+        return 2;
+
+    // Skin.
+    std::shared_ptr<const structured_light::SkinModel> skin;
+    if (skinMode == "scan" && capture->gray) {
+        const auto t = Clock::now();
+        structured_light::SkinScanner scanner(*rig, *capture->gray, {});
+        auto l = io::loadGray(*capture, io::View::Left);
+        auto r = io::loadGray(*capture, io::View::Right);
+        if (l && r) {
+            auto m = scanner.scan(*l, *r);
+            if (m)
+                skin = *m;
+            else
+                std::fprintf(stderr, "skin scan: %s\n", m.error().message.c_str());
+        }
+        std::printf("skin scan: %.0f ms, %d nodes\n", msSince(t), skin ? skin->validNodes() : 0);
+    } else if (skinMode == "truth") {
+        std::vector<cv::Point3f> pts;
+        auto ply = io::readPly(captureDir / "gt" / "skin.ply");
+        if (ply) {
+            // The true skin is sampled every 0.5 mm (about 3 px): one point per node suffices.
+            structured_light::SkinModelParams sp;
+            sp.minPointsPerNode = 1;
+            sp.gridStepPx = 6;
+            skin = std::make_shared<structured_light::SkinModel>(
+                structured_light::SkinModel::build(*ply, rig->left, sp));
+        }
+    }
+
+    // Segmentation.
+    segmentation::Segmenter segL, segR;
+    segmentation::SegmentationResult resL, resR;
+    double segMs = 0;
+    for (int k = 0; k < repeat; ++k) {
+        const auto t = Clock::now();
+        if (!segL.run(*left, cv::Mat(), resL) || !segR.run(*right, cv::Mat(), resR)) {
+            std::fprintf(stderr, "segmentation failed\n");
+            return 1;
+        }
+        segMs = msSince(t);
+    }
+    if (oracleNoise >= 0) {
+        stereo_test::OracleNoise nz;
+        nz.positionPx = oracleNoise;
+        nz.widthFraction = 0.05 * (oracleNoise > 0);
+        const auto veins = gt->veins(gtFrame);
+        resL.graph = stereo_test::graphFromTruth(veins, lv->centrelines, rig->left, {}, nz);
+        nz.seed = 2;
+        resR.graph = stereo_test::graphFromTruth(veins, rv->centrelines, rig->right,
+                                                 rig->leftToRight, nz, hideRight);
+        std::printf("oracle graphs (noise %.2f px)\n", oracleNoise);
+    }
+    std::printf("segmentation: %.1f ms (both views), %zu + %zu points, %zu + %zu branches\n", segMs,
+                resL.graph.points.size(), resR.graph.points.size(), resL.graph.branches.size(),
+                resR.graph.branches.size());
+    const auto sf = stereo_test::evaluateSegmentation(truth, lv->centrelines, rv->centrelines,
+                                                      resL.graph, resR.graph);
+    std::printf("segmentation vs truth: found (2 px) left %.3f right %.3f both %.3f; median "
+                "%.2f / %.2f px; precision %.3f / %.3f\n",
+                sf.foundLeft, sf.foundRight, sf.foundBoth, sf.medianLeftPx, sf.medianRightPx,
+                sf.precisionLeft, sf.precisionRight);
+
+    if (prior == "plane")
+        params.prior.source = stereo::PriorSource::Plane;
+    else if (prior == "skinsurface")
+        params.prior.source = stereo::PriorSource::SkinSurface;
+    stereo::VeinReconstructor recon(*rig, params);
+    recon.setSkin(skin);
+    stereo::VeinFrame out;
+    for (int k = 0; k < repeat; ++k) {
+        stereo::StereoFrame f{&resL.graph, &resR.graph, &*left, &*right, segMs};
+        if (auto s = recon.reconstruct(f, out); !s) {
+            std::fprintf(stderr, "reconstruct: %s\n", s.error().message.c_str());
+            return 1;
+        }
+    }
+    const auto& ms = out.report.match;
+    const auto& tm = out.report.timing;
+    std::printf("matching: %d/%d left points with candidates (%d along epipolar lines), %d "
+                "measured + %d interpolated, %d runs (%d short, %d conflicting, %d shallow "
+                "dropped), residual %.2f px, D limit %.1f px\n",
+                ms.candidatePoints, ms.leftPoints, ms.parallelPoints, ms.measured, ms.interpolated,
+                ms.runs, ms.shortRuns, ms.conflictRuns, ms.shallowRuns, ms.residualSigmaPx,
+                ms.maxDifferencePx);
+    std::printf("timing: matching %.2f ms, triangulation %.2f, fitting %.2f, depth %.2f, "
+                "tracker start %.2f\n",
+                tm.matchingMs, tm.triangulationMs, tm.fittingMs, tm.depthMs, tm.trackingMs);
+    std::printf("veins: %zu, %zu samples, %.0f mm\n", out.veins.veins.size(),
+                out.veins.samples.size(), out.veins.totalLengthMm());
+    for (size_t v = 0; v < out.veins.veins.size(); ++v) {
+        std::vector<double> d, depth;
+        for (const auto& s : out.veins.samplesOf(out.veins.veins[v])) {
+            d.push_back(truth.nearest(cv::Vec3d(s.position)).distance);
+            if (s.depthMm == s.depthMm)
+                depth.push_back(s.depthMm);
+        }
+        std::printf("  vein %zu: left branch %d, %.1f mm, to truth median %.2f max %.2f mm, depth "
+                    "%.2f mm\n",
+                    v, out.veins.veins[v].leftBranch, out.veins.veins[v].lengthMm,
+                    stereo_test::quantile(d, 0.5), stereo_test::quantile(d, 1.0),
+                    stereo_test::quantile(depth, 0.5));
+    }
+    const auto af = stereo_test::evaluate(truth, out.veins, &recon);
+    std::printf("accuracy: median %.3f mm, p95 %.3f mm, within 1 mm %.4f; completeness %.3f "
+                "(visible in both: %d points; any view %.3f)\n",
+                af.medianMm, af.p95Mm, af.within1mm, af.completeness, af.visibleBoth,
+                af.completenessAny);
+    std::printf("radius: median error %.3f mm (bias %+.3f); depth: median error %.3f mm (bias "
+                "%+.3f, %d samples)\n",
+                af.radiusMedianErrMm, af.radiusBiasMm, af.depthMedianErrMm, af.depthBiasMm,
+                af.depthSamples);
+    std::printf("reprojection: %d matched points, within 1 px %.4f, within 2 px %.4f, median "
+                "%.3f px\n",
+                af.reprojected, af.reprojWithin1px, af.reprojWithin2px, af.reprojMedianPx);
+    cv::Mat projector;
+    if (auto vp = render::VeinProjector::create(*rig)) {
+        const auto ps = vp->draw(out.veins, projector);
+        const auto pf = stereo_test::evaluateProjector(*gt, truth, projector);
+        std::printf("projector: %d px drawn in %.2f ms, within 1 px of the footprint %.4f; true "
+                    "centreline drawn within 2 px %.4f (%d)\n",
+                    ps.pixels, ps.ms, pf.drawnWithin1px, pf.centreDrawnWithin2px, pf.centrePixels);
+    }
+
+    if (priors) {
+        const auto& g = recon.geometry();
+        std::printf("\nprior                  transfer error median / p95 (rect px)   ms\n");
+        const auto report = [&](const char* name, const stereo::TransferModel& m, double took) {
+            const auto s = scorePrior(g, m, truth, lv->centrelines, rv->centrelines);
+            std::printf("%-22s %8.2f / %8.2f                   %8.2f\n", name, s.median, s.p95,
+                        took);
+        };
+        stereo::PriorParams pp;
+        auto t = Clock::now();
+        const auto plane = stereo::planePrior(g, pp);
+        report("plane (calibration)", plane, msSince(t));
+        if (skin) {
+            t = Clock::now();
+            auto sp = stereo::skinPrior(g, *skin, pp, 1);
+            const double a = msSince(t);
+            if (sp)
+                report("skin plane", *sp, a);
+            t = Clock::now();
+            auto ss = stereo::skinPrior(g, *skin, pp, 2);
+            const double b = msSince(t);
+            if (ss)
+                report("skin quadratic", *ss, b);
+        }
+        report("refined (matches)", recon.matches().transfer, 0);
+        if (skin) {
+            // The per-point skin prior on the true correspondences.
+            std::vector<double> e;
+            const double fb = g.focal() * g.baseline();
+            for (size_t v = 0; v < truth.veins().size(); ++v)
+                for (size_t k = 0; k < truth.veins()[v].points.size(); ++k) {
+                    if (!truth.visibleInBoth(static_cast<int>(v), static_cast<int>(k)))
+                        continue;
+                    const auto sp = skin->atPixel(*lv->centrelines[v][k]);
+                    if (!sp)
+                        continue;
+                    const cv::Vec3d vein = sp->point - pp.veinDepthMm * sp->normal;
+                    const cv::Point2d a = g.rectify(stereo::Side::Left, *lv->centrelines[v][k]);
+                    const cv::Point2d b = g.rectify(stereo::Side::Right, *rv->centrelines[v][k]);
+                    e.push_back(std::abs(fb / g.rectifiedDepth(vein) - (a.x - b.x)));
+                }
+            std::printf("%-22s %8.2f / %8.2f   (%zu points)\n", "skin per point",
+                        stereo_test::quantile(e, 0.5), stereo_test::quantile(e, 0.95), e.size());
+        }
+        // Feature homographies on the fused vein feature image (working resolution).
+        const auto fused = [&](const segmentation::Segmenter& s, stereo::FeatureImage& fi) {
+            stereo::fuseVeinFeatures(s.features().similarity, s.iuwtImage(), fi.image);
+            const int f = s.params().downsample;
+            fi.scale = f;
+            fi.offset = {s.workRoi().x * f + 0.5 * (f - 1), s.workRoi().y * f + 0.5 * (f - 1)};
+        };
+        stereo::FeatureImage fl, fr;
+        fused(segL, fl);
+        fused(segR, fr);
+        if (!dump.empty()) {
+            fs::create_directories(dump);
+            cv::imwrite((fs::path(dump) / "fused_left.png").string(), fl.image);
+            cv::imwrite((fs::path(dump) / "fused_right.png").string(), fr.image);
+        }
+        for (const auto kind :
+             {stereo::FeatureKind::Orb, stereo::FeatureKind::Akaze, stereo::FeatureKind::Sift}) {
+            auto h = stereo::estimateFeatureHomography(g, kind, fl, fr);
+            char name[64];
+            if (!h) {
+                std::printf("%-22s failed: %s\n", stereo::featureKindName(kind),
+                            h.error().message.c_str());
+                continue;
+            }
+            std::snprintf(name, sizeof name, "%s (%d/%d kp, %d in)", stereo::featureKindName(kind),
+                          h->leftKeypoints, h->rightKeypoints, h->inliers);
+            report(name, h->transfer, h->ms);
+            // And full resolution NIR images.
+            stereo::FeatureImage nl{*left, 1.0, {0, 0}}, nr{*right, 1.0, {0, 0}};
+            auto hn = stereo::estimateFeatureHomography(g, kind, nl, nr);
+            if (hn) {
+                std::snprintf(name, sizeof name, "%s NIR (%d in)", stereo::featureKindName(kind),
+                              hn->inliers);
+                report(name, hn->transfer, hn->ms);
+            } else {
+                std::printf("%s NIR failed: %s\n", stereo::featureKindName(kind),
+                            hn.error().message.c_str());
+            }
+        }
+    }
+
+    if (!dump.empty()) {
+        fs::create_directories(dump);
+        cv::imwrite((fs::path(dump) / "left.png").string(),
+                    overlay(*left, resL.graph, lv->centrelines));
+        cv::imwrite((fs::path(dump) / "right.png").string(),
+                    overlay(*right, resR.graph, rv->centrelines));
+        if (!projector.empty()) {
+            cv::Mat vis = projector.clone();
+            const cv::Mat& foot = gt->projectorVeinMask();
+            for (int y = 0; y < vis.rows; ++y)
+                for (int x = 0; x < vis.cols; ++x)
+                    if (foot.at<uint8_t>(y, x) && vis.at<cv::Vec3b>(y, x) == cv::Vec3b(0, 0, 0))
+                        vis.at<cv::Vec3b>(y, x) = cv::Vec3b(90, 0, 90);
+            cv::imwrite((fs::path(dump) / "projector.png").string(), vis);
+        }
+        // Matches: left view with each measured match coloured by its reprojection error.
+        cv::Mat m;
+        cv::cvtColor(*left, m, cv::COLOR_GRAY2BGR);
+        const auto& mm = recon.matches().matches;
+        for (size_t i = 0; i < mm.size(); ++i) {
+            const bool in = recon.inliers()[i];
+            const cv::Scalar c =
+                !in ? cv::Scalar(0, 0, 255)
+                    : (mm[i].measured ? cv::Scalar(0, 255, 0) : cv::Scalar(255, 128, 0));
+            cv::circle(m, mm[i].leftPixel, 2, c, -1);
+        }
+        cv::imwrite((fs::path(dump) / "matches.png").string(), m);
+        // Errors: true visible centreline green where reconstructed within 1 mm, red where
+        // missed; reconstructed samples blue (< 0.5 mm), yellow (< 1 mm), magenta (beyond).
+        cv::Mat e;
+        cv::cvtColor(*left, e, cv::COLOR_GRAY2BGR);
+        const stereo::Triangulator tri(recon.geometry());
+        for (size_t v = 0; v < truth.veins().size(); ++v)
+            for (size_t k = 0; k < truth.veins()[v].points.size(); ++k) {
+                if (!truth.visibleInBoth(static_cast<int>(v), static_cast<int>(k)))
+                    continue;
+                bool hit = false;
+                for (const auto& s : out.veins.samples)
+                    hit = hit || cv::norm(cv::Vec3d(s.position) - truth.veins()[v].points[k]) <= 1;
+                cv::circle(e, *lv->centrelines[v][k], 3,
+                           hit ? cv::Scalar(0, 200, 0) : cv::Scalar(0, 0, 255), -1);
+            }
+        for (const auto& s : out.veins.samples) {
+            const double d = truth.nearest(cv::Vec3d(s.position)).distance;
+            const cv::Scalar c = d < 0.5
+                                     ? cv::Scalar(255, 0, 0)
+                                     : (d < 1 ? cv::Scalar(0, 255, 255) : cv::Scalar(255, 0, 255));
+            cv::circle(e, tri.project(stereo::Side::Left, cv::Vec3d(s.position)), 1, c, -1);
+        }
+        cv::imwrite((fs::path(dump) / "errors.png").string(), e);
+    }
+    return 0;
+}

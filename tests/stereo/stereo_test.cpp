@@ -1,0 +1,281 @@
+// Unit tests of the stereo stages on exact geometry: rectification, transfer models,
+// triangulation, the spline, and the whole matcher on simulated hands whose true centrelines
+// are projected into both views (no rendering: tests/stereo/synthetic_hand.h). Fast.
+#include <algorithm>
+#include <cmath>
+#include <random>
+
+#include <gtest/gtest.h>
+#include <opencv2/calib3d.hpp>
+
+#include "pipeline/stereo/smoothing_spline.h"
+#include "pipeline/stereo/stereo_geometry.h"
+#include "pipeline/stereo/transfer_model.h"
+#include "pipeline/stereo/transfer_prior.h"
+#include "pipeline/stereo/triangulator.h"
+#include "pipeline/stereo/vein_reconstructor.h"
+#include "tests/stereo/stereo_metrics.h"
+#include "tests/stereo/synthetic_hand.h"
+#include "tests/stereo/truth_graphs.h"
+
+namespace vl::stereo {
+namespace {
+
+// A rig like the device's: 100 mm baseline, converging 350 mm away, with lens distortion.
+geometry::Rig testRig() {
+    geometry::Rig rig;
+    rig.left.K = cv::Matx33d(2300, 0, 645, 0, 2302, 508, 0, 0, 1);
+    rig.left.dist = {-0.12, 0.1, 4e-4, -3e-4, 0.02};
+    rig.left.size = {1280, 1024};
+    rig.right.K = cv::Matx33d(2310, 0, 632, 0, 2309, 515, 0, 0, 1);
+    rig.right.dist = {-0.1, 0.08, -2e-4, 3e-4, -0.01};
+    rig.right.size = {1280, 1024};
+    const double angle = std::atan2(100.0, 350.0); // toe-in: the axes meet 350 mm away
+    cv::Matx33d R;
+    cv::Rodrigues(cv::Vec3d(0.004, angle, 0.003), R);
+    rig.leftToRight.R = R;
+    rig.leftToRight.t = -(R * cv::Vec3d(100, 1.5, -2));
+    return rig;
+}
+
+TEST(StereoGeometry, UndistortionInvertsTheLensModel) {
+    const geometry::Rig rig = testRig();
+    for (double x = -0.3; x <= 0.3; x += 0.05)
+        for (double y = -0.25; y <= 0.25; y += 0.05) {
+            const cv::Point2d px = rig.left.project({x, y, 1.0});
+            const cv::Point2d n = undistortPixel(rig.left, px);
+            EXPECT_NEAR(n.x, x, 1e-10);
+            EXPECT_NEAR(n.y, y, 1e-10);
+        }
+}
+
+TEST(StereoGeometry, CorrespondingPointsShareTheirRectifiedRow) {
+    const geometry::Rig rig = testRig();
+    const StereoGeometry g(rig);
+    EXPECT_NEAR(g.baseline(), cv::norm(cv::Vec3d(100, 1.5, -2)), 1e-9);
+    EXPECT_NEAR(g.convergencePoint()[2], 350, 25);
+    std::mt19937 rng(3);
+    std::uniform_real_distribution<double> u(-40, 40), z(300, 400);
+    for (int i = 0; i < 200; ++i) {
+        const cv::Vec3d X(u(rng), u(rng), z(rng));
+        const cv::Point2d l = rig.left.project(X);
+        const cv::Point2d r = rig.right.project(rig.leftToRight.apply(X));
+        const cv::Point2d rl = g.rectify(Side::Left, l), rr = g.rectify(Side::Right, r);
+        EXPECT_NEAR(rl.y, rr.y, 1e-6);
+        const cv::Vec3d back = g.pointFromDisparity(rl, rl.x - rr.x);
+        EXPECT_LT(cv::norm(back - X), 1e-6);
+        EXPECT_LT(cv::norm(g.rectifiedToPixel(Side::Right, rr) - r), 1e-6);
+        cv::Point2d pr;
+        ASSERT_TRUE(g.projectRectified(Side::Right, X, pr));
+        EXPECT_LT(cv::norm(pr - rr), 1e-6);
+    }
+}
+
+TEST(TransferModel, APlaneIsAnAffineDisparity) {
+    const geometry::Rig rig = testRig();
+    const StereoGeometry g(rig);
+    const cv::Vec3d n = cv::normalize(cv::Vec3d(0.2, -0.1, 1.0));
+    const double c = 340;
+    const TransferModel m = TransferModel::plane(n, c, g.focal(), g.baseline());
+    ASSERT_TRUE(m.valid());
+    for (double x = -200; x <= 200; x += 50)
+        for (double y = -150; y <= 150; y += 50) {
+            // The rectified-frame point of the plane seen at (x, y).
+            const cv::Vec3d ray(x / g.focal(), y / g.focal(), 1.0);
+            const double t = c / n.dot(ray);
+            const double d = g.focal() * g.baseline() / (t * ray[2]);
+            EXPECT_NEAR(m.disparityAt({x, y}), d, 1e-6);
+        }
+}
+
+TEST(TransferModel, RobustFitIgnoresOutliers) {
+    std::vector<cv::Point2d> p;
+    std::vector<double> d;
+    std::mt19937 rng(5);
+    std::uniform_real_distribution<double> u(-500, 500);
+    std::normal_distribution<double> noise(0, 0.3);
+    for (int i = 0; i < 400; ++i) {
+        const cv::Point2d q(u(rng), u(rng));
+        p.push_back(q);
+        const double x = q.x / TransferModel::kScale, y = q.y / TransferModel::kScale;
+        double v = 650 + 20 * x - 8 * y + 15 * x * x + 4 * x * y - 6 * y * y + noise(rng);
+        if (i % 5 == 0)
+            v += 40; // another vein's crossing
+        d.push_back(v);
+    }
+    std::vector<double> w(p.size());
+    double sigma = 0;
+    const TransferModel m = fitDisparitySurface(p, d, 2, 4, w, &sigma);
+    ASSERT_TRUE(m.valid());
+    EXPECT_NEAR(m.coefficients()[0], 650, 0.2);
+    EXPECT_NEAR(m.coefficients()[1], 20, 0.5);
+    EXPECT_NEAR(m.coefficients()[3], 15, 1.0);
+    EXPECT_LT(sigma, 0.5);
+}
+
+TEST(Triangulator, RecoversPointsAndRefinesTheLinearEstimate) {
+    const geometry::Rig rig = testRig();
+    const StereoGeometry g(rig);
+    const Triangulator tri(g);
+    std::mt19937 rng(7);
+    std::uniform_real_distribution<double> u(-40, 40), z(300, 400);
+    std::normal_distribution<double> noise(0, 0.3);
+    double linearErr = 0, refinedErr = 0;
+    for (int i = 0; i < 200; ++i) {
+        const cv::Vec3d X(u(rng), u(rng), z(rng));
+        const cv::Point2d l = rig.left.project(X);
+        const cv::Point2d r = rig.right.project(rig.leftToRight.apply(X));
+        const Triangulation exact =
+            tri.triangulate(g.normalize(Side::Left, l), g.normalize(Side::Right, r), l, r);
+        ASSERT_TRUE(exact.valid);
+        EXPECT_LT(cv::norm(exact.point - X), 1e-6);
+        // With noise, the refinement minimises the pixel error the DLT only approximates.
+        const cv::Point2d ln(l.x + noise(rng), l.y + noise(rng)),
+            rn(r.x + noise(rng), r.y + noise(rng));
+        const cv::Vec3d lin = tri.linear(g.normalize(Side::Left, ln), g.normalize(Side::Right, rn));
+        const Triangulation t =
+            tri.triangulate(g.normalize(Side::Left, ln), g.normalize(Side::Right, rn), ln, rn);
+        const auto pixelErr = [&](const cv::Vec3d& P) {
+            return cv::norm(tri.project(Side::Left, P) - ln) +
+                   cv::norm(tri.project(Side::Right, P) - rn);
+        };
+        linearErr += pixelErr(lin);
+        refinedErr += pixelErr(t.point);
+    }
+    EXPECT_LE(refinedErr, linearErr + 1e-9);
+}
+
+TEST(SmoothingSpline, ReproducesACubicAndSmoothsNoise) {
+    std::vector<double> t, v, w;
+    for (int i = 0; i <= 100; ++i) {
+        const double x = i * 0.1;
+        t.push_back(x);
+        v.push_back(0.5 * x * x * x - 2 * x * x + x + 3);
+        w.push_back(1.0);
+    }
+    SmoothingSpline s;
+    ASSERT_TRUE(s.fit(t, v, 1, w, 0, 10, 5, 0.0));
+    for (double x = 0; x <= 10; x += 0.37) {
+        double y = 0, dy = 0;
+        s.evaluate(x, &y, &dy);
+        EXPECT_NEAR(y, 0.5 * x * x * x - 2 * x * x + x + 3, 1e-4);
+        EXPECT_NEAR(dy, 1.5 * x * x - 4 * x + 1, 1e-3);
+    }
+    // Gaps are bridged smoothly: no data between 4 and 6.
+    std::vector<double> t2, v2, w2;
+    for (size_t i = 0; i < t.size(); ++i)
+        if (t[i] < 4 || t[i] > 6) {
+            t2.push_back(t[i]);
+            v2.push_back(2 * t[i]);
+            w2.push_back(1);
+        }
+    ASSERT_TRUE(s.fit(t2, v2, 1, w2, 0, 10, 10, 0.01));
+    double y = 0;
+    s.evaluate(5, &y);
+    EXPECT_NEAR(y, 10, 1e-3);
+}
+
+// The whole reconstruction on a simulated hand's true centrelines.
+class OracleHand : public testing::TestWithParam<int> {};
+
+TEST_P(OracleHand, ReconstructsEveryVeinSeenByBothViews) {
+    const stereo_test::SyntheticHand hand = stereo_test::makeSyntheticHand(GetParam());
+    stereo_test::OracleNoise noise;
+    noise.positionPx = 0.15;
+    noise.seed = static_cast<uint64_t>(GetParam());
+    const auto left = stereo_test::graphFromTruth(hand.veins, hand.left, hand.rig.left, {}, noise);
+    noise.seed += 100;
+    const auto right = stereo_test::graphFromTruth(hand.veins, hand.right, hand.rig.right,
+                                                   hand.rig.leftToRight, noise);
+    ASSERT_FALSE(left.branches.empty());
+    VeinReconstructor recon(hand.rig);
+    recon.setSkin(hand.skin);
+    VeinFrame out;
+    ASSERT_TRUE(recon.reconstruct({&left, &right}, out).ok());
+    const stereo_test::TruthIndex truth(hand.veins, hand.left, hand.right);
+    const auto f = stereo_test::evaluate(truth, out.veins, &recon);
+    EXPECT_LT(f.medianMm, 0.3);
+    EXPECT_LT(f.p95Mm, 1.0);
+    EXPECT_GT(f.within1mm, 0.95);
+    EXPECT_GT(f.completeness, 0.8);
+    EXPECT_LT(f.radiusMedianErrMm, 0.1);
+    EXPECT_LT(f.depthMedianErrMm, 0.4);
+    EXPECT_GT(f.reprojWithin1px, 0.95);
+    EXPECT_TRUE(out.veins.hasDepth);
+}
+
+TEST_P(OracleHand, AVeinSeenInOneViewOnlyIsNotReconstructed) {
+    const stereo_test::SyntheticHand hand = stereo_test::makeSyntheticHand(GetParam());
+    // The longest vein is left out of the right view.
+    size_t longest = 0;
+    for (size_t v = 1; v < hand.veins.size(); ++v)
+        if (hand.veins[v].points.size() > hand.veins[longest].points.size())
+            longest = v;
+    const int hidden = hand.veins[longest].id;
+    const auto left = stereo_test::graphFromTruth(hand.veins, hand.left, hand.rig.left, {});
+    const auto right = stereo_test::graphFromTruth(hand.veins, hand.right, hand.rig.right,
+                                                   hand.rig.leftToRight, {}, {hidden});
+    for (const bool withSkin : {true, false}) {
+        VeinReconstructor recon(hand.rig);
+        recon.setSkin(withSkin ? hand.skin : nullptr);
+        VeinFrame out;
+        ASSERT_TRUE(recon.reconstruct({&left, &right}, out).ok());
+        // Nothing within 1 mm of the hidden vein unless it is as near another, visible one.
+        std::vector<sim::TrueVein> others, only;
+        for (const auto& v : hand.veins)
+            (v.id == hidden ? only : others).push_back(v);
+        const stereo_test::TruthIndex truthOthers(others, {}, {});
+        const stereo_test::TruthIndex truthHidden(only, {}, {});
+        int onHidden = 0, total = 0, nearTruth = 0;
+        const stereo_test::TruthIndex all(hand.veins, hand.left, hand.right);
+        for (const auto& s : out.veins.samples) {
+            ++total;
+            const double dh = truthHidden.nearest(cv::Vec3d(s.position)).distance;
+            const double dothers = truthOthers.nearest(cv::Vec3d(s.position)).distance;
+            onHidden += dh < 1.0 && dothers > 2.0;
+            nearTruth += all.nearest(cv::Vec3d(s.position)).distance <= 1.0;
+        }
+        EXPECT_LE(onHidden, total / 50) << "skin " << withSkin << ": " << onHidden << " of "
+                                        << total << " samples on the vein the right view lacks";
+        // With the skin, what the issue asks. Without it (no scan yet) long stretches along the
+        // epipolar lines are bridged by a linear disparity instead of following the skin, and
+        // branch ends meeting another vein drift: 94-97 % on these hands.
+        EXPECT_GE(nearTruth, total * (withSkin ? 98 : 93) / 100) << "skin " << withSkin;
+    }
+}
+
+INSTANTIATE_TEST_SUITE_P(Seeds, OracleHand, testing::Values(1, 2, 3));
+
+TEST(VeinReconstructor, RefusesGraphsOfAnotherImageSize) {
+    const geometry::Rig rig = testRig();
+    VeinReconstructor recon(rig);
+    segmentation::CenterlineGraph l, r;
+    l.imageSize = {640, 512};
+    r.imageSize = rig.right.size;
+    VeinFrame out;
+    const Status s = recon.reconstruct({&l, &r}, out);
+    ASSERT_FALSE(s.ok());
+    EXPECT_EQ(s.error().kind, ErrorKind::BadInput);
+    EXPECT_NE(s.error().message.find("640x512"), std::string::npos) << s.error().message;
+    EXPECT_FALSE(recon.reconstruct({&l, nullptr}, out).ok());
+    // Empty graphs of the right size: no veins, no error.
+    l.imageSize = rig.left.size;
+    ASSERT_TRUE(recon.reconstruct({&l, &r}, out).ok());
+    EXPECT_TRUE(out.veins.veins.empty());
+    // Nothing to track from.
+    EXPECT_EQ(recon.plan(1.0), FrameMode::Full);
+}
+
+TEST(TransferPrior, PlaneThroughTheConvergencePoint) {
+    const geometry::Rig rig = testRig();
+    const StereoGeometry g(rig);
+    const TransferModel m = planePrior(g, {});
+    const cv::Vec3d c = g.convergencePoint();
+    cv::Point2d rl, rr;
+    ASSERT_TRUE(g.projectRectified(Side::Left, c, rl));
+    ASSERT_TRUE(g.projectRectified(Side::Right, c, rr));
+    EXPECT_NEAR(m.disparityAt(rl), rl.x - rr.x, 1e-6);
+}
+
+} // namespace
+} // namespace vl::stereo
