@@ -5,6 +5,7 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <unistd.h>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -18,14 +19,6 @@
 
 namespace vl::cli {
 int runProcess(int argc, char** argv);
-
-// fail() is defined in daemon/cli/main.cpp, outside the veinlight_cli library; the tests run the
-// command in-process, so they supply the same one-line report.
-int fail(std::string_view command, const Error& error) {
-    std::fprintf(stderr, "veinlight %.*s: %s\n", static_cast<int>(command.size()), command.data(),
-                 error.message.c_str());
-    return error.exitStatus();
-}
 } // namespace vl::cli
 
 namespace vl {
@@ -54,7 +47,9 @@ class ProcessCommand : public testing::Test {
 protected:
     // One small simulated plane capture for the whole suite (rendering dominates the time).
     static void SetUpTestSuite() {
-        source_ = test::scratchDir("process_command_source") / "capture";
+        // One source per process: ctest runs each test in its own process, in parallel.
+        source_ =
+            test::scratchDir("process_command_source_" + std::to_string(::getpid())) / "capture";
         sim::CaptureSpec spec;
         spec.kind = sim::CaptureKind::Plane;
         spec.seed = 3;
@@ -64,6 +59,11 @@ protected:
         spec.projectorSize = {320, 180};
         const auto s = sim::renderCapture(spec, source_);
         ASSERT_TRUE(s.ok()) << s.error().message;
+    }
+
+    static void TearDownTestSuite() {
+        std::error_code ec;
+        fs::remove_all(source_.parent_path(), ec);
     }
 
     void SetUp() override {
