@@ -12,3 +12,9 @@ target_link_libraries(stereo_eval PRIVATE veinlight_stereo_eval)
 veinlight_add_gtest(stereo_test
     SOURCES stereo_test.cpp
     LIBS veinlight_stereo_eval)
+
+# `veinlight process` in-process on small simulated captures (outputs, --frame/--all, bad input).
+veinlight_add_gtest(stereo_process_test
+    SOURCES process_test.cpp
+    LIBS veinlight_cli
+    LABELS integration)
