@@ -198,6 +198,17 @@ TEST_F(ProcessVeins, ImageWhoseSizeDisagreesWithCalib) {
     EXPECT_TRUE(nothingWritten());
 }
 
+TEST_F(ProcessVeins, BadGrayImageWritesNoVeinsEither) {
+    // Found after the NIR pair was loaded: still one line, and no OUT at all.
+    const fs::path bad = capture_ / "gray" / "right_row_00_neg.png";
+    ASSERT_TRUE(cv::imwrite(bad.string(), cv::Mat(100, 120, CV_8UC1, cv::Scalar(7))));
+    const CliRun r = process({capture_.string(), "--out", out_.string()});
+    EXPECT_EQ(r.status, 2);
+    EXPECT_NE(r.err.find("right_row_00_neg.png"), std::string::npos) << r.err;
+    EXPECT_EQ(lines(r.err), 1) << r.err;
+    EXPECT_TRUE(nothingWritten());
+}
+
 TEST_F(ProcessVeins, OneViewMissing) {
     fs::remove(capture_ / "nir" / "left_0000.png");
     const CliRun r = process({capture_.string(), "--out", out_.string()});
