@@ -102,7 +102,11 @@ TEST(FreeRunning, ProjectorStaysDarkDuringEveryExposureAndScansStillWork) {
     rt.start();
     for (int i = 0; i < 120 && rt.metrics().scansAcquired.load() == 0; ++i)
         std::this_thread::sleep_for(50ms);
+    // Back in NIR, overlays between the exposures. How soon depends on how late the threads run
+    // (a CTest neighbour on the same two cores): wait for them rather than a fixed time.
     std::this_thread::sleep_for(800ms);
+    for (int i = 0; i < 100 && rt.metrics().overlaysShown.load() <= 5u; ++i)
+        std::this_thread::sleep_for(50ms);
     rt.stop();
 
     EXPECT_GT(rt.metrics().overlaysShown.load(), 5u) << "the overlay still gets refreshes";
