@@ -13,13 +13,13 @@ namespace {
 
 using namespace std::chrono_literals;
 
-// Exposes every `period` from a fixed phase, regardless of triggers.
+// Exposes every `period` from `firstNs` on, regardless of triggers.
 class FreeCamera final : public hal::Camera {
 public:
-    FreeCamera(cv::Size size, hal::Clock& clock, int64_t phaseNs, int64_t periodNs)
+    FreeCamera(cv::Size size, hal::Clock& clock, int64_t firstNs, int64_t periodNs)
         : size_(size)
         , clock_(clock)
-        , next_(clock.nowNs() + phaseNs)
+        , next_(firstNs)
         , period_(periodNs) {
         image_.create(size, CV_8UC1);
         for (int y = 0; y < size.height; ++y)
@@ -86,9 +86,14 @@ TEST(FreeRunning, ProjectorStaysDarkDuringEveryExposureAndScansStillWork) {
     c.schedule.stillMs = 600;
     const cv::Size cam(320, 256), proj(160, 90);
     service::Backends b;
-    auto l = std::make_unique<FreeCamera>(cam, clock, 3'000'000, 33'333'333);
-    auto r = std::make_unique<FreeCamera>(cam, clock, 3'500'000, 33'333'333);
+    // The cameras' phase is fixed against the display's vblanks (its pacer starts at its
+    // creation): exposures at +3.0 and +3.5 ms of every other refresh, so the refresh between
+    // is free for the overlay. (A phase taken from the clock after building the cameras made
+    // the free refresh depend on how long their construction took: none under ASan.)
     auto d = std::make_unique<RecordingDisplay>(clock, proj, 60.0);
+    const int64_t vblank0 = clock.nowNs();
+    auto l = std::make_unique<FreeCamera>(cam, clock, vblank0 + 3'000'000, 33'333'333);
+    auto r = std::make_unique<FreeCamera>(cam, clock, vblank0 + 3'500'000, 33'333'333);
     FreeCamera* left = l.get();
     RecordingDisplay* display = d.get();
     b.left = std::move(l);
