@@ -27,7 +27,8 @@ using namespace vl::segmentation;
 
 const cv::Mat& frame() {
     static const cv::Mat image = [] {
-        const fs::path dir = fs::temp_directory_path() / ("veinlight-seg-bench-" + std::to_string(::getpid()));
+        const fs::path dir =
+            fs::temp_directory_path() / ("veinlight-seg-bench-" + std::to_string(::getpid()));
         vl::sim::CaptureSpec spec;
         spec.seed = 1;
         spec.writeGray = false;
@@ -71,8 +72,12 @@ void runSegment(benchmark::State& state, SegmentationParams params, Segmentation
     state.counters["branches"] = static_cast<double>(r.graph.branches.size());
 }
 
-void BM_Segment_realtime(benchmark::State& state) { runSegment(state, {}, {true, false}); }
-void BM_Segment_graph_only(benchmark::State& state) { runSegment(state, {}, {false, false}); }
+void BM_Segment_realtime(benchmark::State& state) {
+    runSegment(state, {}, {true, false});
+}
+void BM_Segment_graph_only(benchmark::State& state) {
+    runSegment(state, {}, {false, false});
+}
 void BM_Segment_full(benchmark::State& state) {
     SegmentationParams p;
     p.downsample = 1;

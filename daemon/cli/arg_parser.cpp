@@ -23,7 +23,9 @@ const std::vector<std::string>& ParsedArgs::all(const std::string& name) const {
     return it == values_.end() ? empty : it->second;
 }
 
-bool ParsedArgs::has(const std::string& name) const { return values_.count(name) != 0; }
+bool ParsedArgs::has(const std::string& name) const {
+    return values_.count(name) != 0;
+}
 
 Expected<int> ParsedArgs::getInt(const std::string& name, int fallback, int lo, int hi) const {
     auto v = get(name);
@@ -54,7 +56,8 @@ Expected<double> ParsedArgs::getDouble(const std::string& name, double fallback,
 }
 
 ArgParser::ArgParser(std::string usage, std::string description)
-    : usage_(std::move(usage)), description_(std::move(description)) {}
+    : usage_(std::move(usage))
+    , description_(std::move(description)) {}
 
 ArgParser& ArgParser::option(std::string name, std::string help) {
     specs_.push_back({std::move(name), std::move(help), true, false});
@@ -140,8 +143,8 @@ std::string ArgParser::help() const {
              p.help + "\n";
     for (const auto& s : specs_) {
         const std::string left = "--" + s.name + (s.takesValue ? " VALUE" : "");
-        h += "  " + left + std::string(left.size() < 22 ? 22 - left.size() : 1, ' ') + s.help +
-             "\n";
+        h +=
+            "  " + left + std::string(left.size() < 22 ? 22 - left.size() : 1, ' ') + s.help + "\n";
     }
     return h;
 }

@@ -11,9 +11,10 @@
 namespace vl::cli {
 
 int runStatus(int argc, char** argv) {
-    ArgParser parser("veinlight status [--state-dir DIR] [--json]",
-                     "Prints the mode, frame rates, latencies and faults of the running veinlightd,\n"
-                     "from the status file it rewrites every metrics period.");
+    ArgParser parser(
+        "veinlight status [--state-dir DIR] [--json]",
+        "Prints the mode, frame rates, latencies and faults of the running veinlightd,\n"
+        "from the status file it rewrites every metrics period.");
     parser.option("state-dir", "the daemon's state directory (default /var/lib/veinlight)")
         .flag("json", "print the raw status JSON");
     auto args = parser.parse(argc, argv);

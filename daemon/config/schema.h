@@ -39,7 +39,9 @@ class KeyBuilder;
 
 class SectionSchema {
 public:
-    SectionSchema(std::string name, std::string doc) : name_(std::move(name)), doc_(std::move(doc)) {}
+    SectionSchema(std::string name, std::string doc)
+        : name_(std::move(name))
+        , doc_(std::move(doc)) {}
 
     [[nodiscard]] const std::string& name() const { return name_; }
     [[nodiscard]] const std::string& doc() const { return doc_; }
@@ -76,7 +78,9 @@ private:
 template <class T>
 class KeyBuilder {
 public:
-    KeyBuilder(KeySchema& key, T& field) : key_(key), field_(field) {}
+    KeyBuilder(KeySchema& key, T& field)
+        : key_(key)
+        , field_(field) {}
     KeyBuilder& doc(std::string text) {
         key_.doc = std::move(text);
         return *this;

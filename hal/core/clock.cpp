@@ -1,9 +1,8 @@
 // clock.cpp
 #include "hal/core/clock.h"
 
-#include <time.h>
-
 #include <cerrno>
+#include <time.h>
 
 namespace vl::hal {
 

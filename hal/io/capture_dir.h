@@ -16,7 +16,9 @@
 namespace vl::io {
 
 enum class View { Left, Right };
-[[nodiscard]] inline const char* viewName(View v) { return v == View::Left ? "left" : "right"; }
+[[nodiscard]] inline const char* viewName(View v) {
+    return v == View::Left ? "left" : "right";
+}
 
 // gray/patterns.yaml: reads and checks every node against the spec's formulas.
 Expected<structured_light::GrayCodeLayout> readPatternsFile(const std::filesystem::path& path);
@@ -40,7 +42,8 @@ struct Capture {
     std::vector<View> grayViews;                          // views with a complete gray set
 
     [[nodiscard]] std::filesystem::path nirPath(View v, int frame) const;
-    [[nodiscard]] std::filesystem::path grayPath(View v, const structured_light::PatternId& id) const;
+    [[nodiscard]] std::filesystem::path grayPath(View v,
+                                                 const structured_light::PatternId& id) const;
     [[nodiscard]] bool hasGrayView(View v) const;
 };
 

@@ -12,7 +12,8 @@ namespace vl::sim {
 class ProjectorTap final : public hal::Display {
 public:
     ProjectorTap(std::unique_ptr<hal::Display> inner, std::shared_ptr<LightTimeline> light)
-        : inner_(std::move(inner)), light_(std::move(light)) {}
+        : inner_(std::move(inner))
+        , light_(std::move(light)) {}
 
     [[nodiscard]] std::string describe() const override { return inner_->describe(); }
     [[nodiscard]] cv::Size size() const override { return inner_->size(); }

@@ -5,7 +5,9 @@ namespace vl::sim {
 
 SimGpio::SimGpio(std::vector<hal::GpioLineSpec> lines, hal::Clock& clock,
                  std::shared_ptr<LightTimeline> light)
-    : lines_(std::move(lines)), clock_(clock), light_(std::move(light)) {
+    : lines_(std::move(lines))
+    , clock_(clock)
+    , light_(std::move(light)) {
     for (size_t i = 0; i < lines_.size(); ++i)
         if (lines_[i].role == "nir_leds")
             ledLine_ = static_cast<int>(i);

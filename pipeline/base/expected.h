@@ -36,8 +36,10 @@ struct Error {
 template <class T>
 class [[nodiscard]] Expected {
 public:
-    Expected(T value) : v_(std::move(value)) {} // NOLINT(google-explicit-constructor)
-    Expected(Error error) : v_(std::move(error)) {} // NOLINT(google-explicit-constructor)
+    Expected(T value)
+        : v_(std::move(value)) {} // NOLINT(google-explicit-constructor)
+    Expected(Error error)
+        : v_(std::move(error)) {} // NOLINT(google-explicit-constructor)
 
     [[nodiscard]] bool ok() const { return v_.index() == 0; }
     explicit operator bool() const { return ok(); }
@@ -60,7 +62,9 @@ template <>
 class [[nodiscard]] Expected<void> {
 public:
     Expected() = default;
-    Expected(Error error) : error_(std::move(error)), ok_(false) {} // NOLINT
+    Expected(Error error)
+        : error_(std::move(error))
+        , ok_(false) {} // NOLINT
 
     [[nodiscard]] bool ok() const { return ok_; }
     explicit operator bool() const { return ok_; }

@@ -9,7 +9,9 @@
 namespace vl::geometry {
 
 namespace {
-double coeff(const std::vector<double>& d, size_t i) { return i < d.size() ? d[i] : 0.0; }
+double coeff(const std::vector<double>& d, size_t i) {
+    return i < d.size() ? d[i] : 0.0;
+}
 } // namespace
 
 bool CameraModel::isValid() const {
@@ -30,10 +32,10 @@ cv::Point2d CameraModel::distortNormalized(cv::Point2d xy) const {
     }
     const double x = xy.x, y = xy.y;
     const double r2 = x * x + y * y, r4 = r2 * r2, r6 = r4 * r2;
-    const double k1 = coeff(dist, 0), k2 = coeff(dist, 1), p1 = coeff(dist, 2),
-                 p2 = coeff(dist, 3), k3 = coeff(dist, 4), k4 = coeff(dist, 5),
-                 k5 = coeff(dist, 6), k6 = coeff(dist, 7), s1 = coeff(dist, 8),
-                 s2 = coeff(dist, 9), s3 = coeff(dist, 10), s4 = coeff(dist, 11);
+    const double k1 = coeff(dist, 0), k2 = coeff(dist, 1), p1 = coeff(dist, 2), p2 = coeff(dist, 3),
+                 k3 = coeff(dist, 4), k4 = coeff(dist, 5), k5 = coeff(dist, 6), k6 = coeff(dist, 7),
+                 s1 = coeff(dist, 8), s2 = coeff(dist, 9), s3 = coeff(dist, 10),
+                 s4 = coeff(dist, 11);
     const double radial = (1 + k1 * r2 + k2 * r4 + k3 * r6) / (1 + k4 * r2 + k5 * r4 + k6 * r6);
     const double xd = x * radial + 2 * p1 * x * y + p2 * (r2 + 2 * x * x) + s1 * r2 + s2 * r4;
     const double yd = y * radial + p1 * (r2 + 2 * y * y) + 2 * p2 * x * y + s3 * r2 + s4 * r4;
@@ -47,9 +49,9 @@ cv::Point2d CameraModel::project(const cv::Vec3d& p) const {
 
 cv::Point2d CameraModel::undistort(cv::Point2d pixel) const {
     std::vector<cv::Point2d> in{pixel}, out;
-    cv::undistortPoints(in, out, K, dist, cv::noArray(), cv::noArray(),
-                        cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 50,
-                                         1e-12));
+    cv::undistortPoints(
+        in, out, K, dist, cv::noArray(), cv::noArray(),
+        cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 50, 1e-12));
     return out[0];
 }
 
@@ -61,9 +63,9 @@ void CameraModel::undistort(std::span<const cv::Point2f> pixels,
     const cv::Mat in(static_cast<int>(pixels.size()), 1, CV_32FC2,
                      const_cast<cv::Point2f*>(pixels.data())); // NOLINT: read-only view
     cv::Mat out(static_cast<int>(normalized.size()), 1, CV_32FC2, normalized.data());
-    cv::undistortPoints(in, out, K, dist, cv::noArray(), cv::noArray(),
-                        cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 30,
-                                         1e-9));
+    cv::undistortPoints(
+        in, out, K, dist, cv::noArray(), cv::noArray(),
+        cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 30, 1e-9));
 }
 
 cv::Vec3d CameraModel::ray(cv::Point2d pixel) const {

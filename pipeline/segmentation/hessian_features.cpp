@@ -179,8 +179,10 @@ void HessianAnalyzer::analyze(const cv::Mat1f& src, const cv::Mat1b& mask, const
                 for (int k = 1; k <= along; ++k)
                     for (int sgn = -1; sgn <= 1; sgn += 2) {
                         const float t = static_cast<float>(sgn * k);
-                        const int xx = static_cast<int>(std::lround(static_cast<float>(x) + t * ux[x]));
-                        const int yy = static_cast<int>(std::lround(static_cast<float>(y) + t * uy[x]));
+                        const int xx =
+                            static_cast<int>(std::lround(static_cast<float>(x) + t * ux[x]));
+                        const int yy =
+                            static_cast<int>(std::lround(static_cast<float>(y) + t * uy[x]));
                         if (xx < 0 || yy < 0 || xx >= w || yy >= h)
                             continue;
                         sum += std::max(0.f, out.ratio(yy, xx));

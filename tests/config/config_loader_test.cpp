@@ -1,7 +1,5 @@
 // The strict config: errors with file:line:column and the key; overrides; shipped files valid
 // and fully documented.
-#include "daemon/config/config_loader.h"
-
 #include <fstream>
 #include <regex>
 #include <set>
@@ -9,6 +7,7 @@
 
 #include <gtest/gtest.h>
 
+#include "daemon/config/config_loader.h"
 #include "daemon/config/config_schema.h"
 #include "tests/support/test_support.h"
 
@@ -94,8 +93,7 @@ TEST(ShippedConfigs, DefaultConfigDocumentsEveryKey) {
         std::smatch m;
         if (std::regex_search(lines[i], m, sectionRe))
             section = m[1];
-        else if (std::regex_search(lines[i], m, keyRe) && i > 0 &&
-                 lines[i - 1].rfind("#", 0) == 0)
+        else if (std::regex_search(lines[i], m, keyRe) && i > 0 && lines[i - 1].rfind("#", 0) == 0)
             documented.insert(section + "." + std::string(m[1]));
     }
     Config c;

@@ -1,11 +1,10 @@
 // veinlightd on the simulated rig: READY, projector frames with an overlay, a skin scan in an
 // idle window, LEDs following the modes, metrics in the log, a good and a bad reload, SIGTERM
 // handled within 2 s with exit status 0.
-#include <signal.h>
-
 #include <filesystem>
 #include <fstream>
 #include <regex>
+#include <signal.h>
 #include <thread>
 
 #include <gtest/gtest.h>
@@ -34,8 +33,8 @@ bool waitFor(const std::function<bool()>& cond, std::chrono::milliseconds timeou
 
 int countMatches(const std::string& text, const std::string& re) {
     const std::regex r(re);
-    return static_cast<int>(std::distance(std::sregex_iterator(text.begin(), text.end(), r),
-                                          std::sregex_iterator()));
+    return static_cast<int>(
+        std::distance(std::sregex_iterator(text.begin(), text.end(), r), std::sregex_iterator()));
 }
 
 TEST(Daemon, RunsOnTheSimulatedRigReloadsAndStopsCleanly) {
@@ -45,23 +44,19 @@ TEST(Daemon, RunsOnTheSimulatedRigReloadsAndStopsCleanly) {
     NotifySocket notify(dir / "notify.sock");
 
     const std::vector<std::string> argv = {
-        (binaryDir() / "daemon" / "veinlightd").string(),
-        "--config", config.string(),
-        "--set", "display.dir=" + (dir / "frames").string(),
-        "--set", "log.dir=" + (dir / "log").string(),
-        "--set", "metrics.state_dir=" + (dir / "state").string(),
-        "--set", "metrics.interval_s=1",
+        (binaryDir() / "daemon" / "veinlightd").string(), "--config", config.string(), "--set",
+        "display.dir=" + (dir / "frames").string(), "--set", "log.dir=" + (dir / "log").string(),
+        "--set", "metrics.state_dir=" + (dir / "state").string(), "--set", "metrics.interval_s=1",
         "--set", "schedule.still_ms=800",
         // This test checks behaviour, not speed (the benchmarks and the metrics measure that):
         // generous limits keep it meaningful on a slow or busy machine.
-        "--set", "schedule.scan_timeout_ms=30000",
-        "--set", "display.max_overlay_age_ms=1500",
+        "--set", "schedule.scan_timeout_ms=30000", "--set", "display.max_overlay_age_ms=1500",
         "--set", "sim.still_s=60"};
     ChildProcess d(argv, dir,
                    {{"NOTIFY_SOCKET", notify.path().string()}, {"WATCHDOG_USEC", "2000000"}});
 
-    ASSERT_TRUE(waitFor([&] { return notify.received("READY=1"); }, 30s))
-        << "no READY=1; stderr:\n" << d.stderrText();
+    ASSERT_TRUE(waitFor([&] { return notify.received("READY=1"); }, 30s)) << "no READY=1; stderr:\n"
+                                                                          << d.stderrText();
     ASSERT_TRUE(waitFor([&] { return notify.received("WATCHDOG=1"); }, 3s));
 
     const fs::path log = dir / "log" / "veinlightd.log";
@@ -71,7 +66,8 @@ TEST(Daemon, RunsOnTheSimulatedRigReloadsAndStopsCleanly) {
         return std::regex_search(readFile(log), std::regex(pattern));
     };
     ASSERT_TRUE(waitFor([&] { return logHas("scan [0-9]+: skin model"); }, 60s))
-        << "no skin scan in the idle window; log:\n" << readFile(log);
+        << "no skin scan in the idle window; log:\n"
+        << readFile(log);
 
     // The scan is kept as a capture directory (written at low priority after decoding).
     ASSERT_TRUE(waitFor([&] { return logHas("scan [0-9]+: recorded"); }, 60s));
@@ -79,21 +75,19 @@ TEST(Daemon, RunsOnTheSimulatedRigReloadsAndStopsCleanly) {
     // A good reload (a hot key) and a bad one (an unknown section).
     {
         std::string text = readFile(sourceDir() / "config" / "demo.toml");
-        text = std::regex_replace(text, std::regex("\\[pipeline\\]"),
-                                  "[pipeline]\nbudget_ms = 30.0");
+        text =
+            std::regex_replace(text, std::regex("\\[pipeline\\]"), "[pipeline]\nbudget_ms = 30.0");
         std::ofstream(config, std::ios::trunc) << text;
     }
     d.signal(SIGHUP);
-    ASSERT_TRUE(waitFor([&] { return readFile(log).find("reload: applied") != std::string::npos; },
-                        5s))
+    ASSERT_TRUE(
+        waitFor([&] { return readFile(log).find("reload: applied") != std::string::npos; }, 5s))
         << readFile(log);
     EXPECT_TRUE(notify.received("RELOADING=1"));
-    {
-        std::ofstream(config, std::ios::app) << "\n[bogus]\nkey = 1\n";
-    }
+    { std::ofstream(config, std::ios::app) << "\n[bogus]\nkey = 1\n"; }
     d.signal(SIGHUP);
-    ASSERT_TRUE(waitFor([&] { return readFile(log).find("reload rejected") != std::string::npos; },
-                        5s));
+    ASSERT_TRUE(
+        waitFor([&] { return readFile(log).find("reload rejected") != std::string::npos; }, 5s));
     EXPECT_NE(readFile(log).find("bogus"), std::string::npos) << "the error names the section";
     std::this_thread::sleep_for(1500ms);
     ASSERT_TRUE(d.running()) << "a bad reload must not stop the service";
@@ -149,9 +143,8 @@ TEST(Daemon, CheckConfigReportsLineAndExitsNonZero) {
     const fs::path dir = scratchDir("daemon_check");
     const fs::path bad = dir / "bad.toml";
     std::ofstream(bad) << "[display]\nbackend = \"png\"\n\n[nonsense]\nx = 1\n";
-    auto r = runProcess({(binaryDir() / "daemon" / "veinlightd").string(), "--check-config",
-                         bad.string()},
-                        dir);
+    auto r = runProcess(
+        {(binaryDir() / "daemon" / "veinlightd").string(), "--check-config", bad.string()}, dir);
     EXPECT_EQ(r.status, 2);
     EXPECT_NE(r.err.find("bad.toml:4:"), std::string::npos) << r.err;
     EXPECT_NE(r.err.find("nonsense"), std::string::npos) << r.err;
@@ -171,8 +164,8 @@ TEST(Daemon, UnitFilePassesSystemdAnalyzeVerify) {
     unit = std::regex_replace(unit, std::regex("/usr/bin/veinlightd"),
                               (binaryDir() / "daemon" / "veinlightd").string());
     std::ofstream(dir / "veinlight.service") << unit;
-    auto r = runProcess({"/usr/bin/systemd-analyze", "verify", (dir / "veinlight.service").string()},
-                        dir);
+    auto r = runProcess(
+        {"/usr/bin/systemd-analyze", "verify", (dir / "veinlight.service").string()}, dir);
     EXPECT_EQ(r.status, 0) << r.out << r.err;
 }
 

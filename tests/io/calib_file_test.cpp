@@ -1,12 +1,11 @@
 // calib.yaml: round trip, and the errors a service engineer would meet.
-#include "hal/io/calib_file.h"
-
 #include <fstream>
 
 #include <gtest/gtest.h>
 #include <opencv2/calib3d.hpp>
 
 #include "hal/io/atomic_file.h"
+#include "hal/io/calib_file.h"
 #include "tests/support/test_support.h"
 
 namespace vl::io {

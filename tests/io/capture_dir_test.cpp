@@ -1,8 +1,7 @@
 // Capture directories: a valid one opens; each kind of damage is named.
-#include "hal/io/capture_dir.h"
-
 #include <gtest/gtest.h>
 
+#include "hal/io/capture_dir.h"
 #include "tests/support/test_support.h"
 
 namespace vl::io {

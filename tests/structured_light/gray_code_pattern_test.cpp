@@ -1,7 +1,7 @@
 // Checks the pattern arithmetic against the spec's formulas, worked by hand.
-#include "pipeline/structured_light/gray_code_pattern.h"
-
 #include <gtest/gtest.h>
+
+#include "pipeline/structured_light/gray_code_pattern.h"
 
 namespace vl::structured_light {
 namespace {

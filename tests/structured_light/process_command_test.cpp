@@ -5,9 +5,8 @@
 #include <fstream>
 #include <sstream>
 #include <string>
-#include <vector>
-
 #include <unistd.h>
+#include <vector>
 
 #include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
@@ -49,8 +48,8 @@ protected:
     // One small simulated plane capture for the whole suite (rendering dominates the time).
     static void SetUpTestSuite() {
         // Per process: CTest runs each test of the suite as its own process, in parallel.
-        source_ = test::scratchDir("process_command_source_" + std::to_string(::getpid())) /
-                  "capture";
+        source_ =
+            test::scratchDir("process_command_source_" + std::to_string(::getpid())) / "capture";
         sim::CaptureSpec spec;
         spec.kind = sim::CaptureKind::Plane;
         spec.seed = 3;

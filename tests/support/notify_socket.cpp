@@ -1,16 +1,16 @@
 // notify_socket.cpp
 #include "tests/support/notify_socket.h"
 
+#include <cstring>
 #include <poll.h>
 #include <sys/socket.h>
 #include <sys/un.h>
 #include <unistd.h>
 
-#include <cstring>
-
 namespace vl::test {
 
-NotifySocket::NotifySocket(std::filesystem::path path) : path_(std::move(path)) {
+NotifySocket::NotifySocket(std::filesystem::path path)
+    : path_(std::move(path)) {
     std::filesystem::remove(path_);
     fd_ = ::socket(AF_UNIX, SOCK_DGRAM | SOCK_NONBLOCK | SOCK_CLOEXEC, 0);
     sockaddr_un addr{};

@@ -1,15 +1,14 @@
 // process.cpp
 #include "tests/support/process.h"
 
-#include <fcntl.h>
-#include <signal.h>
-#include <sys/wait.h>
-#include <unistd.h>
-
 #include <cstdlib>
+#include <fcntl.h>
 #include <fstream>
+#include <signal.h>
 #include <sstream>
+#include <sys/wait.h>
 #include <thread>
+#include <unistd.h>
 
 namespace vl::test {
 
@@ -56,7 +55,9 @@ ChildProcess::~ChildProcess() {
     }
 }
 
-void ChildProcess::signal(int sig) const { ::kill(pid_, sig); }
+void ChildProcess::signal(int sig) const {
+    ::kill(pid_, sig);
+}
 
 bool ChildProcess::running() {
     if (status_)
@@ -84,8 +85,12 @@ std::optional<int> ChildProcess::wait(std::chrono::milliseconds timeout) {
     return status_;
 }
 
-std::string ChildProcess::stdoutText() const { return readFile(out_); }
-std::string ChildProcess::stderrText() const { return readFile(err_); }
+std::string ChildProcess::stdoutText() const {
+    return readFile(out_);
+}
+std::string ChildProcess::stderrText() const {
+    return readFile(err_);
+}
 
 RunResult runProcess(const std::vector<std::string>& argv, const std::filesystem::path& dir) {
     ChildProcess p(argv, dir);

@@ -19,8 +19,12 @@ fs::path dataSet(const std::string& name) {
     return fs::is_directory(p, ec) ? p : fs::path();
 }
 
-fs::path sourceDir() { return VEINLIGHT_SOURCE_DIR; }
-fs::path binaryDir() { return VEINLIGHT_BINARY_DIR; }
+fs::path sourceDir() {
+    return VEINLIGHT_SOURCE_DIR;
+}
+fs::path binaryDir() {
+    return VEINLIGHT_BINARY_DIR;
+}
 
 fs::path scratchDir(const std::string& name) {
     const fs::path dir = binaryDir() / "test-scratch" / name;
