@@ -18,7 +18,11 @@ if(VEINLIGHT_SANITIZE STREQUAL "address")
         -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
     target_link_options(veinlight_sanitizers INTERFACE -fsanitize=address,undefined)
 elseif(VEINLIGHT_SANITIZE STREQUAL "thread")
-    target_compile_options(veinlight_sanitizers INTERFACE -fsanitize=thread -fno-omit-frame-pointer)
+    # GCC 12 with -fsanitize=thread reports -Wnull-dereference in third-party code inlined into
+    # ours (nlohmann::json's value(), a false positive the normal build does not see); the
+    # default build keeps the warning.
+    target_compile_options(veinlight_sanitizers INTERFACE -fsanitize=thread -fno-omit-frame-pointer
+        -Wno-null-dereference)
     target_link_options(veinlight_sanitizers INTERFACE -fsanitize=thread)
 elseif(NOT VEINLIGHT_SANITIZE STREQUAL "")
     message(FATAL_ERROR "VEINLIGHT_SANITIZE must be '', 'address' or 'thread', not '${VEINLIGHT_SANITIZE}'")
