@@ -3,9 +3,13 @@
 #include "pipeline/structured_light/skin_reconstructor.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <string>
+#include <system_error>
+#include <thread>
 
 namespace vl::structured_light {
 
@@ -81,15 +85,18 @@ SkinReconstructor::SkinReconstructor(const geometry::Rig& rig, const GrayAxis& c
     const auto cellCount = static_cast<size_t>(columns_.codes) * static_cast<size_t>(rows_.codes);
     moments_.resize(cellCount);
     maps_.assign(cellCount, CellMap{kNaN, 0, 0, 0, 0, 0, 0, 0});
-    touched_.reserve(cellCount);
-    leftCellCount_.resize(cellCount);
-    checks_.resize(cellCount);
+    for (int h = 0; h < 2; ++h) {
+        touched_[h].reserve(cellCount);
+        leftSeen_[h].resize(cellCount);
+        checks_[h].resize(cellCount);
+    }
 }
 
-void SkinReconstructor::fitRightCells(const DecodedView& right) {
-    for (const int i : touched_)
-        maps_[static_cast<size_t>(i)].x0 = kNaN;
-    touched_.clear();
+void SkinReconstructor::fitRightCells(const DecodedView& right, int half) {
+    // Each half reads every pixel but sums only its own cells (in the same order as one pass).
+    std::vector<int>& touched = touched_[half];
+    const int lo = half == 0 ? 0 : scan_.splitCell;
+    const int hi = half == 0 ? scan_.splitCell : std::numeric_limits<int>::max();
     for (int y = 0; y < right.u.rows; ++y) {
         const float* u = right.u.ptr<float>(y);
         const float* v = right.v.ptr<float>(y);
@@ -97,7 +104,7 @@ void SkinReconstructor::fitRightCells(const DecodedView& right) {
         const uint8_t* flags = right.flags.ptr<uint8_t>(y);
         const auto fy = static_cast<float>(y);
         for (int x = 0; x < right.u.cols; ++x) {
-            if (cell[x] < 0 || (flags[x] & kBothPrecise) != kBothPrecise)
+            if (cell[x] < lo || cell[x] >= hi || (flags[x] & kBothPrecise) != kBothPrecise)
                 continue;
             CellMoments& c = moments_[static_cast<size_t>(cell[x])];
             if (c.n == 0) {
@@ -105,7 +112,7 @@ void SkinReconstructor::fitRightCells(const DecodedView& right) {
                 c.yref = fy;
                 c.uref = u[x];
                 c.vref = v[x];
-                touched_.push_back(cell[x]); // within the capacity reserved for every cell
+                touched.push_back(cell[x]); // within the capacity reserved for every cell
             }
             const float du = u[x] - c.uref, dv = v[x] - c.vref;
             const float px = static_cast<float>(x) - c.xref, py = fy - c.yref;
@@ -124,7 +131,8 @@ void SkinReconstructor::fitRightCells(const DecodedView& right) {
         }
     }
     const auto minPixels = static_cast<float>(std::max(3, params_.minCellPixels));
-    for (const int i : touched_) {
+    int cells = 0;
+    for (const int i : touched) {
         CellMoments& c = moments_[static_cast<size_t>(i)];
         const CellMoments s = c;
         c = CellMoments{}; // cleared for the next scan
@@ -154,11 +162,13 @@ void SkinReconstructor::fitRightCells(const DecodedView& right) {
         m.y0 += s.yref;
         m.uref = s.uref;
         m.vref = s.vref;
+        ++cells;
     }
+    stats_[half].stereoCells += cells;
 }
 
 Status SkinReconstructor::reconstruct(const DecodedView* left, const DecodedView* right,
-                                      SkinCloud& out) {
+                                      SkinCloud& out, int threads) {
     if (left && left->size() != rig_.left.size)
         return Error::badInput("reconstruction: left view is not the left camera's size");
     if (right && right->size() != rig_.right.size)
@@ -168,41 +178,170 @@ Status SkinReconstructor::reconstruct(const DecodedView* left, const DecodedView
     if (!projector && !stereo)
         return Error::badInput("reconstruction: needs the projector calibration or both views");
 
+    // Everything that may allocate happens here, before the phases.
+    scan_ = Scan{};
+    scan_.left = left;
+    scan_.right = right;
+    scan_.out = &out;
+    scan_.projector = projector;
+    scan_.stereo = stereo;
+    scan_.rightOnly = right && projector && (params_.addRightOnly || !left);
+    scan_.leftMid = rig_.left.size.height / 2;
+    scan_.rightMid = rig_.right.size.height / 2;
     out.points.clear();
     out.stats = {};
     out.leftDepth.create(rig_.left.size, CV_32FC1);
-    for (int y = 0; y < out.leftDepth.rows; ++y)
-        clearRow(out.leftDepth, y);
-    std::fill(leftCellCount_.begin(), leftCellCount_.end(), uint16_t{0});
-    std::fill(checks_.begin(), checks_.end(), CellCheck{});
-    if (stereo) {
-        fitRightCells(*right);
-        for (const int i : touched_)
-            out.stats.stereoCells +=
-                maps_[static_cast<size_t>(i)].x0 == maps_[static_cast<size_t>(i)].x0;
+    leftRemoved_.create(rig_.left.size, CV_8UC1);
+    size_t capacity = left ? static_cast<size_t>(rig_.left.size.area()) : 0;
+    if (scan_.rightOnly) {
+        if (rightDepth_.size() != rig_.right.size) {
+            rightDepth_.create(rig_.right.size, CV_32FC1);
+            for (int y = 0; y < rightDepth_.rows; ++y)
+                clearRow(rightDepth_, y);
+            rightRows_.assign(static_cast<size_t>(rig_.right.size.height), 0);
+        }
+        rightRemoved_.create(rig_.right.size, CV_8UC1);
+        capacity += static_cast<size_t>(rig_.right.size.area());
     }
-    if (left) {
-        triangulateLeft(*left, projector, stereo, out);
-        out.stats.rejectedIsolated += filterIsolated(out.leftDepth, rig_.left.fx());
-        for (int y = 0; y < out.leftDepth.rows; ++y) {
-            const float* depth = out.leftDepth.ptr<float>(y);
-            for (int x = 0; x < out.leftDepth.cols; ++x) {
-                if (!(depth[x] == depth[x]))
-                    continue;
-                const cv::Point2f ray = leftRays_.at(x, y);
-                out.points.emplace_back(ray.x * depth[x], ray.y * depth[x], depth[x]);
+    out.points.reserve(capacity); // the phases resize within it
+    stats_[0] = stats_[1] = {};
+    if (stereo) {
+        for (std::vector<int>& touched : touched_) {
+            for (const int i : touched)
+                maps_[static_cast<size_t>(i)].x0 = kNaN;
+            touched.clear();
+        }
+        // The fit's halves split the cells at the middle row of the right view (any split
+        // gives the same maps; this one about halves the work).
+        scan_.splitCell = static_cast<int>(maps_.size() / 2);
+        for (int y = scan_.rightMid; y < right->cell.rows; ++y) {
+            const int32_t* cell = right->cell.ptr<int32_t>(y);
+            const int32_t* found =
+                std::find_if(cell, cell + right->cell.cols, [](int32_t c) { return c >= 0; });
+            if (found != cell + right->cell.cols) {
+                scan_.splitCell = *found;
+                break;
             }
         }
-        out.stats.leftPoints = static_cast<int>(out.points.size());
     }
-    if (right && projector && (params_.addRightOnly || !left))
-        addRightOnly(*right, out);
+
+    if (threads >= 2) {
+        // The second half on a thread of its own, phase by phase: the caller releases a phase,
+        // runs its half, waits for the other's, and does the step between phases.
+        std::atomic<int> released{-1}, done{0};
+        const auto waitFor = [](std::atomic<int>& a, int atLeast) {
+            for (int v = a.load(std::memory_order_acquire); v < atLeast;
+                 v = a.load(std::memory_order_acquire))
+                a.wait(v, std::memory_order_acquire);
+        };
+        std::optional<std::jthread> helper;
+        try {
+            helper.emplace([&] {
+                for (int p = 0; p < kPhases; ++p) {
+                    waitFor(released, p);
+                    runPhase(p, 1);
+                    done.store(p + 1, std::memory_order_release);
+                    done.notify_one();
+                }
+            });
+        } catch (const std::system_error&) {
+            helper.reset(); // no thread to be had: one thread does both halves
+        }
+        if (helper) {
+            for (int p = 0; p < kPhases; ++p) {
+                released.store(p, std::memory_order_release);
+                released.notify_one();
+                runPhase(p, 0);
+                waitFor(done, p + 1);
+                endPhase(p);
+            }
+            return {};
+        }
+    }
+    for (int p = 0; p < kPhases; ++p) {
+        runPhase(p, 0);
+        runPhase(p, 1);
+        endPhase(p);
+    }
     return {};
 }
 
-void SkinReconstructor::triangulateLeft(const DecodedView& left, bool projector, bool stereo,
-                                        SkinCloud& out) {
-    ReconstructionStats st = out.stats;
+void SkinReconstructor::runPhase(int phase, int half) {
+    const Scan& s = scan_;
+    switch (phase) {
+    case kFit:
+        if (s.stereo)
+            fitRightCells(*s.right, half);
+        break;
+    case kLeft: {
+        std::fill(leftSeen_[half].begin(), leftSeen_[half].end(), uint8_t{0});
+        const auto [y0, y1] = band(half, s.out->leftDepth.rows, s.leftMid);
+        for (int y = y0; y < y1; ++y)
+            clearRow(s.out->leftDepth, y);
+        if (s.left) {
+            std::fill(checks_[half].begin(), checks_[half].end(), CellCheck{});
+            triangulateLeft(*s.left, half);
+        }
+        break;
+    }
+    case kMarkLeft:
+        if (s.left) {
+            const auto [y0, y1] = band(half, s.out->leftDepth.rows, s.leftMid);
+            kept_[0][half] = markIsolated(s.out->leftDepth, rig_.left.fx(), leftRemoved_, y0, y1,
+                                          nullptr, stats_[half].rejectedIsolated);
+        }
+        if (s.rightOnly)
+            rightOnlyDepth(*s.right, half);
+        break;
+    case kEmitLeft:
+        if (s.left)
+            emitLeft(half);
+        if (s.rightOnly) {
+            const auto [y0, y1] = band(half, rightDepth_.rows, s.rightMid);
+            kept_[1][half] = markIsolated(rightDepth_, rig_.right.fx(), rightRemoved_, y0, y1,
+                                          &rightRows_, stats_[half].rejectedIsolated);
+        }
+        break;
+    case kEmitRight:
+        if (s.rightOnly)
+            emitRight(half);
+        break;
+    default:
+        break;
+    }
+}
+
+void SkinReconstructor::endPhase(int phase) {
+    SkinCloud& out = *scan_.out;
+    if (phase == kMarkLeft) {
+        out.points.resize(static_cast<size_t>(kept_[0][0] + kept_[0][1])); // within capacity
+    } else if (phase == kEmitLeft) {
+        out.points.resize(out.points.size() + static_cast<size_t>(kept_[1][0] + kept_[1][1]));
+    } else if (phase == kEmitRight) {
+        ReconstructionStats& st = out.stats;
+        for (const ReconstructionStats& h : stats_) {
+            st.leftDecoded += h.leftDecoded;
+            st.fused += h.fused;
+            st.checked += h.checked;
+            st.projectorOnly += h.projectorOnly;
+            st.stereoOnly += h.stereoOnly;
+            st.rejectedCoarse += h.rejectedCoarse;
+            st.rejectedEpipolar += h.rejectedEpipolar;
+            st.rejectedDisagreement += h.rejectedDisagreement;
+            st.rejectedIsolated += h.rejectedIsolated;
+            st.rightOnlyPoints += h.rightOnlyPoints;
+            st.stereoCells += h.stereoCells;
+        }
+        st.leftPoints = scan_.left ? kept_[0][0] + kept_[0][1] : 0;
+    }
+}
+
+void SkinReconstructor::triangulateLeft(const DecodedView& left, int half) {
+    const bool projector = scan_.projector, stereo = scan_.stereo;
+    SkinCloud& out = *scan_.out;
+    ReconstructionStats st = stats_[half];
+    uint8_t* seen = leftSeen_[half].data();
+    CellCheck* checks = checks_[half].data();
     const auto minZ = static_cast<float>(params_.minDepthMm);
     const auto maxZ = static_cast<float>(params_.maxDepthMm);
     const auto maxDiff = static_cast<float>(params_.maxDisagreementMm);
@@ -221,7 +360,8 @@ void SkinReconstructor::triangulateLeft(const DecodedView& left, bool projector,
     const bool perPixel = params_.stereoPerPixel || !projector;
     const auto reach = static_cast<float>(params_.checkReachPx);
 
-    for (int y = 0; y < left.u.rows; ++y) {
+    const auto [y0, y1] = band(half, left.u.rows, scan_.leftMid);
+    for (int y = y0; y < y1; ++y) {
         const float* u = left.u.ptr<float>(y);
         const float* v = left.v.ptr<float>(y);
         const int32_t* cell = left.cell.ptr<int32_t>(y);
@@ -233,7 +373,7 @@ void SkinReconstructor::triangulateLeft(const DecodedView& left, bool projector,
                 continue;
             ++st.leftDecoded;
             const auto ci = static_cast<size_t>(cell[x]);
-            leftCellCount_[ci] = static_cast<uint16_t>(std::min(65535, leftCellCount_[ci] + 1));
+            seen[ci] = 1;
             const float rx = rays[x].x, ry = rays[x].y;
             const bool uPrecise = flags[x] & DecodedView::kUPrecise;
             const bool vPrecise = flags[x] & DecodedView::kVPrecise;
@@ -266,15 +406,16 @@ void SkinReconstructor::triangulateLeft(const DecodedView& left, bool projector,
             }
             // The stereo depth: at every pixel, or where no check of this cell nearby exists.
             const CellMap& m = maps_[ci];
-            CellCheck& check = checks_[ci];
+            CellCheck& check = checks[ci];
             const auto fx = static_cast<float>(x), fy = static_cast<float>(y);
-            const bool nearCheck = check.verdict != 0 && std::abs(fx - check.x) <= reach &&
-                                   std::abs(fy - check.y) <= reach;
+            const bool nearCheck = check.verdict != 0 &&
+                                   std::abs(fx - static_cast<float>(check.x)) <= reach &&
+                                   std::abs(fy - static_cast<float>(check.y)) <= reach;
             if (stereo && m.x0 == m.x0 && (!requirePrecise || (uPrecise && vPrecise)) &&
                 (perPixel || !haveP || !nearCheck)) {
                 const float du = u[x] - m.uref, dv = v[x] - m.vref;
                 if (rightRaysInterp_.interpolate(m.x0 + m.xu * du + m.xv * dv,
-                                           m.y0 + m.yu * du + m.yv * dv, n) &&
+                                                 m.y0 + m.yu * du + m.yv * dv, n) &&
                     triangulate(leftToRight_.R, leftToRight_.t, rx, ry, n.x, n.y, 1.0f, 1.0f, f)) {
                     if (f.err2 > epiR * epiR * f.zB * f.zB) {
                         ++st.rejectedEpipolar;
@@ -289,7 +430,8 @@ void SkinReconstructor::triangulateLeft(const DecodedView& left, bool projector,
             if (haveP && haveS) {
                 const bool agree = std::abs(zP - zS) <= maxDiff;
                 if (!perPixel && check.verdict == 0)
-                    check = {fx, fy, static_cast<uint8_t>(agree ? 1 : 2)};
+                    check = {static_cast<uint16_t>(x), static_cast<uint16_t>(y),
+                             static_cast<uint8_t>(agree ? 1 : 2)};
                 if (!agree) {
                     ++st.rejectedDisagreement;
                     continue;
@@ -318,30 +460,27 @@ void SkinReconstructor::triangulateLeft(const DecodedView& left, bool projector,
                 depth[x] = z;
         }
     }
-    out.stats = st;
+    stats_[half] = st;
 }
 
-void SkinReconstructor::addRightOnly(const DecodedView& right, SkinCloud& out) {
+void SkinReconstructor::rightOnlyDepth(const DecodedView& right, int half) {
     // Few right pixels are right-only: only the rows the last scan used are cleared, filtered
     // and read out.
-    if (rightDepth_.size() != rig_.right.size) {
-        rightDepth_.create(rig_.right.size, CV_32FC1);
-        for (int y = 0; y < rightDepth_.rows; ++y)
-            clearRow(rightDepth_, y);
-        rightRows_.assign(static_cast<size_t>(rig_.right.size.height), 0);
-    }
-    for (int y = 0; y < rightDepth_.rows; ++y)
+    const auto [y0, y1] = band(half, right.u.rows, scan_.rightMid);
+    for (int y = y0; y < y1; ++y)
         if (rightRows_[static_cast<size_t>(y)]) {
             clearRow(rightDepth_, y);
             rightRows_[static_cast<size_t>(y)] = 0;
         }
-    ReconstructionStats& st = out.stats;
+    ReconstructionStats& st = stats_[half];
     const auto minZ = static_cast<float>(params_.minDepthMm);
     const auto maxZ = static_cast<float>(params_.maxDepthMm);
     const float epi = static_cast<float>(params_.maxEpipolarErrorPx) / rightToProjector_.focal;
     const cv::Matx33f R = rightToLeft_.R;
     const cv::Vec3f t = rightToLeft_.t;
-    for (int y = 0; y < right.u.rows; ++y) {
+    const uint8_t* seen0 = leftSeen_[0].data();
+    const uint8_t* seen1 = leftSeen_[1].data();
+    for (int y = y0; y < y1; ++y) {
         const float* u = right.u.ptr<float>(y);
         const float* v = right.v.ptr<float>(y);
         const int32_t* cell = right.cell.ptr<int32_t>(y);
@@ -349,7 +488,7 @@ void SkinReconstructor::addRightOnly(const DecodedView& right, SkinCloud& out) {
         const cv::Point2f* rays = rightRays_.row(y);
         float* depth = rightDepth_.ptr<float>(y);
         for (int x = 0; x < right.u.cols; ++x) {
-            if (cell[x] < 0 || leftCellCount_[static_cast<size_t>(cell[x])] != 0 ||
+            if (cell[x] < 0 || (seen0[cell[x]] | seen1[cell[x]]) != 0 ||
                 (params_.requirePrecise && (flags[x] & kBothPrecise) != kBothPrecise))
                 continue;
             cv::Point2f n;
@@ -371,51 +510,92 @@ void SkinReconstructor::addRightOnly(const DecodedView& right, SkinCloud& out) {
             }
         }
     }
-    st.rejectedIsolated += filterIsolated(rightDepth_, rig_.right.fx(), &rightRows_);
-    for (int y = 0; y < rightDepth_.rows; ++y) {
-        if (!rightRows_[static_cast<size_t>(y)])
-            continue;
-        const float* depth = rightDepth_.ptr<float>(y);
-        const cv::Point2f* rays = rightRays_.row(y);
-        for (int x = 0; x < rightDepth_.cols; ++x) {
+}
+
+void SkinReconstructor::emitLeft(int half) {
+    SkinCloud& out = *scan_.out;
+    const auto [y0, y1] = band(half, out.leftDepth.rows, scan_.leftMid);
+    cv::Point3f* p = out.points.data() + (half == 0 ? 0 : kept_[0][0]);
+    for (int y = y0; y < y1; ++y) {
+        float* depth = out.leftDepth.ptr<float>(y);
+        const uint8_t* removed = leftRemoved_.ptr<uint8_t>(y);
+        const cv::Point2f* rays = leftRays_.row(y);
+        for (int x = 0; x < out.leftDepth.cols; ++x) {
             if (!(depth[x] == depth[x]))
                 continue;
-            const cv::Vec3f X =
-                R * cv::Vec3f(rays[x].x * depth[x], rays[x].y * depth[x], depth[x]) + t;
-            out.points.emplace_back(X[0], X[1], X[2]);
-            ++st.rightOnlyPoints;
+            if (removed[x]) {
+                depth[x] = kNaN;
+                continue;
+            }
+            *p++ = cv::Point3f(rays[x].x * depth[x], rays[x].y * depth[x], depth[x]);
         }
     }
 }
 
-int SkinReconstructor::filterIsolated(cv::Mat& depth, double focalPx,
-                                      const std::vector<uint8_t>* rows) const {
+void SkinReconstructor::emitRight(int half) {
+    SkinCloud& out = *scan_.out;
+    const auto [y0, y1] = band(half, rightDepth_.rows, scan_.rightMid);
+    cv::Point3f* p =
+        out.points.data() + (kept_[0][0] + kept_[0][1]) + (half == 0 ? 0 : kept_[1][0]);
+    const cv::Matx33f R = rightToLeft_.R;
+    const cv::Vec3f t = rightToLeft_.t;
+    int points = 0;
+    for (int y = y0; y < y1; ++y) {
+        if (!rightRows_[static_cast<size_t>(y)])
+            continue;
+        float* depth = rightDepth_.ptr<float>(y);
+        const uint8_t* removed = rightRemoved_.ptr<uint8_t>(y);
+        const cv::Point2f* rays = rightRays_.row(y);
+        for (int x = 0; x < rightDepth_.cols; ++x) {
+            if (!(depth[x] == depth[x]))
+                continue;
+            if (removed[x]) {
+                depth[x] = kNaN;
+                continue;
+            }
+            const cv::Vec3f X =
+                R * cv::Vec3f(rays[x].x * depth[x], rays[x].y * depth[x], depth[x]) + t;
+            *p++ = cv::Point3f(X[0], X[1], X[2]);
+            ++points;
+        }
+    }
+    stats_[half].rightOnlyPoints += points;
+}
+
+int SkinReconstructor::markIsolated(const cv::Mat& depth, double focalPx, cv::Mat& removed, int y0,
+                                    int y1, const std::vector<uint8_t>* rows,
+                                    int& removedCount) const {
     // A point none of whose neighbours lies near it is a decoding error that survived the
-    // checks (or a lone pixel on a silhouette): drop it. Decided on the unfiltered map (removed
-    // points are marked negative and still count as they were), so the order does not matter.
-    if (params_.minAgreeingNeighbours <= 0)
-        return 0;
+    // checks (or a lone pixel on a silhouette): drop it. Decided on the unfiltered map (marked
+    // in `removed`, applied when the points are read out), so the order does not matter and
+    // two bands may be marked at once.
+    const bool filter = params_.minAgreeingNeighbours > 0;
     const auto tol = static_cast<float>(params_.neighbourToleranceMm);
     // Between neighbouring pixels at depth z a surface of slope s steps by up to z tan(s) / f.
     const auto slope = static_cast<float>(
         std::tan(std::clamp(params_.maxSlopeDeg, 0.0, 89.0) * 3.14159265358979 / 180) / focalPx);
     const int need = params_.minAgreeingNeighbours;
     const int w = depth.cols, h = depth.rows;
-    int removed = 0;
-    const auto used = [&](int y) { return !rows || (*rows)[static_cast<size_t>(y)] != 0; };
-    for (int y = 0; y < h; ++y) {
-        if (!used(y))
+    int kept = 0, dropped = 0;
+    for (int y = y0; y < y1; ++y) {
+        if (rows && (*rows)[static_cast<size_t>(y)] == 0)
             continue;
-        float* row = depth.ptr<float>(y);
+        const float* row = depth.ptr<float>(y);
         const float* up = y > 0 ? depth.ptr<float>(y - 1) : nullptr;
         const float* down = y + 1 < h ? depth.ptr<float>(y + 1) : nullptr;
+        uint8_t* mark = removed.ptr<uint8_t>(y);
         for (int x = 0; x < w; ++x) {
             const float z = row[x];
             if (!(z == z))
                 continue;
+            if (!filter) {
+                mark[x] = 0;
+                ++kept;
+                continue;
+            }
             const float limit = tol + slope * z;
             const auto near = [&](const float* r, int xx) {
-                return xx >= 0 && xx < w && std::abs(std::abs(r[xx]) - z) <= limit ? 1 : 0;
+                return xx >= 0 && xx < w && std::abs(r[xx] - z) <= limit ? 1 : 0;
             };
             // NaN neighbours compare false and count as not agreeing.
             int agree = near(row, x - 1) + near(row, x + 1);
@@ -423,21 +603,14 @@ int SkinReconstructor::filterIsolated(cv::Mat& depth, double focalPx,
                 agree += near(up, x - 1) + near(up, x) + near(up, x + 1);
             if (agree < need && down)
                 agree += near(down, x - 1) + near(down, x) + near(down, x + 1);
-            if (agree < need) {
-                row[x] = -z;
-                ++removed;
-            }
+            const bool drop = agree < need;
+            mark[x] = drop ? 1 : 0;
+            dropped += drop ? 1 : 0;
+            kept += drop ? 0 : 1;
         }
     }
-    for (int y = 0; y < h; ++y) {
-        if (!used(y))
-            continue;
-        float* row = depth.ptr<float>(y);
-        for (int x = 0; x < w; ++x)
-            if (row[x] < 0)
-                row[x] = kNaN;
-    }
-    return removed;
+    removedCount += dropped;
+    return kept;
 }
 
 } // namespace vl::structured_light

@@ -20,9 +20,14 @@
 //
 // The reconstructor owns its tables (rays per pixel, the cell hash); a scan of the same sizes
 // allocates nothing but the output cloud's growth.
+//
+// The work is done in two halves (the cells of the right map fit, then bands of image rows),
+// phase by phase, each half touching its own state: reconstruct(..., 2) runs the second half
+// on a std::jthread scoped inside the call. The result is the same whatever the thread count.
 #pragma once
 
 #include <cstdint>
+#include <utility>
 #include <vector>
 
 #include <opencv2/core.hpp>
@@ -103,8 +108,10 @@ public:
     [[nodiscard]] const RayTable& leftRays() const { return leftRays_; }
 
     // Either view may be null (not scanned). Errors: a view whose size is not its camera's,
-    // or nothing to triangulate with (bad input).
-    Status reconstruct(const DecodedView* left, const DecodedView* right, SkinCloud& out);
+    // or nothing to triangulate with (bad input). `threads` 2: the second half on a thread of
+    // its own, joined before returning (one thread is used when it cannot be started).
+    Status reconstruct(const DecodedView* left, const DecodedView* right, SkinCloud& out,
+                       int threads = 1);
 
 private:
     // Per code cell, the moments of its right pixels for the least-squares affine map
@@ -127,12 +134,30 @@ private:
     };
     static Pair makePair(const geometry::RigidTransform& T, const geometry::CameraModel& to);
 
-    void fitRightCells(const DecodedView& right);
-    void triangulateLeft(const DecodedView& left, bool projector, bool stereo, SkinCloud& out);
-    void addRightOnly(const DecodedView& right, SkinCloud& out);
-    // Drops isolated points of a depth map (only in `rows` marked non-zero, when given).
-    int filterIsolated(cv::Mat& depth, double focalPx,
-                       const std::vector<uint8_t>* rows = nullptr) const;
+    // The phases of a scan; within one, half 0 and half 1 touch disjoint state.
+    enum Phase { kFit, kLeft, kMarkLeft, kEmitLeft, kEmitRight, kPhases };
+    struct Scan { // one scan's inputs, fixed before the phases run
+        const DecodedView* left = nullptr;
+        const DecodedView* right = nullptr;
+        SkinCloud* out = nullptr;
+        bool projector = false, stereo = false, rightOnly = false;
+        int splitCell = 0;             // fit: half 0 takes the cells below it
+        int leftMid = 0, rightMid = 0; // bands: half 0 takes the rows above
+    };
+    void runPhase(int phase, int half);
+    void endPhase(int phase); // between phases, on one thread; never allocates
+    void fitRightCells(const DecodedView& right, int half);
+    void triangulateLeft(const DecodedView& left, int half);
+    void rightOnlyDepth(const DecodedView& right, int half);
+    // Marks the isolated points of rows [y0, y1) of a depth map in `removed` (only in `rows`
+    // marked non-zero, when given); returns the points kept.
+    int markIsolated(const cv::Mat& depth, double focalPx, cv::Mat& removed, int y0, int y1,
+                     const std::vector<uint8_t>* rows, int& removedCount) const;
+    void emitLeft(int half);
+    void emitRight(int half);
+    [[nodiscard]] std::pair<int, int> band(int half, int rows, int mid) const {
+        return half == 0 ? std::pair{0, mid} : std::pair{mid, rows};
+    }
 
     geometry::Rig rig_;
     GrayAxis columns_, rows_;
@@ -143,21 +168,25 @@ private:
     Pair leftToProjector_, leftToRight_, rightToProjector_;
     geometry::RigidTransform rightToLeft_;
 
-    // The hash: one slot per code cell (dense: a perfect hash of the code word), and the cells
-    // the last scan touched, so that the next one clears only those.
+    // The hash: one slot per code cell (dense: a perfect hash of the code word), and per half the
+    // cells the last scan touched, so that the next one clears only those.
     std::vector<CellMoments> moments_;
     std::vector<CellMap> maps_;
-    std::vector<int> touched_;
-    std::vector<uint16_t> leftCellCount_;
-    // Per cell, the left pixel whose stereo depth checked it and the verdict (0 none yet,
-    // 1 agree, 2 disagree); reset through touched_ and the left pixels' cells.
+    std::vector<int> touched_[2];
+    // Per band of left rows: the cells its pixels have (non-zero), and per cell the left pixel
+    // whose stereo depth checked it and the verdict (0 none yet, 1 agree, 2 disagree).
     struct CellCheck {
-        float x = 0, y = 0;
+        uint16_t x = 0, y = 0;
         uint8_t verdict = 0;
     };
-    std::vector<CellCheck> checks_;
-    cv::Mat rightDepth_;             // CV_32F, right-only points
-    std::vector<uint8_t> rightRows_; // rows of rightDepth_ holding points
+    std::vector<uint8_t> leftSeen_[2];
+    std::vector<CellCheck> checks_[2];
+    cv::Mat rightDepth_;                 // CV_32F, right-only points
+    std::vector<uint8_t> rightRows_;     // rows of rightDepth_ holding points
+    cv::Mat leftRemoved_, rightRemoved_; // CV_8U isolated points (read where a depth is)
+    Scan scan_;
+    ReconstructionStats stats_[2]; // per half
+    int kept_[2][2] = {};          // points kept per view and band
 };
 
 } // namespace vl::structured_light

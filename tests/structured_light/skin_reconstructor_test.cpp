@@ -125,6 +125,49 @@ TEST(SkinReconstructor, WrongCodesAreRejected) {
         EXPECT_LT(std::abs(q.z - 350.0), 1.5);
 }
 
+// The halves of a two-thread reconstruction touch disjoint state and are merged in a fixed
+// order: the cloud, the depth map and the figures are those of one thread, bit for bit, scan
+// after scan (the second scans reuse the tables the first ones left).
+TEST(SkinReconstructor, TwoThreadsGiveTheCloudOfOne) {
+    Scan s = scanOf(test::sphereSurface({5, 0, 400}, 60));
+    const auto sameStats = [](const ReconstructionStats& a, const ReconstructionStats& b) {
+        return std::tie(a.leftDecoded, a.leftPoints, a.fused, a.checked, a.projectorOnly,
+                        a.stereoOnly, a.rejectedCoarse, a.rejectedEpipolar, a.rejectedDisagreement,
+                        a.rejectedIsolated, a.rightOnlyPoints, a.stereoCells) ==
+               std::tie(b.leftDecoded, b.leftPoints, b.fused, b.checked, b.projectorOnly,
+                        b.stereoOnly, b.rejectedCoarse, b.rejectedEpipolar, b.rejectedDisagreement,
+                        b.rejectedIsolated, b.rightOnlyPoints, b.stereoCells);
+    };
+    const auto sameBits = [](const cv::Mat& a, const cv::Mat& b) {
+        return a.size() == b.size() && a.type() == b.type() && a.isContinuous() &&
+               b.isContinuous() &&
+               std::equal(a.datastart, a.dataend, b.datastart, b.dataend); // NaN-safe
+    };
+    ReconstructionParams both, projectorOnly, stereoOnly, perPixel;
+    projectorOnly.useStereo = false;
+    stereoOnly.useProjector = false;
+    perPixel.stereoPerPixel = true;
+    for (const auto& [name, params, withLeft] :
+         {std::tuple{"both", both, true}, std::tuple{"projector", projectorOnly, true},
+          std::tuple{"stereo", stereoOnly, true}, std::tuple{"per-pixel", perPixel, true},
+          std::tuple{"right only", both, false}}) {
+        SkinReconstructor one(s.rig, s.layout.columns(), s.layout.rows(), params);
+        SkinReconstructor two(s.rig, s.layout.columns(), s.layout.rows(), params);
+        const DecodedView* left = withLeft ? &s.left : nullptr;
+        for (int pass = 0; pass < 2; ++pass) {
+            SkinCloud a, b;
+            ASSERT_TRUE(one.reconstruct(left, &s.right, a, 1).ok()) << name;
+            ASSERT_TRUE(two.reconstruct(left, &s.right, b, 2).ok()) << name;
+            ASSERT_GT(a.points.size(), 1000u) << name;
+            ASSERT_EQ(a.points.size(), b.points.size()) << name;
+            EXPECT_TRUE(std::equal(a.points.begin(), a.points.end(), b.points.begin()))
+                << name << ", pass " << pass;
+            EXPECT_TRUE(sameBits(a.leftDepth, b.leftDepth)) << name << ", pass " << pass;
+            EXPECT_TRUE(sameStats(a.stats, b.stats)) << name << ", pass " << pass;
+        }
+    }
+}
+
 TEST(SkinReconstructor, NeedsTheProjectorOrBothViews) {
     geometry::Rig rig = test::syntheticRig(kCamera);
     const GrayCodeLayout layout(rig.projector->size, 2);
