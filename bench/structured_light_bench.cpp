@@ -106,6 +106,31 @@ void BM_ScanStereoTwoThreads(benchmark::State& state) {
 }
 BENCHMARK(BM_ScanStereoTwoThreads)->Unit(benchmark::kMillisecond)->UseRealTime();
 
+// The whole scan on two threads through SkinScanner::scan(left, right, 2): the views decoded
+// in parallel, the reconstruction split in two halves (the same cloud as one thread).
+void BM_ScanStereoParallel(benchmark::State& state) {
+    const SimScan* s = simScan();
+    if (!s) {
+        state.SkipWithError("no simulated capture");
+        return;
+    }
+    sl::SkinScanner scanner(s->rig, s->layout, sl::StructuredLightParams{});
+    for (auto _ : state) {
+        auto model = scanner.scan(s->left, s->right, 2);
+        if (!model) {
+            state.SkipWithError(model.error().message.c_str());
+            return;
+        }
+        benchmark::DoNotOptimize(model);
+    }
+    const auto& r = scanner.report();
+    state.counters["decode_ms"] = r.decodeMs; // both views, summed
+    state.counters["reconstruct_ms"] = r.reconstructMs;
+    state.counters["model_ms"] = r.modelMs;
+    state.counters["points"] = static_cast<double>(scanner.cloud().points.size());
+}
+BENCHMARK(BM_ScanStereoParallel)->Unit(benchmark::kMillisecond)->UseRealTime();
+
 void BM_DecodeOneView(benchmark::State& state) {
     const SimScan* s = simScan();
     if (!s) {
@@ -138,17 +163,18 @@ void BM_Reconstruct(benchmark::State& state) {
     params.stereoPerPixel = state.range(0) != 0;
     sl::SkinReconstructor reconstructor(s->rig, s->layout.columns(), s->layout.rows(), params);
     sl::SkinCloud cloud;
+    const auto threads = static_cast<int>(state.range(1));
     for (auto _ : state) {
-        auto st = reconstructor.reconstruct(&left, &right, cloud);
+        auto st = reconstructor.reconstruct(&left, &right, cloud, threads);
         benchmark::DoNotOptimize(st);
     }
     state.counters["points"] = static_cast<double>(cloud.points.size());
 }
 BENCHMARK(BM_Reconstruct)
-    ->Arg(0)
-    ->Arg(1)
-    ->ArgName("stereo_per_pixel")
-    ->Unit(benchmark::kMillisecond);
+    ->ArgsProduct({{0, 1}, {1, 2}})
+    ->ArgNames({"stereo_per_pixel", "threads"})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 
 void BM_SkinModelQueries(benchmark::State& state) {
     const SimScan* s = simScan();

@@ -3,7 +3,11 @@
 
 #include <chrono>
 #include <cstdio>
+#include <exception>
+#include <optional>
 #include <string>
+#include <system_error>
+#include <thread>
 
 namespace vl::structured_light {
 
@@ -70,7 +74,7 @@ Status SkinScanner::decode(ScanView view, std::span<const cv::Mat> images) {
     return {};
 }
 
-Expected<std::shared_ptr<const SkinModel>> SkinScanner::finish() {
+Expected<std::shared_ptr<const SkinModel>> SkinScanner::finish(int threads) {
     if (!haveLeft_ && !haveRight_)
         return Error::badInput("scan: no view decoded");
     report_ = {};
@@ -79,7 +83,7 @@ Expected<std::shared_ptr<const SkinModel>> SkinScanner::finish() {
     report_.decodeMs = (haveLeft_ ? leftMs_ : 0.0) + (haveRight_ ? rightMs_ : 0.0);
     Clock::time_point start = Clock::now();
     if (auto s = reconstructor_.reconstruct(haveLeft_ ? &left_ : nullptr,
-                                            haveRight_ ? &right_ : nullptr, cloud_);
+                                            haveRight_ ? &right_ : nullptr, cloud_, threads);
         !s)
         return s.error();
     report_.reconstruction = cloud_.stats;
@@ -94,13 +98,43 @@ Expected<std::shared_ptr<const SkinModel>> SkinScanner::finish() {
     return std::shared_ptr<const SkinModel>(std::move(model));
 }
 
-Expected<std::shared_ptr<const SkinModel>> SkinScanner::scan(std::span<const cv::Mat> left,
-                                                             std::span<const cv::Mat> right) {
-    if (auto s = decode(ScanView::Left, left); !s)
+Expected<std::shared_ptr<const SkinModel>>
+SkinScanner::scan(std::span<const cv::Mat> left, std::span<const cv::Mat> right, int threads) {
+    const Clock::time_point start = Clock::now();
+    Status rightStatus;
+    bool rightDone = false;
+    if (threads >= 2 && !right.empty()) {
+        // The right view on a thread of its own (the decoders share nothing); nothing it does
+        // throws out of it.
+        std::optional<std::jthread> helper;
+        try {
+            helper.emplace([&]() noexcept {
+                try {
+                    rightStatus = decode(ScanView::Right, right);
+                } catch (const std::exception& e) {
+                    rightStatus = Error::failed(std::string("right view: ") + e.what());
+                }
+            });
+        } catch (const std::system_error&) {
+            helper.reset(); // decoded below on this thread
+        }
+        const Status leftStatus = decode(ScanView::Left, left);
+        if (helper) {
+            helper->join();
+            rightDone = true;
+        }
+        if (!leftStatus)
+            return leftStatus.error();
+    } else if (auto s = decode(ScanView::Left, left); !s) {
         return s.error();
-    if (auto s = decode(ScanView::Right, right); !s)
-        return s.error();
-    return finish();
+    }
+    if (!rightDone)
+        rightStatus = decode(ScanView::Right, right);
+    if (!rightStatus)
+        return rightStatus.error();
+    auto model = finish(threads);
+    report_.wallMs = msSince(start);
+    return model;
 }
 
 } // namespace vl::structured_light

@@ -9,7 +9,9 @@
 // The scanner owns the decoders, the reconstructor and their buffers: a scan of the same sizes
 // allocates only its outputs (the cloud's growth, the model). It has no globals and takes no
 // locks, so it may live on any one thread; decode(Left) and decode(Right) touch disjoint state
-// and may run on two threads at once, followed by finish() on one of them.
+// and may run on two threads at once, followed by finish() on one of them. scan(..., 2) does
+// that itself: the right view is decoded on a std::jthread scoped inside the call, and the
+// reconstruction is split over two threads (the same result as one thread).
 #pragma once
 
 #include <memory>
@@ -36,6 +38,7 @@ struct ScanReport {
     ReconstructionStats reconstruction;
     int modelNodes = 0;
     double decodeMs = 0; // both views (summed when decoded on two threads)
+    double wallMs = 0;   // the whole scan() call, wall time (0 after decode() + finish())
     double reconstructMs = 0;
     double modelMs = 0;
 };
@@ -47,13 +50,15 @@ public:
 
     // The whole scan. Either span may be empty (that camera did not scan); images are CV_8UC1
     // in GrayCodeLayout::patternAt order. Bad input: wrong count, type or size, a view with no
-    // lit pixel, a view that does not decode as this layout's patterns.
-    Expected<std::shared_ptr<const SkinModel>> scan(std::span<const cv::Mat> left,
-                                                    std::span<const cv::Mat> right);
+    // lit pixel, a view that does not decode as this layout's patterns. `threads` 2: on two
+    // threads (one when a thread cannot be started); the model is the same.
+    Expected<std::shared_ptr<const SkinModel>>
+    scan(std::span<const cv::Mat> left, std::span<const cv::Mat> right, int threads = 1);
 
-    // The same in steps: decode each view (the two may run concurrently), then finish().
+    // The same in steps: decode each view (the two may run concurrently), then finish()
+    // (its reconstruction on `threads` threads).
     Status decode(ScanView view, std::span<const cv::Mat> images);
-    Expected<std::shared_ptr<const SkinModel>> finish();
+    Expected<std::shared_ptr<const SkinModel>> finish(int threads = 1);
 
     // The last scan's cloud and figures (valid until the next scan).
     [[nodiscard]] const SkinCloud& cloud() const { return cloud_; }

@@ -55,6 +55,18 @@ TEST(SkinScanner, ASecondScanAllocatesOnlyItsModel) {
     // The model only: its three node grids (OpenCV allocates each Mat's header data with new),
     // the copy of the camera's distortion vector, and the shared_ptr (make_shared: one block).
     EXPECT_LE(during, 6) << during << " allocations in a repeated scan";
+
+    // On two threads: besides the model, each of the two std::jthread the call starts (the
+    // right view's decoding, the reconstruction's second half) allocates its state and its
+    // stop state; the buffers are still reused.
+    auto third = scanner.scan(left, right, 2);
+    ASSERT_TRUE(third.ok()) << third.error().message;
+    const long beforeParallel = gAllocations.load();
+    auto fourth = scanner.scan(left, right, 2);
+    const long duringParallel = gAllocations.load() - beforeParallel;
+    ASSERT_TRUE(fourth.ok());
+    EXPECT_EQ(scanner.cloud().points.size(), points);
+    EXPECT_LE(duringParallel, 6 + 2 * 2) << duringParallel << " allocations in a two-thread scan";
 }
 
 } // namespace
