@@ -69,12 +69,37 @@ void SkinModelBuilder::addPoints(std::span<const cv::Point3f> points) {
 SkinModel SkinModelBuilder::build(const SkinCloud& cloud) {
     clear();
     if (cloud.leftDepth.size() == camera_.size) {
-        // The cell of a pixel row, and its offsets, step by step along the row.
+        // The cell of a pixel row, and its offsets, step by step along the row: pixel x is in
+        // node column x / step at dx = x % step - (step - 1) / 2 (what add() computes, exactly).
+        const int w = cloud.leftDepth.cols;
+        const float half = static_cast<float>(step_ - 1) / 2.0f;
         for (int y = 0; y < cloud.leftDepth.rows; ++y) {
             const float* z = cloud.leftDepth.ptr<float>(y);
-            for (int x = 0; x < cloud.leftDepth.cols; ++x)
-                if (z[x] == z[x])
-                    add(x, y, z[x]);
+            const int j = y / step_;
+            if (j >= grid_.height)
+                break;
+            const float dy = static_cast<float>(y % step_) - half;
+            std::array<float, 9>* row =
+                &sums_[static_cast<size_t>(j) * static_cast<size_t>(grid_.width)];
+            for (int x0 = 0, i = 0; x0 < w && i < grid_.width; x0 += step_, ++i) {
+                std::array<float, 9>& s = row[i];
+                const int x1 = std::min(w, x0 + step_);
+                for (int x = x0; x < x1; ++x) {
+                    const float zx = z[x];
+                    if (!(zx == zx))
+                        continue;
+                    const float dx = static_cast<float>(x - x0) - half;
+                    s[0] += 1;
+                    s[1] += dx;
+                    s[2] += dy;
+                    s[3] += dx * dx;
+                    s[4] += dx * dy;
+                    s[5] += dy * dy;
+                    s[6] += zx;
+                    s[7] += dx * zx;
+                    s[8] += dy * zx;
+                }
+            }
         }
         const auto fromLeft =
             std::min(cloud.points.size(), static_cast<size_t>(cloud.stats.leftPoints));
