@@ -9,6 +9,7 @@
 #include <cstring>
 #include <limits>
 #include <string>
+#include <type_traits>
 
 #include <opencv2/core/hal/intrin.hpp>
 
@@ -18,57 +19,88 @@ namespace {
 
 constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
 
-// One bit of one row: gray = gray << 1 | bit, weak = weak << 1 | (bit unreliable).
-// The bit is pos > neg, unreliable when |pos - neg| < thr. Where scattered light dominates
-// (Lg > Ld, Moreno & Taubin) the bit is 1 if pos >= Lg and neg <= Ld, 0 if pos <= Ld and
-// neg >= Lg, and unreliable otherwise.
-// Also keeps pos - neg in `diff`, for the sub-stripe pass.
-void accumulateBit(const uint8_t* p, const uint8_t* q, const int16_t* thr, const int16_t* ld,
-                   const int16_t* lg, bool separate, uint16_t* gray, uint16_t* weak, int16_t* diff,
-                   int width) {
+// All bits of one axis of one row: per bit k (0 the most significant), gray = gray << 1 | bit,
+// weak = weak << 1 | (bit unreliable). The bit is pos > neg, unreliable when
+// |pos - neg| < thr. Where scattered light dominates (Lg > Ld, Moreno & Taubin) the bit is 1 if
+// pos >= Lg and neg <= Ld, 0 if pos <= Ld and neg >= Lg, and unreliable otherwise.
+// Also keeps pos - neg of bit k in diff + k * stride, for the sub-stripe pass. Pixel by pixel
+// block, all bits at once: the words and the levels stay in registers.
+void accumulateAxis(const uint8_t* const* pos, const uint8_t* const* neg, int bits,
+                    const int16_t* thr, const int16_t* ld, const int16_t* lg, bool separate,
+                    uint16_t* gray, uint16_t* weak, int16_t* diff, size_t stride, int width) {
     int x = 0;
 #if CV_SIMD128
     using namespace cv;
-    const v_uint16x8 one = v_setall_u16(1);
     const v_int16x8 zero = v_setzero_s16();
-    const auto half = [&](const v_uint16x8& pu, const v_uint16x8& qu, int at) {
-        const v_int16x8 ps = v_reinterpret_as_s16(pu), qs = v_reinterpret_as_s16(qu);
-        const v_int16x8 d = ps - qs;
-        v_store(diff + at, d);
-        v_int16x8 bitMask = d > zero;
-        v_int16x8 weakMask = v_reinterpret_as_s16(v_abs(d)) < v_load(thr + at);
-        if (separate) {
-            const v_int16x8 direct = v_load(ld + at), global = v_load(lg + at);
-            const v_int16x8 dominated = global > direct;
-            const v_int16x8 isOne = (ps >= global) & (qs <= direct);
-            const v_int16x8 isZero = (ps <= direct) & (qs >= global);
-            bitMask = v_select(dominated, isOne, bitMask);
-            weakMask = v_select(dominated, ~(isOne ^ isZero), weakMask);
-        }
-        v_store(gray + at, (v_load(gray + at) << 1) | (v_reinterpret_as_u16(bitMask) & one));
-        v_store(weak + at, (v_load(weak + at) << 1) | (v_reinterpret_as_u16(weakMask) & one));
-    };
     for (; x + 16 <= width; x += 16) {
-        v_uint16x8 p0, p1, q0, q1;
-        v_expand(v_load(p + x), p0, p1);
-        v_expand(v_load(q + x), q0, q1);
-        half(p0, q0, x);
-        half(p1, q1, x + 8);
+        v_uint16x8 g[2] = {v_setzero_u16(), v_setzero_u16()};
+        v_uint16x8 wk[2] = {v_setzero_u16(), v_setzero_u16()};
+        const v_int16x8 t[2] = {v_load(thr + x), v_load(thr + x + 8)};
+        v_int16x8 direct[2] = {zero, zero}, global[2] = {zero, zero}, dominated[2] = {zero, zero};
+        if (separate)
+            for (int h = 0; h < 2; ++h) {
+                direct[h] = v_load(ld + x + 8 * h);
+                global[h] = v_load(lg + x + 8 * h);
+                dominated[h] = global[h] > direct[h];
+            }
+        // A mask is 0 or all ones: word << 1 minus the mask (wrapping) appends its bit.
+        const auto append = [](v_uint16x8& word, const v_int16x8& mask) {
+            word = v_sub_wrap(word << 1, v_reinterpret_as_u16(mask));
+        };
+        const auto bitsOf = [&](auto withSeparation) {
+            for (int k = 0; k < bits; ++k) {
+                v_uint16x8 pu[2], qu[2];
+                v_expand(v_load(pos[k] + x), pu[0], pu[1]);
+                v_expand(v_load(neg[k] + x), qu[0], qu[1]);
+                int16_t* dk = diff + static_cast<size_t>(k) * stride + x;
+                for (int h = 0; h < 2; ++h) {
+                    const v_int16x8 ps = v_reinterpret_as_s16(pu[h]);
+                    const v_int16x8 qs = v_reinterpret_as_s16(qu[h]);
+                    const v_int16x8 d = ps - qs;
+                    v_store(dk + 8 * h, d);
+                    v_int16x8 bitMask = d > zero;
+                    v_int16x8 weakMask = v_reinterpret_as_s16(v_abs(d)) < t[h];
+                    if constexpr (decltype(withSeparation)::value) {
+                        const v_int16x8 isOne = (ps >= global[h]) & (qs <= direct[h]);
+                        const v_int16x8 isZero = (ps <= direct[h]) & (qs >= global[h]);
+                        bitMask = v_select(dominated[h], isOne, bitMask);
+                        weakMask = v_select(dominated[h], ~(isOne ^ isZero), weakMask);
+                    }
+                    append(g[h], bitMask);
+                    append(wk[h], weakMask);
+                }
+            }
+        };
+        // Most blocks have no pixel where scattered light dominates: the plain test does.
+        if (separate && v_check_any(dominated[0] | dominated[1]))
+            bitsOf(std::true_type{});
+        else
+            bitsOf(std::false_type{});
+        v_store(gray + x, g[0]);
+        v_store(gray + x + 8, g[1]);
+        v_store(weak + x, wk[0]);
+        v_store(weak + x + 8, wk[1]);
     }
 #endif
     for (; x < width; ++x) {
-        const int pi = p[x], qi = q[x], d = pi - qi;
-        diff[x] = static_cast<int16_t>(d);
-        bool bit = d > 0;
-        bool unreliable = std::abs(d) < thr[x];
-        if (separate && lg[x] > ld[x]) {
-            const bool isOne = pi >= lg[x] && qi <= ld[x];
-            const bool isZero = pi <= ld[x] && qi >= lg[x];
-            bit = isOne;
-            unreliable = isOne == isZero;
+        unsigned gw = 0, ww = 0;
+        for (int k = 0; k < bits; ++k) {
+            const int pi = pos[k][x], qi = neg[k][x], d = pi - qi;
+            diff[static_cast<size_t>(k) * stride + static_cast<size_t>(x)] =
+                static_cast<int16_t>(d);
+            bool bit = d > 0;
+            bool unreliable = std::abs(d) < thr[x];
+            if (separate && lg[x] > ld[x]) {
+                const bool isOne = pi >= lg[x] && qi <= ld[x];
+                const bool isZero = pi <= ld[x] && qi >= lg[x];
+                bit = isOne;
+                unreliable = isOne == isZero;
+            }
+            gw = (gw << 1) | (bit ? 1u : 0u);
+            ww = (ww << 1) | (unreliable ? 1u : 0u);
         }
-        gray[x] = static_cast<uint16_t>((gray[x] << 1) | (bit ? 1 : 0));
-        weak[x] = static_cast<uint16_t>((weak[x] << 1) | (unreliable ? 1 : 0));
+        gray[x] = static_cast<uint16_t>(gw);
+        weak[x] = static_cast<uint16_t>(ww);
     }
 }
 
@@ -221,6 +253,19 @@ GrayCodeDecoder::AxisTables GrayCodeDecoder::makeTables(const GrayAxis& axis) {
             t.allowedWeak[c] = static_cast<uint16_t>(t.allowedWeak[c] | flip);
         }
     }
+    // The same per Gray word, in one load: the code (-1 outside the used codes) and the rows of
+    // diffRow_ holding the boundaries' pos - neg (kZeroRow where there is no boundary).
+    t.byGray.assign(n, GrayEntry{-1, 0, kZeroRow, kZeroRow});
+    for (uint32_t c = 0; c < n; ++c) {
+        const int code = static_cast<int>(c);
+        if (code < axis.shift || code > axis.shift + axis.codes - 1)
+            continue;
+        GrayEntry& e = t.byGray[GrayAxis::toGray(c)];
+        e.code = static_cast<int16_t>(code);
+        e.allowedWeak = t.allowedWeak[c];
+        e.lowerRow = t.lowerBit[c] < 0 ? kZeroRow : static_cast<uint8_t>(t.lowerBit[c]);
+        e.upperRow = t.upperBit[c] < 0 ? kZeroRow : static_cast<uint8_t>(t.upperBit[c]);
+    }
     return t;
 }
 
@@ -259,7 +304,7 @@ Status GrayCodeDecoder::decode(std::span<const cv::Mat> images, DecodedView& out
     lmin_.resize(width);
     grayRow_.resize(width);
     weakRow_.resize(width);
-    diffRow_.resize(width * static_cast<size_t>(std::max(columns_.bits, rows_.bits)));
+    diffRow_.assign(width * (kZeroRow + size_t{1}), int16_t{0}); // (kZeroRow stays zero)
     const auto longest = static_cast<size_t>(std::max(size.width, size.height));
     crossPos_.resize(longest);
     crossCode_.resize(longest);
@@ -369,34 +414,33 @@ void GrayCodeDecoder::decodeAxisRow(std::span<const cv::Mat> images, int y, int 
     const int width = images[0].cols;
     uint16_t* gray = grayRow_.data();
     uint16_t* weak = weakRow_.data();
-    std::fill(gray, gray + width, uint16_t{0});
-    std::fill(weak, weak + width, uint16_t{0});
-    const bool separate = separate_;
     const auto w = static_cast<size_t>(width);
-    for (int k = 0; k < ax.bits; ++k)
-        accumulateBit(images[static_cast<size_t>(base + 2 * k)].ptr<uint8_t>(y),
-                      images[static_cast<size_t>(base + 2 * k + 1)].ptr<uint8_t>(y),
-                      threshold_.data(), direct_.data(), global_.data(), separate, gray, weak,
-                      diffRow_.data() + static_cast<size_t>(k) * w, width);
+    const uint8_t* pos[16];
+    const uint8_t* neg[16];
+    for (int k = 0; k < ax.bits; ++k) {
+        pos[k] = images[static_cast<size_t>(base + 2 * k)].ptr<uint8_t>(y);
+        neg[k] = images[static_cast<size_t>(base + 2 * k + 1)].ptr<uint8_t>(y);
+    }
+    accumulateAxis(pos, neg, ax.bits, threshold_.data(), direct_.data(), global_.data(), separate_,
+                   gray, weak, diffRow_.data(), w, width);
+    // Row kZeroRow of diffRow_ stays zero: the difference of a boundary the code does not have.
     const int16_t* diff = diffRow_.data();
 
     int16_t* code = code_[axis].ptr<int16_t>(y);
     int16_t* dLo = dLower_[axis].ptr<int16_t>(y);
     int16_t* dHi = dUpper_[axis].ptr<int16_t>(y);
-    const int firstUsed = ax.shift, lastUsed = ax.shift + ax.codes - 1;
+    const GrayEntry* byGray = tab.byGray.data();
     for (int x = 0; x < width; ++x) {
-        const int c = lit[x] ? int{tab.grayToCode[gray[x]]} : -1;
+        const GrayEntry e = byGray[gray[x]];
         // A weak bit is fine only where the pixel may lie on a boundary that this bit makes:
         // there the pos/neg difference goes through zero by nature.
-        if (c < firstUsed || c > lastUsed || (weak[x] & ~tab.allowedWeak[static_cast<size_t>(c)])) {
+        if (!lit[x] || e.code < 0 || (weak[x] & ~e.allowedWeak)) {
             code[x] = -1;
             continue;
         }
-        code[x] = static_cast<int16_t>(c);
-        const int lo = tab.lowerBit[static_cast<size_t>(c)];
-        const int hi = tab.upperBit[static_cast<size_t>(c)];
-        dLo[x] = lo < 0 ? int16_t{0} : diff[static_cast<size_t>(lo) * w + static_cast<size_t>(x)];
-        dHi[x] = hi < 0 ? int16_t{0} : diff[static_cast<size_t>(hi) * w + static_cast<size_t>(x)];
+        code[x] = e.code;
+        dLo[x] = diff[static_cast<size_t>(e.lowerRow) * w + static_cast<size_t>(x)];
+        dHi[x] = diff[static_cast<size_t>(e.upperRow) * w + static_cast<size_t>(x)];
     }
 }
 

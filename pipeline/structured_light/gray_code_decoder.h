@@ -76,7 +76,16 @@ public:
     Status decode(std::span<const cv::Mat> images, DecodedView& out);
 
 private:
+    // The row of diffRow_ that is never written (bits are at most 15).
+    static constexpr uint8_t kZeroRow = 15;
+    struct GrayEntry {
+        int16_t code;         // -1: not a used code
+        uint16_t allowedWeak; // Gray bits that flip at its two boundaries
+        uint8_t lowerRow;     // pattern index flipping at (c-1 | c), kZeroRow for none
+        uint8_t upperRow;     // ... at (c | c+1)
+    };
     struct AxisTables {
+        std::vector<GrayEntry> byGray;     // 2^bits entries: Gray word -> the code's entry
         std::vector<uint16_t> grayToCode;  // 2^bits entries: Gray word -> code
         std::vector<uint16_t> allowedWeak; // per code: Gray bits that flip at its two boundaries
         std::vector<int8_t> lowerBit;      // per code: pattern index flipping at (c-1 | c), -1
@@ -124,7 +133,7 @@ private:
     std::vector<int16_t> threshold_, direct_, global_, rowMax_;
     std::vector<uint8_t> lmax_, lmin_;
     std::vector<uint16_t> grayRow_, weakRow_;
-    std::vector<int16_t> diffRow_; // pos - neg of every bit of the row's current axis
+    std::vector<int16_t> diffRow_; // pos - neg of every bit of the row's current axis, a zero row
     // The sub-stripe pass: crossings of one line, and a block of transposed lines.
     std::vector<float> crossPos_;
     std::vector<int> crossCode_, crossLeft_, crossRight_;
