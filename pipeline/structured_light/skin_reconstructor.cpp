@@ -97,6 +97,8 @@ void SkinReconstructor::fitRightCells(const DecodedView& right, int half) {
     std::vector<int>& touched = touched_[half];
     const int lo = half == 0 ? 0 : scan_.splitCell;
     const int hi = half == 0 ? scan_.splitCell : std::numeric_limits<int>::max();
+    if (lo >= hi)
+        return;
     for (int y = 0; y < right.u.rows; ++y) {
         const float* u = right.u.ptr<float>(y);
         const float* v = right.v.ptr<float>(y);
@@ -132,7 +134,15 @@ void SkinReconstructor::fitRightCells(const DecodedView& right, int half) {
     }
     const auto minPixels = static_cast<float>(std::max(3, params_.minCellPixels));
     int cells = 0;
-    for (const int i : touched) {
+    // The cells are far apart in a table larger than the caches: fetched a few cells ahead.
+    constexpr size_t kAhead = 8;
+    for (size_t k = 0; k < touched.size(); ++k) {
+        if (k + kAhead < touched.size()) {
+            const auto ahead = static_cast<size_t>(touched[k + kAhead]);
+            __builtin_prefetch(&moments_[ahead], 1);
+            __builtin_prefetch(&maps_[ahead], 1);
+        }
+        const int i = touched[k];
         CellMoments& c = moments_[static_cast<size_t>(i)];
         const CellMoments s = c;
         c = CellMoments{}; // cleared for the next scan
@@ -212,9 +222,11 @@ Status SkinReconstructor::reconstruct(const DecodedView* left, const DecodedView
             touched.clear();
         }
         // The fit's halves split the cells at the middle row of the right view (any split
-        // gives the same maps; this one about halves the work).
-        scan_.splitCell = static_cast<int>(maps_.size() / 2);
-        for (int y = scan_.rightMid; y < right->cell.rows; ++y) {
+        // gives the same maps; this one about halves the work); on one thread half 0 takes
+        // them all (one pass over the view).
+        scan_.splitCell =
+            threads >= 2 ? static_cast<int>(maps_.size() / 2) : std::numeric_limits<int>::max();
+        for (int y = scan_.rightMid; threads >= 2 && y < right->cell.rows; ++y) {
             const int32_t* cell = right->cell.ptr<int32_t>(y);
             const int32_t* found =
                 std::find_if(cell, cell + right->cell.cols, [](int32_t c) { return c >= 0; });
@@ -378,7 +390,8 @@ void SkinReconstructor::triangulateLeft(const DecodedView& left, int half) {
             const bool uPrecise = flags[x] & DecodedView::kUPrecise;
             const bool vPrecise = flags[x] & DecodedView::kVPrecise;
 
-            float zP = 0, wP = 0, zS = 0, wS = 0;
+            // The weights (one division each) are only needed where the two depths are fused.
+            float zP = 0, gainP = 0, zB2P = 0, zS = 0, gainS = 0, zB2S = 0;
             bool haveP = false, haveS = false;
             cv::Point2f n;
             Fit f;
@@ -399,7 +412,8 @@ void SkinReconstructor::triangulateLeft(const DecodedView& left, int half) {
                             continue; // a wrong code: no depth from any path
                         }
                         zP = f.lambda;
-                        wP = infoP * (uMajor ? f.gainP2 : f.gainQ2) / (f.zB * f.zB);
+                        gainP = uMajor ? f.gainP2 : f.gainQ2;
+                        zB2P = f.zB * f.zB;
                         haveP = true;
                     }
                 }
@@ -422,7 +436,8 @@ void SkinReconstructor::triangulateLeft(const DecodedView& left, int half) {
                         continue;
                     }
                     zS = f.lambda;
-                    wS = infoR * std::max(f.gainP2, f.gainQ2) / (f.zB * f.zB);
+                    gainS = std::max(f.gainP2, f.gainQ2);
+                    zB2S = f.zB * f.zB;
                     haveS = true;
                 }
             }
@@ -437,6 +452,7 @@ void SkinReconstructor::triangulateLeft(const DecodedView& left, int half) {
                     continue;
                 }
                 if (perPixel) {
+                    const float wP = infoP * gainP / zB2P, wS = infoR * gainS / zB2S;
                     z = (wP * zP + wS * zS) / (wP + wS);
                     ++st.fused;
                 } else {
