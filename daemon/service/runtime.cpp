@@ -1,6 +1,7 @@
 // runtime.cpp
 #include "daemon/service/runtime.h"
 
+#include <algorithm>
 #include <filesystem>
 
 #include <fmt/format.h>
@@ -87,6 +88,7 @@ Runtime::Runtime(Backends backends, std::unique_ptr<OverlayPipeline> pipeline,
     const cv::Size frameSize = backends_.left->size();
     const bool canProject = pipeline != nullptr;
     workingDistanceMm_ = config.pipeline.workingDistanceMm;
+    scanThreads_ = std::clamp(config.pipeline.threads, 1, 2);
     if (config.metrics.recordScans)
         recordDir_ = (std::filesystem::path(config.metrics.stateDir) / "last-scan").string();
     if (backends_.calibrated)
@@ -180,7 +182,7 @@ void Runtime::recordScan(const ScanImages& images) const {
 Expected<std::string> Runtime::decodeScan(const ScanImages& images) {
     if (!scanner_)
         return Error::failed("no calibration: the scan cannot be decoded");
-    auto model = scanner_->scan(images.left, images.right);
+    auto model = scanner_->scan(images.left, images.right, scanThreads_);
     if (!model)
         return model.error();
     auto state = std::make_shared<SkinState>();

@@ -72,6 +72,7 @@ private:
     // Decodes completed scans (on the scan processor's thread); null without a calibration.
     std::unique_ptr<structured_light::SkinScanner> scanner_;
     double workingDistanceMm_ = 350.0;
+    int scanThreads_ = 1;   // a skin scan's threads: pipeline.threads, at most 2
     std::string recordDir_; // where the last scan is kept as a capture; empty = not kept
     SpscRing<hal::FrameSlot> leftRing_, rightRing_;
     SpscRing<OverlayFrame> overlayRing_;
