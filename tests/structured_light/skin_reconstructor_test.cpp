@@ -9,6 +9,7 @@
 
 #include "pipeline/structured_light/gray_code_decoder.h"
 #include "pipeline/structured_light/skin_reconstructor.h"
+#include "pipeline/structured_light/skin_scanner.h"
 #include "tests/structured_light/synthetic_scan.h"
 
 namespace vl::structured_light {
@@ -166,6 +167,50 @@ TEST(SkinReconstructor, TwoThreadsGiveTheCloudOfOne) {
             EXPECT_TRUE(sameStats(a.stats, b.stats)) << name << ", pass " << pass;
         }
     }
+}
+
+// A whole scan on two threads (the right view decoded on its own thread, the reconstruction
+// split): the cloud and the model of one thread; a bad view is reported the same way.
+TEST(SkinScanner, TwoThreadsGiveTheScanOfOne) {
+    const geometry::Rig rig = test::syntheticRig(kCamera);
+    const GrayCodeLayout layout(rig.projector->size, 2);
+    const auto surface = test::sphereSurface({0, 0, 380}, 90);
+    test::SyntheticOptions o;
+    const auto left =
+        test::renderSequence(layout, kCamera, test::rigMapping(rig, false, surface), o);
+    o.seed = 3;
+    const auto right =
+        test::renderSequence(layout, kCamera, test::rigMapping(rig, true, surface), o);
+    SkinScanner one(rig, layout, StructuredLightParams{});
+    SkinScanner two(rig, layout, StructuredLightParams{});
+    for (int pass = 0; pass < 2; ++pass) {
+        auto a = one.scan(left, right, 1);
+        auto b = two.scan(left, right, 2);
+        ASSERT_TRUE(a.ok()) << a.error().message;
+        ASSERT_TRUE(b.ok()) << b.error().message;
+        ASSERT_GT(one.cloud().points.size(), 10000u);
+        EXPECT_TRUE(std::equal(one.cloud().points.begin(), one.cloud().points.end(),
+                               two.cloud().points.begin(), two.cloud().points.end()));
+        EXPECT_EQ((*a)->validNodes(), (*b)->validNodes());
+        EXPECT_GT(two.report().wallMs, 0.0);
+        for (int y = 20; y < kCamera.height; y += 37)
+            for (int x = 20; x < kCamera.width; x += 41) {
+                const auto pa = (*a)->atPixel({double(x), double(y)});
+                const auto pb = (*b)->atPixel({double(x), double(y)});
+                ASSERT_EQ(pa.has_value(), pb.has_value());
+                if (pa) {
+                    EXPECT_EQ(pa->point, pb->point);
+                }
+            }
+    }
+    // A right view of the wrong size, found on the right view's thread.
+    std::vector<cv::Mat> small(right.size());
+    for (size_t i = 0; i < right.size(); ++i)
+        small[i] = right[i](cv::Rect(0, 0, 200, 160)).clone();
+    const auto bad = two.scan(left, small, 2);
+    ASSERT_FALSE(bad.ok());
+    EXPECT_EQ(bad.error().kind, ErrorKind::BadInput);
+    EXPECT_NE(bad.error().message.find("right view"), std::string::npos) << bad.error().message;
 }
 
 TEST(SkinReconstructor, NeedsTheProjectorOrBothViews) {
