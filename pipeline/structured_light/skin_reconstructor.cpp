@@ -198,7 +198,6 @@ Status SkinReconstructor::reconstruct(const DecodedView* left, const DecodedView
     scan_.rightOnly = right && projector && (params_.addRightOnly || !left);
     scan_.leftMid = rig_.left.size.height / 2;
     scan_.rightMid = rig_.right.size.height / 2;
-    out.points.clear();
     out.stats = {};
     out.leftDepth.create(rig_.left.size, CV_32FC1);
     leftRemoved_.create(rig_.left.size, CV_8UC1);
@@ -213,8 +212,11 @@ Status SkinReconstructor::reconstruct(const DecodedView* left, const DecodedView
         rightRemoved_.create(rig_.right.size, CV_8UC1);
         capacity += static_cast<size_t>(rig_.right.size.area());
     }
-    out.points.reserve(capacity); // the phases resize within it
+    // The phases resize the points within this capacity (and overwrite every one of them: a
+    // scan like the last one does not even zero-fill them).
+    out.points.reserve(capacity);
     stats_[0] = stats_[1] = {};
+    kept_[0][0] = kept_[0][1] = kept_[1][0] = kept_[1][1] = 0;
     if (stereo) {
         for (std::vector<int>& touched : touched_) {
             for (const int i : touched)

@@ -169,6 +169,25 @@ TEST(SkinReconstructor, TwoThreadsGiveTheCloudOfOne) {
     }
 }
 
+// One reconstructor through scans of different kinds (with and without the left view) gives
+// what a fresh one gives each time: nothing of a scan leaks into the next.
+TEST(SkinReconstructor, ScansOfDifferentKindsDoNotLeak) {
+    Scan s = scanOf(test::sphereSurface({5, 0, 400}, 60));
+    SkinReconstructor reused(s.rig, s.layout.columns(), s.layout.rows(), ReconstructionParams{});
+    SkinCloud b;
+    const DecodedView* const kinds[] = {&s.left, nullptr, &s.left};
+    for (const DecodedView* left : kinds) {
+        SkinReconstructor fresh(s.rig, s.layout.columns(), s.layout.rows(), ReconstructionParams{});
+        SkinCloud a;
+        ASSERT_TRUE(fresh.reconstruct(left, &s.right, a, 1).ok());
+        ASSERT_TRUE(reused.reconstruct(left, &s.right, b, 2).ok());
+        ASSERT_EQ(a.points.size(), b.points.size()) << (left ? "with left" : "right only");
+        EXPECT_TRUE(std::equal(a.points.begin(), a.points.end(), b.points.begin()));
+        EXPECT_EQ(a.stats.leftPoints, b.stats.leftPoints);
+        EXPECT_EQ(a.stats.rightOnlyPoints, b.stats.rightOnlyPoints);
+    }
+}
+
 // A whole scan on two threads (the right view decoded on its own thread, the reconstruction
 // split): the cloud and the model of one thread; a bad view is reported the same way.
 TEST(SkinScanner, TwoThreadsGiveTheScanOfOne) {
