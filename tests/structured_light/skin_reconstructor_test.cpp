@@ -9,6 +9,7 @@
 
 #include "pipeline/structured_light/gray_code_decoder.h"
 #include "pipeline/structured_light/skin_reconstructor.h"
+#include "pipeline/structured_light/skin_scanner.h"
 #include "tests/structured_light/synthetic_scan.h"
 
 namespace vl::structured_light {
@@ -123,6 +124,112 @@ TEST(SkinReconstructor, WrongCodesAreRejected) {
     EXPECT_GT(cloud.stats.rejectedDisagreement + cloud.stats.rejectedEpipolar, patch.area() / 2);
     for (const auto& q : cloud.points)
         EXPECT_LT(std::abs(q.z - 350.0), 1.5);
+}
+
+// The halves of a two-thread reconstruction touch disjoint state and are merged in a fixed
+// order: the cloud, the depth map and the figures are those of one thread, bit for bit, scan
+// after scan (the second scans reuse the tables the first ones left).
+TEST(SkinReconstructor, TwoThreadsGiveTheCloudOfOne) {
+    Scan s = scanOf(test::sphereSurface({5, 0, 400}, 60));
+    const auto sameStats = [](const ReconstructionStats& a, const ReconstructionStats& b) {
+        return std::tie(a.leftDecoded, a.leftPoints, a.fused, a.checked, a.projectorOnly,
+                        a.stereoOnly, a.rejectedCoarse, a.rejectedEpipolar, a.rejectedDisagreement,
+                        a.rejectedIsolated, a.rightOnlyPoints, a.stereoCells) ==
+               std::tie(b.leftDecoded, b.leftPoints, b.fused, b.checked, b.projectorOnly,
+                        b.stereoOnly, b.rejectedCoarse, b.rejectedEpipolar, b.rejectedDisagreement,
+                        b.rejectedIsolated, b.rightOnlyPoints, b.stereoCells);
+    };
+    const auto sameBits = [](const cv::Mat& a, const cv::Mat& b) {
+        return a.size() == b.size() && a.type() == b.type() && a.isContinuous() &&
+               b.isContinuous() &&
+               std::equal(a.datastart, a.dataend, b.datastart, b.dataend); // NaN-safe
+    };
+    ReconstructionParams both, projectorOnly, stereoOnly, perPixel;
+    projectorOnly.useStereo = false;
+    stereoOnly.useProjector = false;
+    perPixel.stereoPerPixel = true;
+    for (const auto& [name, params, withLeft] :
+         {std::tuple{"both", both, true}, std::tuple{"projector", projectorOnly, true},
+          std::tuple{"stereo", stereoOnly, true}, std::tuple{"per-pixel", perPixel, true},
+          std::tuple{"right only", both, false}}) {
+        SkinReconstructor one(s.rig, s.layout.columns(), s.layout.rows(), params);
+        SkinReconstructor two(s.rig, s.layout.columns(), s.layout.rows(), params);
+        const DecodedView* left = withLeft ? &s.left : nullptr;
+        for (int pass = 0; pass < 2; ++pass) {
+            SkinCloud a, b;
+            ASSERT_TRUE(one.reconstruct(left, &s.right, a, 1).ok()) << name;
+            ASSERT_TRUE(two.reconstruct(left, &s.right, b, 2).ok()) << name;
+            ASSERT_GT(a.points.size(), 1000u) << name;
+            ASSERT_EQ(a.points.size(), b.points.size()) << name;
+            EXPECT_TRUE(std::equal(a.points.begin(), a.points.end(), b.points.begin()))
+                << name << ", pass " << pass;
+            EXPECT_TRUE(sameBits(a.leftDepth, b.leftDepth)) << name << ", pass " << pass;
+            EXPECT_TRUE(sameStats(a.stats, b.stats)) << name << ", pass " << pass;
+        }
+    }
+}
+
+// One reconstructor through scans of different kinds (with and without the left view) gives
+// what a fresh one gives each time: nothing of a scan leaks into the next.
+TEST(SkinReconstructor, ScansOfDifferentKindsDoNotLeak) {
+    Scan s = scanOf(test::sphereSurface({5, 0, 400}, 60));
+    SkinReconstructor reused(s.rig, s.layout.columns(), s.layout.rows(), ReconstructionParams{});
+    SkinCloud b;
+    const DecodedView* const kinds[] = {&s.left, nullptr, &s.left};
+    for (const DecodedView* left : kinds) {
+        SkinReconstructor fresh(s.rig, s.layout.columns(), s.layout.rows(), ReconstructionParams{});
+        SkinCloud a;
+        ASSERT_TRUE(fresh.reconstruct(left, &s.right, a, 1).ok());
+        ASSERT_TRUE(reused.reconstruct(left, &s.right, b, 2).ok());
+        ASSERT_EQ(a.points.size(), b.points.size()) << (left ? "with left" : "right only");
+        EXPECT_TRUE(std::equal(a.points.begin(), a.points.end(), b.points.begin()));
+        EXPECT_EQ(a.stats.leftPoints, b.stats.leftPoints);
+        EXPECT_EQ(a.stats.rightOnlyPoints, b.stats.rightOnlyPoints);
+    }
+}
+
+// A whole scan on two threads (the right view decoded on its own thread, the reconstruction
+// split): the cloud and the model of one thread; a bad view is reported the same way.
+TEST(SkinScanner, TwoThreadsGiveTheScanOfOne) {
+    const geometry::Rig rig = test::syntheticRig(kCamera);
+    const GrayCodeLayout layout(rig.projector->size, 2);
+    const auto surface = test::sphereSurface({0, 0, 380}, 90);
+    test::SyntheticOptions o;
+    const auto left =
+        test::renderSequence(layout, kCamera, test::rigMapping(rig, false, surface), o);
+    o.seed = 3;
+    const auto right =
+        test::renderSequence(layout, kCamera, test::rigMapping(rig, true, surface), o);
+    SkinScanner one(rig, layout, StructuredLightParams{});
+    SkinScanner two(rig, layout, StructuredLightParams{});
+    for (int pass = 0; pass < 2; ++pass) {
+        auto a = one.scan(left, right, 1);
+        auto b = two.scan(left, right, 2);
+        ASSERT_TRUE(a.ok()) << a.error().message;
+        ASSERT_TRUE(b.ok()) << b.error().message;
+        ASSERT_GT(one.cloud().points.size(), 10000u);
+        EXPECT_TRUE(std::equal(one.cloud().points.begin(), one.cloud().points.end(),
+                               two.cloud().points.begin(), two.cloud().points.end()));
+        EXPECT_EQ((*a)->validNodes(), (*b)->validNodes());
+        EXPECT_GT(two.report().wallMs, 0.0);
+        for (int y = 20; y < kCamera.height; y += 37)
+            for (int x = 20; x < kCamera.width; x += 41) {
+                const auto pa = (*a)->atPixel({double(x), double(y)});
+                const auto pb = (*b)->atPixel({double(x), double(y)});
+                ASSERT_EQ(pa.has_value(), pb.has_value());
+                if (pa) {
+                    EXPECT_EQ(pa->point, pb->point);
+                }
+            }
+    }
+    // A right view of the wrong size, found on the right view's thread.
+    std::vector<cv::Mat> small(right.size());
+    for (size_t i = 0; i < right.size(); ++i)
+        small[i] = right[i](cv::Rect(0, 0, 200, 160)).clone();
+    const auto bad = two.scan(left, small, 2);
+    ASSERT_FALSE(bad.ok());
+    EXPECT_EQ(bad.error().kind, ErrorKind::BadInput);
+    EXPECT_NE(bad.error().message.find("right view"), std::string::npos) << bad.error().message;
 }
 
 TEST(SkinReconstructor, NeedsTheProjectorOrBothViews) {
