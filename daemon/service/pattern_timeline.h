@@ -10,6 +10,14 @@
 // One writer (the output thread), one reader (the worker); each
 // entry is guarded by a sequence counter (odd = being written) so a reader never sees a torn
 // entry, and nothing allocates.
+//
+// Memory orders, without standalone fences (ThreadSanitizer cannot model them): the writer
+// makes the counter odd, then stores each field with release; the reader loads the counter
+// (acquire), each field with acquire, and the counter again. A field value from a write in
+// progress is a release store sequenced after the odd increment, so once the reader has
+// acquired it the second counter load sees at least that increment and the read is retried;
+// fields all from before the write are a consistent entry. On x86 and AArch64 these are plain
+// (or ld/stlr) loads and stores.
 #pragma once
 
 #include <array>
@@ -36,12 +44,11 @@ public:
             setEnd(count_ - 1, startNs);
         Entry& e = entries_[count_ % kSize];
         e.seq.fetch_add(1, std::memory_order_relaxed); // odd: writing
-        std::atomic_thread_fence(std::memory_order_release);
-        e.scan.store(scan, std::memory_order_relaxed);
-        e.kind.store(static_cast<uint8_t>(kind), std::memory_order_relaxed);
-        e.pattern.store(pattern, std::memory_order_relaxed);
-        e.start.store(startNs, std::memory_order_relaxed);
-        e.end.store(INT64_MAX, std::memory_order_relaxed);
+        e.scan.store(scan, std::memory_order_release);
+        e.kind.store(static_cast<uint8_t>(kind), std::memory_order_release);
+        e.pattern.store(pattern, std::memory_order_release);
+        e.start.store(startNs, std::memory_order_release);
+        e.end.store(INT64_MAX, std::memory_order_release);
         e.seq.fetch_add(1, std::memory_order_release); // even: published
         ++count_;
     }
@@ -58,9 +65,8 @@ public:
                 const uint32_t s0 = e.seq.load(std::memory_order_acquire);
                 if (s0 == 0 || (s0 & 1u))
                     break;
-                const int64_t start = e.start.load(std::memory_order_relaxed);
-                const int64_t end = e.end.load(std::memory_order_relaxed);
-                std::atomic_thread_fence(std::memory_order_acquire);
+                const int64_t start = e.start.load(std::memory_order_acquire);
+                const int64_t end = e.end.load(std::memory_order_acquire);
                 if (e.seq.load(std::memory_order_relaxed) != s0)
                     continue;
                 if (start < t1 && end > t0)
@@ -78,13 +84,12 @@ public:
                 const uint32_t s0 = e.seq.load(std::memory_order_acquire);
                 if (s0 == 0 || (s0 & 1u))
                     break;
-                const int64_t start = e.start.load(std::memory_order_relaxed);
-                const int64_t end = e.end.load(std::memory_order_relaxed);
+                const int64_t start = e.start.load(std::memory_order_acquire);
+                const int64_t end = e.end.load(std::memory_order_acquire);
                 const Match m{
-                    static_cast<hal::TriggerTag::Kind>(e.kind.load(std::memory_order_relaxed)),
-                    e.pattern.load(std::memory_order_relaxed),
-                    e.scan.load(std::memory_order_relaxed)};
-                std::atomic_thread_fence(std::memory_order_acquire);
+                    static_cast<hal::TriggerTag::Kind>(e.kind.load(std::memory_order_acquire)),
+                    e.pattern.load(std::memory_order_acquire),
+                    e.scan.load(std::memory_order_acquire)};
                 if (e.seq.load(std::memory_order_relaxed) != s0)
                     continue; // rewritten meanwhile: read again
                 if (t0 >= start && t1 <= end)
@@ -108,8 +113,7 @@ private:
     void setEnd(size_t index, int64_t endNs) {
         Entry& e = entries_[index % kSize];
         e.seq.fetch_add(1, std::memory_order_relaxed);
-        std::atomic_thread_fence(std::memory_order_release);
-        e.end.store(endNs, std::memory_order_relaxed);
+        e.end.store(endNs, std::memory_order_release);
         e.seq.fetch_add(1, std::memory_order_release);
     }
     std::array<Entry, kSize> entries_{};
