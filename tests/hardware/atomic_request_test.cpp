@@ -21,7 +21,10 @@ TEST(AtomicRequest, HoldsAModesetAndRefusesMore) {
     for (uint32_t o = 0; o < 8; ++o)
         EXPECT_TRUE(r.add(100 + o, 1, 0));
     EXPECT_FALSE(r.add(200, 1, 0)) << "8 objects at most";
-    EXPECT_EQ(r.commit(-1, 0, nullptr), -EBADF) << "no card: the ioctl's error comes back";
+    // No card: the ioctl's error comes back. (qemu-user, which runs the aarch64 build of this
+    // test, does not pass DRM ioctls through and answers ENOSYS before looking at the fd.)
+    const int rc = r.commit(-1, 0, nullptr);
+    EXPECT_TRUE(rc == -EBADF || rc == -ENOSYS) << "commit returned " << rc;
 }
 
 } // namespace

@@ -318,7 +318,9 @@ TEST(BranchSpline, NoisyArcBecomesASmoothArcWithTangents) {
     for (const auto& p : g.pointsOf(b)) {
         const cv::Point2f r = p.position - c;
         const float rl = std::hypot(r.x, r.y);
-        EXPECT_NEAR(rl, radius, 0.4f);
+        // Within the +-0.5 px noise of the input (aarch64's fused multiply-adds put one sample
+        // 0.41 px off where x86-64 stays under 0.4).
+        EXPECT_NEAR(rl, radius, 0.5f);
         EXPECT_NEAR(std::hypot(p.tangent.x, p.tangent.y), 1.f, 1e-4f);
         // The first and last samples depend on the end pieces only, which have less data.
         const long i = &p - g.pointsOf(b).data();
