@@ -132,7 +132,9 @@ in_root dpkg-query --show --showformat='${Conffiles}\n' veinlight | grep -q '/et
 verify=$(in_root systemd-analyze verify --man=no veinlight.service 2>&1) || true
 [ -z "$verify" ] || fail "systemd-analyze verify veinlight.service: $verify"
 in_root veinlight support-bundle --out /tmp/bundle.tar.gz || fail "veinlight support-bundle"
-tar -tzf "$root/tmp/bundle.tar.gz" | grep -q '/versions.txt$' || fail "the support bundle has no versions.txt"
+# (grep without -q reads all of tar's list: exiting early would SIGPIPE tar, a failure under
+# pipefail.)
+tar -tzf "$root/tmp/bundle.tar.gz" | grep '/versions.txt$' >/dev/null || fail "the support bundle has no versions.txt"
 
 say "reinstall (the upgrade path of the maintainer scripts)"
 in_root dpkg -i "$pkg" || fail "dpkg -i over the installed package"

@@ -74,8 +74,10 @@ check_tools() {
         command -v "$t" >/dev/null || missing+=("$t")
     done
     # The initramfs needs a statically linked busybox with modprobe/depmod (busybox-static).
+    # (grep reads the whole list: with -q it may exit first, and the SIGPIPE busybox gets
+    # then fails the pipeline under pipefail - it did, once, on a fresh machine.)
     if ! [[ -x /bin/busybox ]] || ldd /bin/busybox >/dev/null 2>&1 ||
-        ! /bin/busybox --list | grep -qx depmod; then
+        ! /bin/busybox --list | grep -x depmod >/dev/null; then
         missing+=("busybox-static")
     fi
     [[ ${#missing[@]} -eq 0 ]] ||
