@@ -86,8 +86,12 @@ struct MatchParams {
     double maxGapPx = 60.0;
     // A run is extended over the stretch along epipolar lines at its ends (no crossing to
     // measure there) by at most this, while the right view shows a centreline within supportPx
-    // of where the extended point should be, px.
-    double maxExtendPx = 90.0;
+    // of where the extended point should be, px. The extension keeps the depth below the skin
+    // of its anchor, and a vein diving near a junction leaves that by ~0.3 mm per 10 px: at
+    // 90 px the ends of such veins lay 2 mm off (OracleHand one-view, seed 1 built with fused
+    // multiply-adds: 94 % within 1 mm); 45 px keeps them within 1 mm at a completeness cost of
+    // about 1 % on the oracle hands.
+    double maxExtendPx = 45.0;
     double supportPx = 3.0;
     // With a skin model: a candidate whose point lies outside [minDepthMm, maxDepthMm] below
     // the skin along the left ray is no match, mm. A vein is under the skin: what lies on it
