@@ -29,12 +29,7 @@ labels_out='^(data|slow|hil|sanitize)$'
 #   is plain C++ and OpenCV that the native run tests, while the pipeline code that consumes
 #   renders is tested here through its own unit tests.
 # Better, such tests get a label of their own (e.g. `realtime`, `render`) and this list goes.
-# - KNOWN DIFFERENCE, open: OracleHand.AVeinSeenInOneViewOnlyIsNotReconstructed/1 (seed 1)
-#   reconstructs 144 of 152 samples within 1 mm of a true vein on aarch64 (94.7 %; 98 % asserted
-#   and met on x86-64). Suspected cause: GCC contracts a*b+c into fused multiply-adds on aarch64
-#   (-ffp-contract=fast), which flips marginal matching decisions. To investigate on the board
-#   or with -ffp-contract=off in toolchain/aarch64-sysroot.cmake; left out here until then.
-too_slow_emulated='^(Seeds/OracleHand\.AVeinSeenInOneViewOnlyIsNotReconstructed/1|FreeRunning\.ProjectorStaysDark|Daemon\.RunsOnTheSimulatedRig'
+too_slow_emulated='^(FreeRunning\.ProjectorStaysDark|Daemon\.RunsOnTheSimulatedRig'
 too_slow_emulated+='|ThreadsTest\.StillHandIsScanned'
 too_slow_emulated+='|SmallHandCapture|SimScene|SimCapture|SimCalibCapture|SimRigRender|LiveRig[A-Za-z]*|SimulateCommand)'
 start=$(date +%s)
