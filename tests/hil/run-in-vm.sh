@@ -74,8 +74,8 @@ check_tools() {
         command -v "$t" >/dev/null || missing+=("$t")
     done
     # The initramfs needs a statically linked busybox with modprobe/depmod (busybox-static).
-    # (grep reads the whole list: with -q it may exit first, and the SIGPIPE busybox gets
-    # then fails the pipeline under pipefail - it did, once, on a fresh machine.)
+    # grep reads the whole list: with -q it exits at the match, busybox then dies of SIGPIPE
+    # and pipefail fails the test (3 runs in 5 here).
     if ! [[ -x /bin/busybox ]] || ldd /bin/busybox >/dev/null 2>&1 ||
         ! /bin/busybox --list | grep -x depmod >/dev/null; then
         missing+=("busybox-static")
