@@ -5,7 +5,13 @@
 //   segmentation_eval drive [--split training|test] [--config FILE] [--set k=v]... [--gmf]
 //   segmentation_eval nir [--split train|val|all] [--config FILE] [--set k=v]... [--gmf]
 //   segmentation_eval observer          (DRIVE test: 2nd observer against the 1st)
+//   segmentation_eval sim --split DIR [--config FILE] [--set k=v]...
+//                       (DIR holds `veinlight simulate --kind hand` captures; tune on seeds 1-10,
+//                       the tests score 101-103)
 //   --dump DIR writes mask / soft map per image; --quiet prints only the means.
+//   sim diagnostics (environment): CONTRAST=1 centreline recall by the true vein's contrast,
+//   OFFSETS=1 how far the true centreline lies from ours, BRANCHES=1 one line per branch,
+//   IUWT_TOP=q the plain IUWT threshold at the top q of the hand.
 #include <algorithm>
 #include <array>
 #include <chrono>
@@ -20,6 +26,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "daemon/config/config_loader.h"
+#include "hal/sim/truth_files.h"
 #include "pipeline/segmentation/gaussian_matched_filter.h"
 #include "pipeline/segmentation/segmenter.h"
 #include "tests/segmentation/eval_data.h"
@@ -269,10 +276,13 @@ int main(int argc, char** argv) {
         double cpuMs = 0;
         double stageRec[2][3] = {};
         double baseDice[2] = {}, baseRec[2] = {}, baseRecThin[2] = {};
+        double contrastCount[5] = {}, contrastHit[5] = {}, contrastHit5[5] = {};
         int n = 0;
         Segmenter seg(params);
         for (const fs::path& d : dirs) {
             const auto views = vl::segmentation::eval::loadSimCapture(d.string());
+            if (views.empty())
+                continue; // not a simulated capture
             for (size_t v = 0; v < views.size(); ++v) {
                 const auto& sv = views[v];
                 SegmentationResult r;
@@ -315,6 +325,48 @@ int main(int argc, char** argv) {
                 }
                 const cv::Mat1b lines = metrics::drawCenterlines(r.graph, sv.nir.size());
                 const double rc = metrics::recallWithin(sv.centreline, lines, 2.0);
+                if (std::getenv("CONTRAST")) {
+                    // Centreline recall@2px by the true vein's peak contrast there.
+                    const auto veins = vl::sim::readVeinsJson(d / "gt" / "veins.json");
+                    const auto c2d = vl::sim::readCentrelinesJson(d / "gt" / "centrelines_2d.json");
+                    if (veins && c2d) {
+                        cv::Mat1f dl;
+                        cv::distanceTransform(lines == 0, dl, cv::DIST_L2, cv::DIST_MASK_PRECISE);
+                        const double edges[] = {0.02, 0.03, 0.045, 0.07, 0.1, 1e9};
+                        for (size_t vi = 0; vi < veins->size(); ++vi)
+                            for (size_t k = 0; k < (*veins)[vi].points.size(); ++k) {
+                                const auto& q = (*c2d)[v][vi][k];
+                                if (!q)
+                                    continue;
+                                const int x = cvRound(q->x), y = cvRound(q->y);
+                                if (x < 0 || y < 0 || x >= dl.cols || y >= dl.rows)
+                                    continue;
+                                const double c = (*veins)[vi].contrast[k];
+                                size_t b = 0;
+                                while (b + 2 < std::size(edges) && c >= edges[b + 1])
+                                    ++b;
+                                contrastCount[b] += 1;
+                                contrastHit[b] += dl(y, x) <= 2 ? 1 : 0;
+                                contrastHit5[b] += dl(y, x) <= 5 ? 1 : 0;
+                            }
+                    }
+                }
+                if (std::getenv("OFFSETS")) {
+                    // How far the true centreline lies from ours where ours is near (< 10 px).
+                    cv::Mat1f dl;
+                    cv::distanceTransform(lines == 0, dl, cv::DIST_L2, cv::DIST_MASK_PRECISE);
+                    std::vector<float> off;
+                    for (int y = 0; y < dl.rows; ++y)
+                        for (int x = 0; x < dl.cols; ++x)
+                            if (sv.centreline.at<uint8_t>(y, x) && dl(y, x) < 10)
+                                off.push_back(dl(y, x));
+                    std::sort(off.begin(), off.end());
+                    if (!off.empty())
+                        std::printf("OFF %s n %zu q25 %.1f q50 %.1f q75 %.1f q90 %.1f\n",
+                                    sv.name.c_str(), off.size(), off[off.size() / 4],
+                                    off[off.size() / 2], off[3 * off.size() / 4],
+                                    off[9 * off.size() / 10]);
+                }
                 const double pr = metrics::recallWithin(lines, sv.centreline, 2.0, sv.hand);
                 rec5[v] += metrics::recallWithin(sv.centreline, lines, 5.0);
                 {
@@ -408,6 +460,14 @@ int main(int argc, char** argv) {
                             "%.3f, of its thinning %.3f\n",
                             std::getenv("IUWT_TOP"), baseDice[v] / n, baseRec[v] / n,
                             baseRecThin[v] / n);
+        if (std::getenv("CONTRAST")) {
+            const char* bands[] = {"2-3 %", "3-4.5 %", "4.5-7 %", "7-10 %", ">= 10 %"};
+            for (int b = 0; b < 5; ++b)
+                std::printf("  contrast %-8s: %5.0f true points, recall@2px %.3f @5px %.3f\n",
+                            bands[b], contrastCount[b],
+                            contrastHit[b] / std::max(1.0, contrastCount[b]),
+                            contrastHit5[b] / std::max(1.0, contrastCount[b]));
+        }
         std::printf("mean segmentation time %.2f ms (thread CPU %.2f ms):", ms / (2.0 * n),
                     cpuMs / (2.0 * n));
         for (size_t k = 0; k < stageMs.size(); ++k)
