@@ -18,6 +18,10 @@ void bindSegmentation(SectionSchema& s, segmentation::SegmentationParams& p) {
         .range(0.0, 1024.0)
         .unit("px")
         .doc("narrower parts of the hand removed");
+    s.add("hand_finger_root_margin_px", h.fingerRootMarginPx)
+        .range(0.0, 1024.0)
+        .unit("px")
+        .doc("margin from the removed fingers");
     s.add("hand_border_px", h.borderPx).range(0.0, 256.0).unit("px").doc("erosion of the mask");
     s.add("hand_min_area_fraction", h.minAreaFraction).range(0.0, 1.0).doc("smaller: no hand");
 
@@ -47,6 +51,10 @@ void bindSegmentation(SectionSchema& s, segmentation::SegmentationParams& p) {
     s.add("smoothness", c.smoothness).range(0.0, 100.0).doc("spline roughness penalty");
     s.add("width_edge_fraction", c.widthEdgeFraction).range(0.05, 0.95).doc("edge level");
     s.add("max_width_px", c.maxWidthPx).range(1.0, 1000.0).unit("px").doc("width clamp");
+    s.add("surface_line_half_width_px", c.surfaceLineHalfWidthPx)
+        .range(0.0, 32.0)
+        .unit("px")
+        .doc("skin marks: max profile half-width");
 
     auto& r = p.refine;
     s.add("refine", r.enabled).doc("cluster-based refinement of the mask");

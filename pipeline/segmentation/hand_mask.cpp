@@ -13,6 +13,7 @@ void HandMasker::reserve(cv::Size s) {
     for (cv::Mat1f* m : {&smooth_, &tmp_, &work_})
         kernels::viewOf(*m, hs);
     kernels::viewOf(small_, hs);
+    kernels::viewOf(removed_, hs);
     kernels::viewOf(visited_, hs);
     kernels::viewOf(erodeTmp_, s);
     taps_.reserve(1024);
@@ -86,9 +87,29 @@ double HandMasker::compute(const cv::Mat1f& image, bool inverted, const HandMask
         const int o = static_cast<int>(std::lround(0.25 * p.fingerWidthPx * pxScale));
         if (o > 0) {
             cv::Mat1b et = kernels::viewOf(erodeTmp_, hs);
+            cv::Mat1b removed = kernels::viewOf(removed_, hs);
+            kernels::copy(small, removed);
             kernels::erodeSquare(small, o, et, small);
             kernels::dilateSquare(small, o, et, small);
             kernels::keepLargestComponent(small, visited, stack_, members_);
+            // The folds where the fingers join the hand (knuckles, the thumb's web) lie inside
+            // the opened mask; keep a margin from every part the opening removed.
+            const int m = static_cast<int>(std::lround(0.5 * p.fingerRootMarginPx * pxScale));
+            if (m > 0) {
+                for (int y = 0; y < hs.height; ++y) {
+                    uint8_t* rm = removed.ptr<uint8_t>(y);
+                    const uint8_t* k = small.ptr<uint8_t>(y);
+                    for (int x = 0; x < hs.width; ++x)
+                        rm[x] = rm[x] && !k[x] ? 1 : 0;
+                }
+                kernels::dilateSquare(removed, m, et, removed);
+                for (int y = 0; y < hs.height; ++y) {
+                    const uint8_t* rm = removed.ptr<uint8_t>(y);
+                    uint8_t* k = small.ptr<uint8_t>(y);
+                    for (int x = 0; x < hs.width; ++x)
+                        k[x] = rm[x] ? 0 : k[x];
+                }
+            }
         }
         toWork(small, *core, border);
     }

@@ -7,8 +7,9 @@
 // its holes filled (veins and tendons are darker than the skin around them but inside the
 // hand), optionally opened with a square as wide as a finger (the dorsal veins are sought on
 // the back of the hand and the forearm; the folds at the roots of the fingers are dark lines
-// that look like veins), then eroded by borderPx so that the silhouette's dark rim, an edge that
-// the Hessian would answer like a vein, stays out.
+// that look like veins; a margin of fingerRootMarginPx from every removed part keeps out the
+// folds that reach into the back of the hand), then eroded by borderPx so that the silhouette's
+// dark rim, an edge that the Hessian would answer like a vein, stays out.
 #pragma once
 
 #include <vector>
@@ -40,7 +41,7 @@ public:
 
 private:
     cv::Mat1f smooth_, tmp_, work_, frameWork_;
-    cv::Mat1b small_, visited_, erodeTmp_;
+    cv::Mat1b small_, removed_, visited_, erodeTmp_;
     std::vector<float> taps_, scratch_;
     std::vector<int> stack_, members_;
 };

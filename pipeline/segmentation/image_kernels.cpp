@@ -358,6 +358,31 @@ void fillOutsideMask(cv::Mat1f& image, const cv::Mat1b& mask, int margin, cv::Ma
     }
 }
 
+namespace {
+// One row of a binary dilation (or erosion) with a window of 2r + 1, in O(1) per pixel: a
+// running count of the non-zero (zero) pixels in the window, which is clipped at the row's
+// ends (outside the image counts as background for the dilation, as foreground for the
+// erosion). The hand-mask opening needs radii of 10-20 px, where the direct max over the
+// window cost a millisecond per pass.
+void slidingRowMorphology(const uint8_t* s, int w, int r, bool dilate, uint8_t* o) {
+    uint8_t value = 0; // the mask's non-zero value
+    for (int x = 0; x < w; ++x)
+        value = std::max(value, s[x]);
+    // count = pixels in the window that decide: non-zero ones (dilation), zero ones (erosion)
+    const auto decides = [&](int x) { return (s[x] != 0) == dilate ? 1 : 0; };
+    int count = 0;
+    for (int x = 0; x <= std::min(r, w - 1); ++x)
+        count += decides(x);
+    for (int x = 0; x < w; ++x) {
+        o[x] = dilate ? (count > 0 ? value : 0) : (count == 0 ? s[x] : 0);
+        if (x + r + 1 < w)
+            count += decides(x + r + 1);
+        if (x - r >= 0)
+            count -= decides(x - r);
+    }
+}
+} // namespace
+
 void dilateSquare(const cv::Mat1b& src, int r, cv::Mat1b& tmp, cv::Mat1b& dst) {
     const int w = src.cols;
     const int h = src.rows;
@@ -368,18 +393,8 @@ void dilateSquare(const cv::Mat1b& src, int r, cv::Mat1b& tmp, cv::Mat1b& dst) {
             copy(src, dst);
         return;
     }
-    for (int y = 0; y < h; ++y) {
-        const uint8_t* s = src.ptr<uint8_t>(y);
-        uint8_t* o = tmp.ptr<uint8_t>(y);
-        for (int x = 0; x < w; ++x) {
-            uint8_t m = 0;
-            const int lo = std::max(0, x - r);
-            const int hi = std::min(w - 1, x + r);
-            for (int i = lo; i <= hi; ++i)
-                m = std::max(m, s[i]);
-            o[x] = m;
-        }
-    }
+    for (int y = 0; y < h; ++y)
+        slidingRowMorphology(src.ptr<uint8_t>(y), w, r, true, tmp.ptr<uint8_t>(y));
     for (int y = 0; y < h; ++y) {
         uint8_t* __restrict o = dst.ptr<uint8_t>(y);
         std::fill(o, o + w, uint8_t{0});
@@ -403,18 +418,8 @@ void erodeSquare(const cv::Mat1b& src, int r, cv::Mat1b& tmp, cv::Mat1b& dst) {
             copy(src, dst);
         return;
     }
-    for (int y = 0; y < h; ++y) {
-        const uint8_t* s = src.ptr<uint8_t>(y);
-        uint8_t* o = tmp.ptr<uint8_t>(y);
-        for (int x = 0; x < w; ++x) {
-            uint8_t m = 255;
-            const int lo = std::max(0, x - r);
-            const int hi = std::min(w - 1, x + r);
-            for (int i = lo; i <= hi; ++i)
-                m = std::min(m, s[i]);
-            o[x] = m;
-        }
-    }
+    for (int y = 0; y < h; ++y)
+        slidingRowMorphology(src.ptr<uint8_t>(y), w, r, false, tmp.ptr<uint8_t>(y));
     for (int y = 0; y < h; ++y) {
         uint8_t* __restrict o = dst.ptr<uint8_t>(y);
         std::fill(o, o + w, uint8_t{255});

@@ -69,7 +69,8 @@ void convolveSeparable(const cv::Mat1f& src, std::span<const float> taps, int di
 void fillOutsideMask(cv::Mat1f& image, const cv::Mat1b& mask, int margin, cv::Mat1b& state,
                      std::vector<int>& queue);
 
-// Binary morphology with a (2r+1)^2 square, separable. dst may alias src.
+// Binary morphology (masks of 0 and one non-zero value) with a (2r+1)^2 square, separable,
+// O(1) per pixel along rows. dst may alias src.
 void dilateSquare(const cv::Mat1b& src, int r, cv::Mat1b& tmp, cv::Mat1b& dst);
 void erodeSquare(const cv::Mat1b& src, int r, cv::Mat1b& tmp, cv::Mat1b& dst);
 

@@ -13,16 +13,18 @@ namespace vl::segmentation {
 // Hand (or field-of-view) mask from the NIR image itself: the lit hand against the dark
 // background. Used when the caller gives no FOV mask.
 struct HandMaskParams {
-    bool enabled = true;           // false: the whole frame is analysed
-    double smoothPx = 12.0;        // box blur before the threshold, px
-    double thresholdScale = 1.0;   // Otsu's threshold, scaled from the darkest value (< 1 takes
-                                   // in darker skin)
-    double fingerWidthPx = 0.0;    // parts of the mask narrower than this (fingers) are
-                                   // removed by an opening, px; 0 = keep them
-    double borderPx = 8.0;         // the mask is eroded by this much: the silhouette's dark rim
-                                   // is an edge, not a vein, px
-    double minAreaFraction = 0.03; // a bright region smaller than this share of the frame is
-                                   // no hand (empty mask, nothing segmented)
+    bool enabled = true;              // false: the whole frame is analysed
+    double smoothPx = 12.0;           // box blur before the threshold, px
+    double thresholdScale = 1.0;      // Otsu's threshold, scaled from the darkest value (< 1 takes
+                                      // in darker skin)
+    double fingerWidthPx = 220.0;     // parts of the mask narrower than this (fingers) are
+                                      // removed by an opening, px; 0 = keep them
+    double fingerRootMarginPx = 80.0; // ... and so is the hand within this of a removed part
+                                      // (the folds at the finger roots), px
+    double borderPx = 24.0;           // the mask is eroded by this much: the silhouette's dark rim
+                                      // is an edge, not a vein, px
+    double minAreaFraction = 0.03;    // a bright region smaller than this share of the frame is
+                                      // no hand (empty mask, nothing segmented)
 
     bool operator==(const HandMaskParams&) const = default;
 };
@@ -76,6 +78,12 @@ struct CenterlineParams {
     double widthEdgeFraction = 0.5; // vein edge where the IUWT profile falls to this fraction
                                     // of its centre value
     double maxWidthPx = 64.0;       // widths are clamped to this, px
+    // Marks on the skin: a branch is dropped when, on most of its length, its dark profile
+    // across it in the input image recovers half of its depth within this many px of its
+    // darkest point. Tissue scattering blurs every vein wider than that; creases and hairs
+    // are only lens-blurred (line_sharpness.h). Input px; 0 = no test (config/drive.toml:
+    // retinal vessels are on the surface, thin and sharp).
+    double surfaceLineHalfWidthPx = 3.5;
 
     bool operator==(const CenterlineParams&) const = default;
 };

@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "pipeline/segmentation/image_kernels.h"
+#include "pipeline/segmentation/line_sharpness.h"
 
 namespace vl::segmentation {
 
@@ -140,6 +141,41 @@ bool Segmenter::dropOneSidedBranches(cv::Mat1b& skel, float sideSigmas) {
             pass += darkerThanBothSides(features_, q.x, q.y, sideSigmas);
         }
         if (2 * pass >= b.count)
+            continue;
+        for (int i = 0; i < b.count; ++i) {
+            const cv::Point& q = skeleton_.pixels[static_cast<size_t>(b.first + i)];
+            skel(q.y, q.x) = 0;
+        }
+        changed = true;
+    }
+    return changed;
+}
+
+bool Segmenter::dropSurfaceLines(cv::Mat1b& skel, const cv::Mat& image, int downsample,
+                                 float maxHalfWidthPx) {
+    LineProfileSettings ls;
+    ls.reach = std::clamp(static_cast<int>(std::ceil(3.f * maxHalfWidthPx)), 6, 32);
+    ls.centreSlack = downsample; // the skeleton is whole working pixels
+    ls.dark = params_.darkVessels;
+    const float f = static_cast<float>(downsample);
+    const float half = 0.5f * (f - 1.f);
+    bool changed = false;
+    for (const SkeletonBranch& b : skeleton_.branches) {
+        int measured = 0, sharp = 0;
+        for (int i = 0; i < b.count; i += 2) {
+            const cv::Point& q = skeleton_.pixels[static_cast<size_t>(b.first + i)];
+            const cv::Point2f n(-features_.dirY(q.y, q.x), features_.dirX(q.y, q.x));
+            if (n.x == 0.f && n.y == 0.f)
+                continue;
+            const cv::Point2f c(static_cast<float>(q.x + roi_.x) * f + half,
+                                static_cast<float>(q.y + roi_.y) * f + half);
+            const float hw = lineHalfWidth(image, c, n, ls);
+            if (hw < 0.f)
+                continue;
+            ++measured;
+            sharp += hw < maxHalfWidthPx ? 1 : 0;
+        }
+        if (measured < 3 || 2 * sharp < measured)
             continue;
         for (int i = 0; i < b.count; ++i) {
             const cv::Point& q = skeleton_.pixels[static_cast<size_t>(b.first + i)];
@@ -285,6 +321,9 @@ Status Segmenter::run(const cv::Mat& image, const cv::Mat& fov, SegmentationResu
     }
     if (p.hessian.sideSigmas > 0 &&
         dropOneSidedBranches(skel, static_cast<float>(p.hessian.sideSigmas)))
+        tracer_.trace(skel, skeleton_, label);
+    if (p.centerline.surfaceLineHalfWidthPx > 0 &&
+        dropSurfaceLines(skel, image, f, static_cast<float>(p.centerline.surfaceLineHalfWidthPx)))
         tracer_.trace(skel, skeleton_, label);
     clock.lap(Stage::Graph);
 

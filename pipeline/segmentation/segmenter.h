@@ -102,6 +102,10 @@ private:
     void reserve(cv::Size workSize, cv::Size inputSize);
     // Erases the skeleton branches most of whose pixels fail darkerThanBothSides.
     bool dropOneSidedBranches(cv::Mat1b& skel, float sideSigmas);
+    // Erases the skeleton branches most of whose pixels are sharper lines in the input image
+    // than a vein can be (line_sharpness.h).
+    bool dropSurfaceLines(cv::Mat1b& skel, const cv::Mat& image, int downsample,
+                          float maxHalfWidthPx);
     void clearOutputs(const cv::Mat& image, SegmentationResult& out,
                       const SegmentationOutputs& what);
 

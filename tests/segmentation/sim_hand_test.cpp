@@ -7,7 +7,9 @@
 // simulator where "a plain IUWT threshold scores about 0.55 / 0.74". On the simulator as
 // committed now a plain IUWT threshold scores far less (measured below, about 0.3 Dice), the
 // targets are not met, and IssueTargets is disabled; what runs is that the IAS pipeline beats
-// the plain IUWT threshold on both scores, measured on the same frames.
+// the plain IUWT threshold on both scores, measured on the same frames, and that its Dice
+// stays above 0.5 (measured 0.571 / 0.586 with the skin-mark test and the finger-root margin;
+// 0.34 / 0.33 without them).
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
@@ -110,6 +112,12 @@ TEST_F(SimulatedHand, BeatsAPlainIuwtThresholdInBothViews) {
         EXPECT_GT(ias_[k].dice, base_[k].dice) << "view " << k;
         EXPECT_GT(ias_[k].recall, base_[k].recall) << "view " << k;
     }
+}
+
+TEST_F(SimulatedHand, DiceStaysAboveHalfInBothViews) {
+    ASSERT_EQ(views_.size(), 6u);
+    for (int k = 0; k < 2; ++k)
+        EXPECT_GE(ias_[k].dice, 0.50) << "view " << k;
 }
 
 TEST_F(SimulatedHand, DISABLED_IssueTargets) {

@@ -11,7 +11,9 @@
 #include "pipeline/segmentation/gaussian_matched_filter.h"
 #include "pipeline/segmentation/hand_mask.h"
 #include "pipeline/segmentation/hessian_features.h"
+#include "pipeline/segmentation/image_kernels.h"
 #include "pipeline/segmentation/iuwt.h"
+#include "pipeline/segmentation/line_sharpness.h"
 #include "pipeline/segmentation/skeleton_tracer.h"
 #include "pipeline/segmentation/thinning.h"
 #include "tests/segmentation/segmentation_metrics.h"
@@ -393,6 +395,94 @@ TEST(HandMasker, FindsTheLitHandAndNothingInTheDark) {
     const cv::Mat1b dark(s.size, uint8_t{8});
     EXPECT_EQ(hand.compute(dark, 1, p, mask), 0.0);
     EXPECT_EQ(cv::countNonZero(mask), 0);
+}
+
+TEST(HandMasker, FingerRootMarginKeepsTheSearchAwayFromTheFingers) {
+    // A palm with three fingers 12 px wide to its right.
+    cv::Mat1f img(256, 320, 0.05f);
+    cv::rectangle(img, cv::Rect(60, 60, 200, 140), 0.8f, cv::FILLED);
+    for (int y : {80, 124, 168})
+        cv::rectangle(img, cv::Rect(260, y, 50, 12), 0.8f, cv::FILLED);
+    HandMaskParams p;
+    p.borderPx = 0;
+    p.smoothPx = 0;
+    p.fingerWidthPx = 40;
+    HandMasker hand;
+    cv::Mat1b mask(img.size()), core(img.size());
+    p.fingerRootMarginPx = 0;
+    ASSERT_GT(hand.compute(img, false, p, 1.0, mask, &core), 0.2);
+    EXPECT_TRUE(mask(130, 290));  // a finger is hand...
+    EXPECT_FALSE(core(130, 290)); // ... but not searched
+    EXPECT_TRUE(core(130, 250));  // the root of the finger is
+    p.fingerRootMarginPx = 30;
+    ASSERT_GT(hand.compute(img, false, p, 1.0, mask, &core), 0.2);
+    EXPECT_FALSE(core(130, 250)); // now it is not
+    EXPECT_TRUE(core(130, 150));  // the middle of the palm still is
+    EXPECT_TRUE(core(130, 70));   // and so is its far side
+}
+
+TEST(Kernels, SquareMorphologyMatchesOpenCv) {
+    cv::RNG rng(7);
+    for (const int r : {1, 3, 14}) {
+        cv::Mat1b src(61, 97);
+        rng.fill(src, cv::RNG::UNIFORM, 0, 100);
+        src = (src > 80) / 255 * 255; // sparse 0/255 specks
+        if (r == 14)
+            src = 255 - src; // dense: erosion has something to do
+        const cv::Mat k = cv::getStructuringElement(cv::MORPH_RECT, {2 * r + 1, 2 * r + 1});
+        cv::Mat1b want, got, tmp;
+        cv::dilate(src, want, k, {-1, -1}, 1, cv::BORDER_CONSTANT, 0);
+        kernels::dilateSquare(src, r, tmp, got);
+        EXPECT_EQ(cv::norm(want, got, cv::NORM_INF), 0) << "dilate r " << r;
+        cv::erode(src, want, k, {-1, -1}, 1, cv::BORDER_CONSTANT, 255);
+        kernels::erodeSquare(src, r, tmp, got);
+        EXPECT_EQ(cv::norm(want, got, cv::NORM_INF), 0) << "erode r " << r;
+        got = src.clone(); // in place
+        kernels::erodeSquare(got, r, tmp, got);
+        EXPECT_EQ(cv::norm(want, got, cv::NORM_INF), 0) << "erode in place r " << r;
+    }
+}
+
+// ---------------------------------------------------------------- line sharpness
+namespace {
+// A horizontal dark line through y = 40.3 on a 200-level background: a box of `width`
+// blurred by a Gaussian of `sigma` (erf difference), `depth` levels deep at its centre.
+cv::Mat1b darkLine(float width, float sigma, float depth) {
+    cv::Mat1b img(80, 80);
+    const auto profile = [&](float d) {
+        const float s = std::sqrt(2.f) * sigma;
+        return 0.5f * (std::erf((d + 0.5f * width) / s) - std::erf((d - 0.5f * width) / s));
+    };
+    for (int y = 0; y < img.rows; ++y)
+        for (int x = 0; x < img.cols; ++x)
+            img(y, x) = cv::saturate_cast<uint8_t>(
+                200.f - depth * profile(static_cast<float>(y) - 40.3f) / profile(0.f));
+    return img;
+}
+} // namespace
+
+TEST(LineSharpness, SkinMarksAreSharpVeinsAreNot) {
+    LineProfileSettings s;
+    const cv::Point2f c(40.f, 41.f), n(0.f, 1.f); // a skeleton pixel near the line
+    const float crease = lineHalfWidth(darkLine(1.5f, 0.7f, 60.f), c, n, s);
+    const float vein = lineHalfWidth(darkLine(10.f, 5.f, 30.f), c, n, s);
+    EXPECT_GT(crease, 0.f);
+    EXPECT_LT(crease, 2.f);
+    EXPECT_GT(vein, 6.f);
+    // The sign of the normal does not matter.
+    EXPECT_NEAR(lineHalfWidth(darkLine(10.f, 5.f, 30.f), c, -n, s), vein, 1e-4f);
+}
+
+TEST(LineSharpness, NoLineOrNoRoomGivesNoAnswer) {
+    LineProfileSettings s;
+    EXPECT_LT(lineHalfWidth(cv::Mat1b(80, 80, uint8_t{200}), {40.f, 40.f}, {0.f, 1.f}, s), 0.f);
+    // A bright line is no dark line, unless asked for.
+    cv::Mat1b bright = 255 - darkLine(1.5f, 0.7f, 60.f);
+    EXPECT_LT(lineHalfWidth(bright, {40.f, 41.f}, {0.f, 1.f}, s), 0.f);
+    s.dark = false;
+    EXPECT_GT(lineHalfWidth(bright, {40.f, 41.f}, {0.f, 1.f}, s), 0.f);
+    // The profile would leave the image.
+    EXPECT_LT(lineHalfWidth(darkLine(1.5f, 0.7f, 60.f), {40.f, 5.f}, {0.f, 1.f}, s), 0.f);
 }
 
 // ---------------------------------------------------------------- matched filter
