@@ -1,0 +1,344 @@
+// stereo_bench.cpp - how long one stereo frame of 3D veins takes, per stage and whole.
+//
+// The pair is the first NIR frame of a simulated hand capture (hal/sim, seed 1, 1280x1024,
+// 1280x720 projector), rendered once with its Gray-code set into a temporary directory that is
+// removed after loading. The skin model is scanned from the Gray codes once, before any timing:
+// the device scans in an idle window, not per frame. OpenCV is held to one thread; the issue's
+// budget is per core.
+//   BM_SegmentBothViews        two Segmenters (one per view, as the daemon and `veinlight
+//                              process` keep them), left then right
+//   BM_Reconstruct             VeinReconstructor::reconstruct on the two centreline graphs:
+//                              matching, triangulation, fitting, depth below the skin
+//                              (target <= 10 ms); /tracker_seed also hands it the NIR frames,
+//                              as a device frame would, so the tracker is seeded
+//   BM_Render                  the reconstructed veins drawn into projector pixels
+//   BM_Frame_OneThread         both segmentations + reconstruction + render, one thread
+//                              (target <= 40 ms)
+//   BM_Frame_TwoThreads        the same with the right view segmented on a second thread while
+//                              the left is segmented on this one (target <= 25 ms). Nothing in
+//                              the codebase segments the two views in parallel yet (`veinlight
+//                              process` segments them one after the other), so the benchmark
+//                              does it with a std::thread per frame, as the structured-light
+//                              bench decodes its two views; starting the thread costs tens of
+//                              microseconds, noise at this scale.
+// All timings are wall clock (UseRealTime): the two-thread case has work off the main thread.
+// Counters: per-stage milliseconds, means over the iterations (from the stages' own timing
+// reports where they have one).
+#include <array>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <string>
+#include <thread>
+#include <unistd.h>
+#include <vector>
+
+#include <benchmark/benchmark.h>
+#include <opencv2/core.hpp>
+
+#include "hal/io/capture_dir.h"
+#include "hal/sim/capture_renderer.h"
+#include "pipeline/render/vein_projection.h"
+#include "pipeline/segmentation/segmenter.h"
+#include "pipeline/stereo/vein_reconstructor.h"
+#include "pipeline/structured_light/skin_scanner.h"
+
+namespace {
+
+namespace fs = std::filesystem;
+namespace seg = vl::segmentation;
+namespace st = vl::stereo;
+using Clock = std::chrono::steady_clock;
+
+double msSince(Clock::time_point t) {
+    return std::chrono::duration<double, std::milli>(Clock::now() - t).count();
+}
+
+struct Scene {
+    vl::geometry::Rig rig;
+    cv::Mat left, right; // the first NIR pair, CV_8UC1
+    std::shared_ptr<const vl::structured_light::SkinModel> skin;
+    double scanMs = 0; // the skin scan, once (not per frame)
+};
+
+std::optional<Scene> loadScene(const fs::path& dir) {
+    auto capture = vl::io::openCapture(dir);
+    if (!capture || capture->nirFrames.empty() || !capture->gray) {
+        std::fprintf(stderr, "simulated capture: %s\n",
+                     capture ? "no NIR frame or Gray set" : capture.error().message.c_str());
+        return std::nullopt;
+    }
+    auto rig = capture->calib.rig((dir / "calib.yaml").string());
+    auto left = vl::io::loadNir(*capture, vl::io::View::Left, capture->nirFrames.front());
+    auto right = vl::io::loadNir(*capture, vl::io::View::Right, capture->nirFrames.front());
+    auto grayLeft = vl::io::loadGray(*capture, vl::io::View::Left);
+    auto grayRight = vl::io::loadGray(*capture, vl::io::View::Right);
+    if (!rig || !left || !right || !grayLeft || !grayRight) {
+        std::fprintf(stderr, "simulated capture: calib.yaml or an image failed to load\n");
+        return std::nullopt;
+    }
+    Scene scene{*rig, *left, *right, nullptr, 0};
+    const auto t = Clock::now();
+    vl::structured_light::SkinScanner scanner(scene.rig, *capture->gray, {});
+    auto skin = scanner.scan(*grayLeft, *grayRight);
+    if (!skin) {
+        std::fprintf(stderr, "skin scan: %s\n", skin.error().message.c_str());
+        return std::nullopt;
+    }
+    scene.scanMs = msSince(t);
+    scene.skin = *skin;
+    return scene;
+}
+
+const Scene* scene() {
+    static const std::optional<Scene> loaded = []() -> std::optional<Scene> {
+        cv::setNumThreads(1);
+        const fs::path dir =
+            fs::temp_directory_path() / ("veinlight-stereo-bench-" + std::to_string(::getpid()));
+        vl::sim::CaptureSpec spec;
+        spec.seed = 1;
+        spec.writeGroundTruth = false;
+        std::optional<Scene> s;
+        if (auto r = vl::sim::renderCapture(spec, dir); r)
+            s = loadScene(dir);
+        else
+            std::fprintf(stderr, "simulator: %s\n", r.error().message.c_str());
+        std::error_code ec;
+        fs::remove_all(dir, ec);
+        return s;
+    }();
+    return loaded ? &*loaded : nullptr;
+}
+
+// Everything one stereo stream keeps from frame to frame (what a worker would own).
+struct Stream {
+    explicit Stream(const Scene& s)
+        : reconstructor(s.rig) {
+        const auto t = Clock::now();
+        reconstructor.setSkin(s.skin);
+        setSkinMs = msSince(t);
+    }
+    seg::Segmenter left, right;
+    seg::SegmentationResult leftResult, rightResult;
+    st::VeinReconstructor reconstructor;
+    st::VeinFrame frame;
+    cv::Mat projectorFrame;
+    double setSkinMs = 0; // the prior from the skin model, once per scan
+};
+
+vl::Status segmentBoth(const Scene& s, Stream& k) {
+    if (auto r = k.left.run(s.left, cv::Mat(), k.leftResult); !r)
+        return r;
+    return k.right.run(s.right, cv::Mat(), k.rightResult);
+}
+
+vl::Status segmentBothParallel(const Scene& s, Stream& k) {
+    vl::Status right;
+    std::thread worker([&] { right = k.right.run(s.right, cv::Mat(), k.rightResult); });
+    vl::Status left = k.left.run(s.left, cv::Mat(), k.leftResult);
+    worker.join();
+    return left ? right : left;
+}
+
+vl::Status reconstruct(const Scene& s, Stream& k, double segmentationMs, bool withImages) {
+    st::StereoFrame f;
+    f.left = &k.leftResult.graph;
+    f.right = &k.rightResult.graph;
+    if (withImages) {
+        f.leftImage = &s.left;
+        f.rightImage = &s.right;
+    }
+    f.segmentationMs = segmentationMs;
+    return k.reconstructor.reconstruct(f, k.frame);
+}
+
+// Means of the per-frame figures over the timed iterations.
+struct Sums {
+    double segmentation = 0, matching = 0, triangulation = 0, fitting = 0, depth = 0, tracking = 0,
+           rendering = 0;
+    void addReconstruction(const st::ReconstructionTiming& t) {
+        matching += t.matchingMs;
+        triangulation += t.triangulationMs;
+        fitting += t.fittingMs;
+        depth += t.depthMs;
+        tracking += t.trackingMs;
+    }
+    void report(benchmark::State& state, const Stream& k) const {
+        const double n = static_cast<double>(state.iterations());
+        if (segmentation > 0)
+            state.counters["segmentation_ms"] = segmentation / n;
+        state.counters["matching_ms"] = matching / n;
+        state.counters["triangulation_ms"] = triangulation / n;
+        state.counters["fitting_ms"] = fitting / n;
+        state.counters["depth_ms"] = depth / n;
+        if (tracking > 0)
+            state.counters["tracking_ms"] = tracking / n;
+        if (rendering > 0)
+            state.counters["rendering_ms"] = rendering / n;
+        state.counters["pairs"] = k.frame.report.pairs;
+        state.counters["veins"] = static_cast<double>(k.frame.veins.veins.size());
+    }
+};
+
+constexpr int kWarmUp = 3; // buffers sized, k-means centroids settled
+
+void BM_SegmentBothViews(benchmark::State& state) {
+    cv::setNumThreads(1);
+    const Scene* s = scene();
+    if (!s) {
+        state.SkipWithError("no simulated capture");
+        return;
+    }
+    Stream k(*s);
+    for (int i = 0; i < kWarmUp; ++i)
+        (void)segmentBoth(*s, k);
+    std::array<double, static_cast<size_t>(seg::Stage::kCount)> sum{};
+    double left = 0, right = 0;
+    for (auto _ : state) {
+        if (auto r = segmentBoth(*s, k); !r) {
+            state.SkipWithError(r.error().message.c_str());
+            return;
+        }
+        for (size_t i = 0; i < sum.size(); ++i)
+            sum[i] += k.leftResult.timing.ms[i] + k.rightResult.timing.ms[i];
+        left += k.leftResult.timing.totalMs;
+        right += k.rightResult.timing.totalMs;
+        benchmark::DoNotOptimize(k.rightResult.graph.points.data());
+    }
+    const double n = static_cast<double>(state.iterations());
+    for (size_t i = 0; i < sum.size(); ++i) // both views summed
+        state.counters[std::string(seg::stageName(static_cast<seg::Stage>(i))) + "_ms"] =
+            sum[i] / n;
+    state.counters["left_ms"] = left / n;
+    state.counters["right_ms"] = right / n;
+    state.counters["branches"] = static_cast<double>(k.leftResult.graph.branches.size() +
+                                                     k.rightResult.graph.branches.size());
+}
+BENCHMARK(BM_SegmentBothViews)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+void BM_Reconstruct(benchmark::State& state) {
+    cv::setNumThreads(1);
+    const Scene* s = scene();
+    if (!s) {
+        state.SkipWithError("no simulated capture");
+        return;
+    }
+    const bool withImages = state.range(0) != 0;
+    Stream k(*s);
+    if (auto r = segmentBoth(*s, k); !r) {
+        state.SkipWithError(r.error().message.c_str());
+        return;
+    }
+    for (int i = 0; i < kWarmUp; ++i)
+        (void)reconstruct(*s, k, 0, withImages);
+    Sums sums;
+    for (auto _ : state) {
+        if (auto r = reconstruct(*s, k, 0, withImages); !r) {
+            state.SkipWithError(r.error().message.c_str());
+            return;
+        }
+        sums.addReconstruction(k.frame.report.timing);
+        benchmark::DoNotOptimize(k.frame.veins.samples.data());
+    }
+    sums.report(state, k);
+    state.counters["left_points"] = k.frame.report.match.leftPoints;
+    state.counters["right_points"] = k.frame.report.match.rightPoints;
+    state.counters["set_skin_ms"] = k.setSkinMs; // once per scan, not per frame
+    state.counters["skin_scan_ms"] = s->scanMs;  // likewise
+}
+BENCHMARK(BM_Reconstruct)
+    ->ArgName("tracker_seed")
+    ->Arg(0)
+    ->Arg(1)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
+void BM_Render(benchmark::State& state) {
+    cv::setNumThreads(1);
+    const Scene* s = scene();
+    if (!s) {
+        state.SkipWithError("no simulated capture");
+        return;
+    }
+    auto projector = vl::render::VeinProjector::create(s->rig);
+    if (!projector) {
+        state.SkipWithError(projector.error().message.c_str());
+        return;
+    }
+    Stream k(*s);
+    if (auto r = segmentBoth(*s, k); !r) {
+        state.SkipWithError(r.error().message.c_str());
+        return;
+    }
+    if (auto r = reconstruct(*s, k, 0, false); !r) {
+        state.SkipWithError(r.error().message.c_str());
+        return;
+    }
+    for (int i = 0; i < kWarmUp; ++i)
+        (void)projector->draw(k.frame.veins, k.projectorFrame);
+    vl::render::ProjectionStats ps;
+    for (auto _ : state) {
+        ps = projector->draw(k.frame.veins, k.projectorFrame);
+        benchmark::DoNotOptimize(k.projectorFrame.data);
+    }
+    state.counters["veins"] = ps.veins;
+    state.counters["pixels"] = ps.pixels;
+}
+BENCHMARK(BM_Render)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// The whole per-frame path: segment (one or two threads), reconstruct, render.
+void runFrame(benchmark::State& state, bool twoThreads) {
+    cv::setNumThreads(1);
+    const Scene* s = scene();
+    if (!s) {
+        state.SkipWithError("no simulated capture");
+        return;
+    }
+    auto projector = vl::render::VeinProjector::create(s->rig);
+    if (!projector) {
+        state.SkipWithError(projector.error().message.c_str());
+        return;
+    }
+    Stream k(*s);
+    const auto frame = [&](Sums* sums) -> vl::Status {
+        const auto t = Clock::now();
+        if (auto r = twoThreads ? segmentBothParallel(*s, k) : segmentBoth(*s, k); !r)
+            return r;
+        const double segmentationMs = msSince(t);
+        if (auto r = reconstruct(*s, k, segmentationMs, false); !r)
+            return r;
+        const auto ps = projector->draw(k.frame.veins, k.projectorFrame);
+        if (sums) {
+            sums->segmentation += segmentationMs;
+            sums->addReconstruction(k.frame.report.timing);
+            sums->rendering += ps.ms;
+        }
+        return {};
+    };
+    for (int i = 0; i < kWarmUp; ++i)
+        (void)frame(nullptr);
+    Sums sums;
+    for (auto _ : state) {
+        if (auto r = frame(&sums); !r) {
+            state.SkipWithError(r.error().message.c_str());
+            return;
+        }
+        benchmark::DoNotOptimize(k.projectorFrame.data);
+    }
+    sums.report(state, k);
+}
+
+void BM_Frame_OneThread(benchmark::State& state) {
+    runFrame(state, false);
+}
+void BM_Frame_TwoThreads(benchmark::State& state) {
+    runFrame(state, true);
+}
+BENCHMARK(BM_Frame_OneThread)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_Frame_TwoThreads)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+} // namespace
+
+BENCHMARK_MAIN();
