@@ -5,15 +5,17 @@
 // removed after loading. The skin model is scanned from the Gray codes once, before any timing:
 // the device scans in an idle window, not per frame. OpenCV is held to one thread; the issue's
 // budget is per core.
-//   BM_SegmentBothViews        two Segmenters (one per view, as the daemon and `veinlight
-//                              process` keep them), left then right
+//   BM_SegmentBothViews        two Segmenters (one per view, as vein_reconstructor.h's usage
+//                              and `veinlight process` keep them), left then right
 //   BM_Reconstruct             VeinReconstructor::reconstruct on the two centreline graphs:
 //                              matching, triangulation, fitting, depth below the skin
-//                              (target <= 10 ms); /tracker_seed also hands it the NIR frames,
-//                              as a device frame would, so the tracker is seeded
+//                              (target <= 10 ms); /tracker_seed:1 also hands it the NIR
+//                              frames, as the per-frame loop of vein_reconstructor.h does to
+//                              be able to track the next frames, so the tracker is started
+//                              (`veinlight process` passes none: /tracker_seed:0)
 //   BM_Render                  the reconstructed veins drawn into projector pixels
 //   BM_Frame_OneThread         both segmentations + reconstruction + render, one thread
-//                              (target <= 40 ms)
+//                              (target <= 40 ms); /tracker_seed as above
 //   BM_Frame_TwoThreads        the same with the right view segmented on a second thread while
 //                              the left is segmented on this one (target <= 25 ms). Nothing in
 //                              the codebase segments the two views in parallel yet (`veinlight
@@ -291,6 +293,7 @@ BENCHMARK(BM_Render)->Unit(benchmark::kMillisecond)->UseRealTime();
 // The whole per-frame path: segment (one or two threads), reconstruct, render.
 void runFrame(benchmark::State& state, bool twoThreads) {
     cv::setNumThreads(1);
+    const bool withImages = state.range(0) != 0;
     const Scene* s = scene();
     if (!s) {
         state.SkipWithError("no simulated capture");
@@ -307,7 +310,7 @@ void runFrame(benchmark::State& state, bool twoThreads) {
         if (auto r = twoThreads ? segmentBothParallel(*s, k) : segmentBoth(*s, k); !r)
             return r;
         const double segmentationMs = msSince(t);
-        if (auto r = reconstruct(*s, k, segmentationMs, false); !r)
+        if (auto r = reconstruct(*s, k, segmentationMs, withImages); !r)
             return r;
         const auto ps = projector->draw(k.frame.veins, k.projectorFrame);
         if (sums) {
@@ -336,8 +339,18 @@ void BM_Frame_OneThread(benchmark::State& state) {
 void BM_Frame_TwoThreads(benchmark::State& state) {
     runFrame(state, true);
 }
-BENCHMARK(BM_Frame_OneThread)->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK(BM_Frame_TwoThreads)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_Frame_OneThread)
+    ->ArgName("tracker_seed")
+    ->Arg(0)
+    ->Arg(1)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+BENCHMARK(BM_Frame_TwoThreads)
+    ->ArgName("tracker_seed")
+    ->Arg(0)
+    ->Arg(1)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 
 } // namespace
 
