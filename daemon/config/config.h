@@ -77,6 +77,8 @@ struct PipelineConfig {
     int ringSlots = 4;
     double workingDistanceMm = 350.0;
     int threads = 2;
+    std::string overlay = "stereo"; // stereo (3D, the 2D overlay as fallback) | 2d
+    int stereoMinPairs = 12;        // fewer measured matches: the 2D overlay
 
     bool operator==(const PipelineConfig&) const = default;
 };

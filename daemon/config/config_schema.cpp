@@ -67,6 +67,10 @@ void bindPipeline(SectionSchema& s, PipelineConfig& c) {
     s.add("ring_slots", c.ringSlots).range(2, 64).doc("frame slots per ring");
     s.add("working_distance_mm", c.workingDistanceMm).range(50.0, 2000.0).unit("mm").doc("plane");
     s.add("threads", c.threads).range(1, 16).doc("worker threads for the two views");
+    s.add("overlay", c.overlay).oneOf({"stereo", "2d"}).doc("3D veins, or the 2D overlay only");
+    s.add("stereo_min_pairs", c.stereoMinPairs)
+        .range(0, 100000)
+        .doc("fewer measured matches: 2D overlay");
 }
 
 void bindSchedule(SectionSchema& s, ScheduleConfig& c) {

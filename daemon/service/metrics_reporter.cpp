@@ -50,6 +50,9 @@ MetricsSnapshot MetricsReporter::sample(double intervalS) {
 
     s.drops += m.pairsDropped.load() + m.unpaired.load() + m.overlayRingFull.load();
     s.budgetOverruns = m.budgetOverruns.load();
+    s.stereoFull = m.stereoFull.load();
+    s.stereoTracked = m.stereoTracked.load();
+    s.fallback2d = m.fallbackPlane.load();
     s.staleBlanks = m.staleBlanks.load();
     s.scansCompleted = m.scansCompleted.load();
     s.scansAbandoned = m.scansAbandoned.load();
@@ -80,16 +83,17 @@ std::string MetricsReporter::logLine(const MetricsSnapshot& s) {
     return fmt::format(
         "metrics: mode={}{} captured={}/{} processed={} shown={} fps cap={:.1f}/{:.1f} "
         "proc={:.1f} shown={:.1f} worker_ms p50={:.1f} p95={:.1f} p99={:.1f} latency_ms "
-        "p50={:.1f} p99={:.1f} drops={} overruns={} stale={} restarts={} scans "
+        "p50={:.1f} p99={:.1f} drops={} overruns={} stale={} restarts={} overlay "
+        "3d={} tracked={} fallback_2d={} scans "
         "ok={} abandoned={} failed={} motion_px={:.2f} hand={} display_hz={:.1f} "
         "display_errors={} leds={} led_switches={} led_switch_us_max={:.0f}",
         s.mode, s.blankReason.empty() ? "" : "(" + s.blankReason + ")", s.captured[0],
         s.captured[1], s.processed, s.shown, s.captureFps[0], s.captureFps[1], s.processedFps,
         s.shownFps, orZero(s.workerP50Ms), orZero(s.workerP95Ms), orZero(s.workerP99Ms),
         orZero(s.latencyP50Ms), orZero(s.latencyP99Ms), s.drops, s.budgetOverruns, s.staleBlanks,
-        s.restarts, s.scansCompleted, s.scansAbandoned, s.scansFailed, s.motionPx,
-        s.handPresent ? "yes" : "no", s.refreshHz, s.displayErrors, s.ledsOn ? "on" : "off",
-        s.ledSwitches, s.ledMaxSwitchUs);
+        s.restarts, s.stereoFull, s.stereoTracked, s.fallback2d, s.scansCompleted, s.scansAbandoned,
+        s.scansFailed, s.motionPx, s.handPresent ? "yes" : "no", s.refreshHz, s.displayErrors,
+        s.ledsOn ? "on" : "off", s.ledSwitches, s.ledMaxSwitchUs);
 }
 
 std::string MetricsReporter::statusLine(const MetricsSnapshot& s) {
@@ -121,6 +125,9 @@ std::string MetricsReporter::statusJson(const MetricsSnapshot& s, const std::str
     j["drops"] = s.drops;
     j["budget_overruns"] = s.budgetOverruns;
     j["stale_blanks"] = s.staleBlanks;
+    j["overlay_frames_3d"] = s.stereoFull;
+    j["overlay_frames_tracked"] = s.stereoTracked;
+    j["overlay_frames_2d_fallback"] = s.fallback2d;
     j["camera_restarts"] = s.restarts;
     j["scans_completed"] = s.scansCompleted;
     j["scans_abandoned"] = s.scansAbandoned;

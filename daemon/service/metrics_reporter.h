@@ -20,6 +20,7 @@ struct MetricsSnapshot {
     uint64_t processed = 0, shown = 0;
     uint64_t drops = 0;          // ring-full + superseded pairs + unpaired + overlay ring full
     uint64_t budgetOverruns = 0; // since start
+    uint64_t stereoFull = 0, stereoTracked = 0, fallback2d = 0; // frames by overlay, since start
     uint64_t staleBlanks = 0;
     uint64_t restarts = 0;
     uint64_t scansCompleted = 0, scansAbandoned = 0, scansFailed = 0;

@@ -24,8 +24,11 @@ struct OverlayContext {
 };
 
 struct OverlayResult {
-    bool veinsFound = false; // false = nothing worth projecting (the frame is black)
-    bool fallback = false;   // drawn by a lower degradation level than the pipeline's best
+    bool veinsFound = false;         // false = nothing worth projecting (the frame is black)
+    bool fallback = false;           // drawn by a lower degradation level than the pipeline's best
+    bool stereo = false;             // drawn from 3D veins (a full reconstruction, or tracked)
+    bool tracked = false;            // ... moved by the tracker from the last full reconstruction
+    const char* fallbackReason = ""; // why, when `fallback` (a string literal)
     double elapsedMs = 0.0;
 };
 

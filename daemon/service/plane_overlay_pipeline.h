@@ -21,6 +21,9 @@ public:
     Expected<OverlayResult> process(const cv::Mat& left, const cv::Mat& right,
                                     const OverlayContext& context,
                                     cv::Mat& projectorFrame) override;
+    // Draws an already segmented left view (the stereo pipeline's fallback).
+    Expected<OverlayResult> draw(const segmentation::SegmentationResult& left,
+                                 const OverlayContext& context, cv::Mat& projectorFrame);
 
 private:
     segmentation::Segmenter segmenter_;

@@ -5,6 +5,7 @@
 
 #include "daemon/service/plane_overlay_pipeline.h"
 #include "daemon/service/runtime.h"
+#include "daemon/service/stereo_overlay_pipeline.h"
 #include "pipeline/render/plane_warp.h"
 
 namespace vl::service {
@@ -29,13 +30,24 @@ Expected<std::unique_ptr<Runtime>> Runtime::create(const config::Config& config,
         spdlog::error("calibration: {}; the projector stays blank until it is fixed",
                       backends->calibrationProblem);
 
-    // The worker's pipeline: the 2D plane overlay until stereo reconstruction lands.
+    // The worker's pipeline: the 3D veins with the 2D plane overlay as their fallback, or the
+    // 2D overlay alone.
     std::unique_ptr<OverlayPipeline> pipeline;
     if (backends->calibrated) {
         auto warp = render::buildPlaneWarp(backends->rig, config.pipeline.workingDistanceMm, 1.0);
         if (!warp)
             return warp.error().in("pipeline.calibration");
-        pipeline = std::make_unique<PlaneOverlayPipeline>(config.segmentation, std::move(*warp));
+        auto plane = std::make_unique<PlaneOverlayPipeline>(config.segmentation, std::move(*warp));
+        if (config.pipeline.overlay == "stereo") {
+            auto stereo = StereoOverlayPipeline::create(
+                backends->rig, config.segmentation, stereo::StereoParams{},
+                config.pipeline.stereoMinPairs, std::move(plane));
+            if (!stereo)
+                return stereo.error().in("pipeline.overlay");
+            pipeline = std::move(*stereo);
+        } else {
+            pipeline = std::move(plane);
+        }
     }
     return std::make_unique<Runtime>(std::move(*backends), std::move(pipeline), config, clock);
 }

@@ -38,6 +38,8 @@ struct RuntimeMetrics {
     std::atomic<uint64_t> budgetOverruns{0};
     std::atomic<uint64_t> overlayRingFull{0};
     std::atomic<uint64_t> fallbackPlane{0}; // frames shown with the 2D plane overlay
+    std::atomic<uint64_t> stereoFull{0};    // ... with 3D veins from a full reconstruction
+    std::atomic<uint64_t> stereoTracked{0}; // ... with 3D veins moved by the tracker
     std::atomic<uint64_t> pipelineErrors{0};
     std::atomic<uint64_t> nirFramesLitByProjector{0}; // free-running: dropped, overlay in them
     std::atomic<uint64_t> scansAcquired{0};           // every pattern of both views in (worker)

@@ -1,6 +1,8 @@
 // worker.cpp
 #include "daemon/service/worker.h"
 
+#include <string_view>
+
 #include <spdlog/spdlog.h>
 
 #include "hal/core/trigger_tag.h"
@@ -184,6 +186,19 @@ void Worker::handleNir(const hal::FrameSlot& left, const hal::FrameSlot& right) 
     }
     if (r->fallback)
         metrics_.fallbackPlane.fetch_add(1, std::memory_order_relaxed);
+    else if (r->tracked)
+        metrics_.stereoTracked.fetch_add(1, std::memory_order_relaxed);
+    else if (r->stereo)
+        metrics_.stereoFull.fetch_add(1, std::memory_order_relaxed);
+    // Say when the overlay changes how it is drawn, not on every frame.
+    const char* reason = r->fallback ? r->fallbackReason : "";
+    if (std::string_view(reason) != fallbackReason_) {
+        if (*reason)
+            spdlog::warn("worker: {}: the 2D overlay is shown: {}", pipeline_->name(), reason);
+        else if (r->stereo)
+            spdlog::info("worker: {}: the 3D veins are shown", pipeline_->name());
+        fallbackReason_ = reason;
+    }
     out->captureNs = left.meta.timestampNs;
     out->readyNs = t1;
     out->veins = r->veinsFound;

@@ -63,6 +63,7 @@ private:
     FrameRing& right_;
     OverlayRing& overlays_;
     std::unique_ptr<OverlayPipeline> pipeline_;
+    const char* fallbackReason_ = ""; // of the last frame (logged when it changes)
     ScanCollector scan_;
     ScanProcessor* scans_;
     const PatternTimeline& timeline_;

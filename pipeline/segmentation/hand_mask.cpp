@@ -91,11 +91,17 @@ double HandMasker::compute(const cv::Mat1f& image, bool inverted, const HandMask
             kernels::copy(small, removed);
             kernels::erodeSquare(small, o, et, small);
             kernels::dilateSquare(small, o, et, small);
-            kernels::keepLargestComponent(small, visited, stack_, members_);
+            const int opened = kernels::keepLargestComponent(small, visited, stack_, members_);
+            // Most of the hand narrower than a "finger": the hand is smaller in the image than
+            // the lengths assume (another camera, a capture at a lower resolution, a child's
+            // hand). Search all of it rather than none of it.
+            const bool keepAll = 2 * opened < area;
+            if (keepAll)
+                kernels::copy(removed, small);
             // The folds where the fingers join the hand (knuckles, the thumb's web) lie inside
             // the opened mask; keep a margin from every part the opening removed.
             const int m = static_cast<int>(std::lround(0.5 * p.fingerRootMarginPx * pxScale));
-            if (m > 0) {
+            if (m > 0 && !keepAll) {
                 for (int y = 0; y < hs.height; ++y) {
                     uint8_t* rm = removed.ptr<uint8_t>(y);
                     const uint8_t* k = small.ptr<uint8_t>(y);

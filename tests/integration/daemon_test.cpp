@@ -72,6 +72,12 @@ TEST(Daemon, RunsOnTheSimulatedRigReloadsAndStopsCleanly) {
     // The scan is kept as a capture directory (written at low priority after decoding).
     ASSERT_TRUE(waitFor([&] { return logHas("scan [0-9]+: recorded"); }, 60s));
 
+    // Until that scan the 2D overlay was shown, and said why; with the skin, the 3D veins.
+    EXPECT_TRUE(logHas("the 2D overlay is shown: no skin scan yet")) << readFile(log);
+    ASSERT_TRUE(waitFor([&] { return logHas("the 3D veins are shown"); }, 30s))
+        << "no 3D overlay after the scan; log:\n"
+        << readFile(log);
+
     // A good reload (a hot key) and a bad one (an unknown section).
     {
         std::string text = readFile(sourceDir() / "config" / "demo.toml");
@@ -132,6 +138,12 @@ TEST(Daemon, RunsOnTheSimulatedRigReloadsAndStopsCleanly) {
     EXPECT_LT(ledsOff, scanEnd);
     EXPECT_NE(text.find("NIR LEDs on", scanEnd), std::string::npos);
     EXPECT_TRUE(fs::exists(dir / "state" / "status.json"));
+    // Every overlay frame is counted by how it was drawn.
+    const std::string statusJson = readFile(dir / "state" / "status.json");
+    EXPECT_TRUE(std::regex_search(statusJson, std::regex("\"overlay_frames_3d\": [1-9]")))
+        << statusJson;
+    EXPECT_TRUE(std::regex_search(statusJson, std::regex("\"overlay_frames_2d_fallback\": [1-9]")))
+        << statusJson;
     // The scan was kept as a capture directory of the spec's format.
     auto capture = io::openCapture(dir / "state" / "last-scan");
     ASSERT_TRUE(capture.ok()) << capture.error().message;

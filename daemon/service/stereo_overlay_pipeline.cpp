@@ -1,0 +1,113 @@
+// stereo_overlay_pipeline.cpp
+#include "daemon/service/stereo_overlay_pipeline.h"
+
+#include <chrono>
+
+#include <spdlog/spdlog.h>
+
+#include "daemon/service/skin_state.h"
+
+namespace vl::service {
+namespace {
+double msSince(std::chrono::steady_clock::time_point t) {
+    return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t).count();
+}
+} // namespace
+
+Expected<std::unique_ptr<StereoOverlayPipeline>>
+StereoOverlayPipeline::create(const geometry::Rig& rig,
+                              const segmentation::SegmentationParams& segmentation,
+                              const stereo::StereoParams& stereo, int minPairs,
+                              std::unique_ptr<PlaneOverlayPipeline> fallback) {
+    if (!fallback)
+        return Error::badInput("stereo overlay: no 2D fallback pipeline");
+    auto projector = render::VeinProjector::create(rig);
+    if (!projector)
+        return projector.error().in("stereo overlay");
+    return std::make_unique<StereoOverlayPipeline>(rig, segmentation, stereo, minPairs,
+                                                   std::move(*projector), std::move(fallback));
+}
+
+StereoOverlayPipeline::StereoOverlayPipeline(const geometry::Rig& rig,
+                                             const segmentation::SegmentationParams& segmentation,
+                                             const stereo::StereoParams& stereo, int minPairs,
+                                             render::VeinProjector projector,
+                                             std::unique_ptr<PlaneOverlayPipeline> fallback)
+    : leftSegmenter_(segmentation)
+    , rightSegmenter_(segmentation)
+    , reconstructor_(rig, stereo)
+    , projector_(std::move(projector))
+    , fallback_(std::move(fallback))
+    , minPairs_(minPairs) {}
+
+Expected<OverlayResult> StereoOverlayPipeline::fallBack(const char* reason, bool leftSegmented,
+                                                        const cv::Mat& left, const cv::Mat& right,
+                                                        const OverlayContext& context,
+                                                        cv::Mat& projectorFrame) {
+    auto r = leftSegmented ? fallback_->draw(segLeft_, context, projectorFrame)
+                           : fallback_->process(left, right, context, projectorFrame);
+    if (r) {
+        r->fallback = true;
+        r->fallbackReason = reason;
+    }
+    return r;
+}
+
+Expected<OverlayResult> StereoOverlayPipeline::process(const cv::Mat& left, const cv::Mat& right,
+                                                       const OverlayContext& context,
+                                                       cv::Mat& projectorFrame) {
+    const auto t0 = std::chrono::steady_clock::now();
+    if (!context.skin || !context.skin->model)
+        return fallBack("no skin scan yet", false, left, right, context, projectorFrame);
+    if (!context.skinMatchesHand)
+        return fallBack("the hand has moved since the skin scan", false, left, right, context,
+                        projectorFrame);
+    OverlayResult r;
+    bool leftSegmented = false;
+    try {
+        if (!haveSkin_ || context.skin->scanId != skinScanId_) {
+            reconstructor_.setSkin(context.skin->model); // once per scan (builds the prior)
+            skinScanId_ = context.skin->scanId;
+            haveSkin_ = true;
+        }
+        bool tracked = false;
+        if (reconstructor_.plan(context.budgetMs) == stereo::FrameMode::Tracked)
+            tracked = reconstructor_.track(left, right, frame_).ok();
+        if (!tracked) {
+            const auto ts = std::chrono::steady_clock::now();
+            if (auto s = leftSegmenter_.run(left, cv::Mat(), segLeft_); !s)
+                return s.error().in("left view");
+            leftSegmented = true;
+            if (auto s = rightSegmenter_.run(right, cv::Mat(), segRight_); !s)
+                return s.error().in("right view");
+            // The tracker reads 8-bit frames; other formats reconstruct every frame.
+            const bool trackable = left.type() == CV_8UC1 && right.type() == CV_8UC1;
+            stereo::StereoFrame in;
+            in.left = &segLeft_.graph;
+            in.right = &segRight_.graph;
+            in.leftImage = trackable ? &left : nullptr;
+            in.rightImage = trackable ? &right : nullptr;
+            in.segmentationMs = msSince(ts);
+            in.skinMatchesHand = true;
+            if (!reconstructor_.reconstruct(in, frame_))
+                return fallBack("the reconstruction failed", true, left, right, context,
+                                projectorFrame);
+            if (frame_.report.pairs < minPairs_)
+                return fallBack("too few matched centreline points", true, left, right, context,
+                                projectorFrame);
+        }
+        const render::ProjectionStats drawn = projector_.draw(frame_.veins, projectorFrame);
+        r.veinsFound = drawn.veins > 0;
+        r.stereo = true;
+        r.tracked = tracked;
+    } catch (const cv::Exception& e) {
+        // Never across the worker's boundary; the 2D overlay may still draw this frame.
+        spdlog::debug("stereo overlay: {}", e.what());
+        return fallBack("an OpenCV error in the 3D path", leftSegmented, left, right, context,
+                        projectorFrame);
+    }
+    r.elapsedMs = msSince(t0);
+    return r;
+}
+
+} // namespace vl::service

@@ -1,0 +1,65 @@
+// stereo_overlay_pipeline.h - the 3D overlay: both views segmented, their centrelines matched
+// and triangulated under the scanned skin (pipeline/stereo), the veins drawn into the
+// projector frame from 3D with their depth colours (pipeline/render/vein_projection.h);
+// between full reconstructions the tracker moves the last one when a full frame does not fit
+// the budget (VeinReconstructor::plan).
+//
+// The 2D plane overlay (plane_overlay_pipeline.h) draws the frame instead - counted as a
+// fallback - whenever the 3D veins cannot be trusted:
+//  - no skin scan yet, or the hand has moved since it: without the skin the matcher has no
+//    depth range, and on simulated hands its veins are then 7-16 mm off (docs/stereo.md);
+//  - the reconstruction failed, or it rests on fewer than `minPairs` measured matches (a
+//    handful of matches is as likely a crease seen by both cameras as a vein).
+// The left view's segmentation is reused by the fallback, so it costs no second run.
+#pragma once
+
+#include <memory>
+
+#include "daemon/service/overlay_pipeline.h"
+#include "daemon/service/plane_overlay_pipeline.h"
+#include "pipeline/geometry/rig.h"
+#include "pipeline/render/vein_projection.h"
+#include "pipeline/segmentation/segmenter.h"
+#include "pipeline/stereo/stereo_params.h"
+#include "pipeline/stereo/vein_reconstructor.h"
+
+namespace vl::service {
+
+class StereoOverlayPipeline final : public OverlayPipeline {
+public:
+    // Needs both cameras and the projector in `rig` (BadInput otherwise).
+    static Expected<std::unique_ptr<StereoOverlayPipeline>>
+    create(const geometry::Rig& rig, const segmentation::SegmentationParams& segmentation,
+           const stereo::StereoParams& stereo, int minPairs,
+           std::unique_ptr<PlaneOverlayPipeline> fallback);
+
+    [[nodiscard]] const char* name() const override { return "stereo"; }
+    Expected<OverlayResult> process(const cv::Mat& left, const cv::Mat& right,
+                                    const OverlayContext& context,
+                                    cv::Mat& projectorFrame) override;
+
+    // Use create(); `projector` and `fallback` are ready.
+    StereoOverlayPipeline(const geometry::Rig& rig,
+                          const segmentation::SegmentationParams& segmentation,
+                          const stereo::StereoParams& stereo, int minPairs,
+                          render::VeinProjector projector,
+                          std::unique_ptr<PlaneOverlayPipeline> fallback);
+
+private:
+    // The 2D overlay instead; `leftSegmented`: segLeft_ holds this frame's left view.
+    Expected<OverlayResult> fallBack(const char* reason, bool leftSegmented, const cv::Mat& left,
+                                     const cv::Mat& right, const OverlayContext& context,
+                                     cv::Mat& projectorFrame);
+
+    segmentation::Segmenter leftSegmenter_, rightSegmenter_;
+    segmentation::SegmentationResult segLeft_, segRight_;
+    stereo::VeinReconstructor reconstructor_;
+    stereo::VeinFrame frame_;
+    render::VeinProjector projector_;
+    std::unique_ptr<PlaneOverlayPipeline> fallback_;
+    int minPairs_ = 0;
+    uint32_t skinScanId_ = 0;
+    bool haveSkin_ = false;
+};
+
+} // namespace vl::service
