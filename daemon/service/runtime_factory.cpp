@@ -41,7 +41,7 @@ Expected<std::unique_ptr<Runtime>> Runtime::create(const config::Config& config,
         if (config.pipeline.overlay == "stereo") {
             auto stereo = StereoOverlayPipeline::create(
                 backends->rig, config.segmentation, stereo::StereoParams{},
-                config.pipeline.stereoMinPairs, std::move(plane));
+                config.pipeline.stereoMinPairs, config.pipeline.threads, std::move(plane));
             if (!stereo)
                 return stereo.error().in("pipeline.overlay");
             pipeline = std::move(*stereo);

@@ -17,28 +17,31 @@ double msSince(std::chrono::steady_clock::time_point t) {
 Expected<std::unique_ptr<StereoOverlayPipeline>>
 StereoOverlayPipeline::create(const geometry::Rig& rig,
                               const segmentation::SegmentationParams& segmentation,
-                              const stereo::StereoParams& stereo, int minPairs,
+                              const stereo::StereoParams& stereo, int minPairs, int threads,
                               std::unique_ptr<PlaneOverlayPipeline> fallback) {
     if (!fallback)
         return Error::badInput("stereo overlay: no 2D fallback pipeline");
     auto projector = render::VeinProjector::create(rig);
     if (!projector)
         return projector.error().in("stereo overlay");
-    return std::make_unique<StereoOverlayPipeline>(rig, segmentation, stereo, minPairs,
+    return std::make_unique<StereoOverlayPipeline>(rig, segmentation, stereo, minPairs, threads,
                                                    std::move(*projector), std::move(fallback));
 }
 
 StereoOverlayPipeline::StereoOverlayPipeline(const geometry::Rig& rig,
                                              const segmentation::SegmentationParams& segmentation,
                                              const stereo::StereoParams& stereo, int minPairs,
-                                             render::VeinProjector projector,
+                                             int threads, render::VeinProjector projector,
                                              std::unique_ptr<PlaneOverlayPipeline> fallback)
     : leftSegmenter_(segmentation)
     , rightSegmenter_(segmentation)
     , reconstructor_(rig, stereo)
     , projector_(std::move(projector))
     , fallback_(std::move(fallback))
-    , minPairs_(minPairs) {}
+    , minPairs_(minPairs) {
+    if (threads >= 2)
+        rightThread_ = std::make_unique<SegmentationThread>(segmentation);
+}
 
 Expected<OverlayResult> StereoOverlayPipeline::fallBack(const char* reason, bool leftSegmented,
                                                         const cv::Mat& left, const cv::Mat& right,
@@ -75,16 +78,23 @@ Expected<OverlayResult> StereoOverlayPipeline::process(const cv::Mat& left, cons
             tracked = reconstructor_.track(left, right, frame_).ok();
         if (!tracked) {
             const auto ts = std::chrono::steady_clock::now();
-            if (auto s = leftSegmenter_.run(left, cv::Mat(), segLeft_); !s)
-                return s.error().in("left view");
+            if (rightThread_)
+                rightThread_->start(right);
+            const Status ls = leftSegmenter_.run(left, cv::Mat(), segLeft_);
+            const Status rs = rightThread_ ? rightThread_->wait()
+                                           : rightSegmenter_.run(right, cv::Mat(), segRight_);
+            if (!ls)
+                return ls.error().in("left view");
             leftSegmented = true;
-            if (auto s = rightSegmenter_.run(right, cv::Mat(), segRight_); !s)
-                return s.error().in("right view");
+            if (!rs)
+                return rs.error().in("right view");
+            const segmentation::SegmentationResult& segRight =
+                rightThread_ ? rightThread_->result() : segRight_;
             // The tracker reads 8-bit frames; other formats reconstruct every frame.
             const bool trackable = left.type() == CV_8UC1 && right.type() == CV_8UC1;
             stereo::StereoFrame in;
             in.left = &segLeft_.graph;
-            in.right = &segRight_.graph;
+            in.right = &segRight.graph;
             in.leftImage = trackable ? &left : nullptr;
             in.rightImage = trackable ? &right : nullptr;
             in.segmentationMs = msSince(ts);

@@ -10,13 +10,16 @@
 //    depth range, and on simulated hands its veins are then 7-16 mm off (docs/stereo.md);
 //  - the reconstruction failed, or it rests on fewer than `minPairs` measured matches (a
 //    handful of matches is as likely a crease seen by both cameras as a vein).
-// The left view's segmentation is reused by the fallback, so it costs no second run.
+// The left view's segmentation is reused by the fallback, so it costs no second run. With
+// `threads` >= 2 the right view is segmented on a thread of its own (segmentation_thread.h)
+// while this one segments the left.
 #pragma once
 
 #include <memory>
 
 #include "daemon/service/overlay_pipeline.h"
 #include "daemon/service/plane_overlay_pipeline.h"
+#include "daemon/service/segmentation_thread.h"
 #include "pipeline/geometry/rig.h"
 #include "pipeline/render/vein_projection.h"
 #include "pipeline/segmentation/segmenter.h"
@@ -30,7 +33,7 @@ public:
     // Needs both cameras and the projector in `rig` (BadInput otherwise).
     static Expected<std::unique_ptr<StereoOverlayPipeline>>
     create(const geometry::Rig& rig, const segmentation::SegmentationParams& segmentation,
-           const stereo::StereoParams& stereo, int minPairs,
+           const stereo::StereoParams& stereo, int minPairs, int threads,
            std::unique_ptr<PlaneOverlayPipeline> fallback);
 
     [[nodiscard]] const char* name() const override { return "stereo"; }
@@ -41,7 +44,7 @@ public:
     // Use create(); `projector` and `fallback` are ready.
     StereoOverlayPipeline(const geometry::Rig& rig,
                           const segmentation::SegmentationParams& segmentation,
-                          const stereo::StereoParams& stereo, int minPairs,
+                          const stereo::StereoParams& stereo, int minPairs, int threads,
                           render::VeinProjector projector,
                           std::unique_ptr<PlaneOverlayPipeline> fallback);
 
@@ -53,6 +56,7 @@ private:
 
     segmentation::Segmenter leftSegmenter_, rightSegmenter_;
     segmentation::SegmentationResult segLeft_, segRight_;
+    std::unique_ptr<SegmentationThread> rightThread_; // threads >= 2: the right view's
     stereo::VeinReconstructor reconstructor_;
     stereo::VeinFrame frame_;
     render::VeinProjector projector_;
