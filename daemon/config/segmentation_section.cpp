@@ -55,6 +55,10 @@ void bindSegmentation(SectionSchema& s, segmentation::SegmentationParams& p) {
         .range(0.0, 32.0)
         .unit("px")
         .doc("skin marks: max profile half-width");
+    s.add("profile_fit_max_shift_px", c.profileFitMaxShiftPx)
+        .range(0.0, 16.0)
+        .unit("px")
+        .doc("centreline to the fitted profile centre");
 
     auto& r = p.refine;
     s.add("refine", r.enabled).doc("cluster-based refinement of the mask");

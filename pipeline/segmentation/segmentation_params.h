@@ -81,9 +81,12 @@ struct CenterlineParams {
     // Marks on the skin: a branch is dropped when, on most of its length, its dark profile
     // across it in the input image recovers half of its depth within this many px of its
     // darkest point. Tissue scattering blurs every vein wider than that; creases and hairs
-    // are only lens-blurred (line_sharpness.h). Input px; 0 = no test (config/drive.toml:
+    // are only lens-blurred (line_profile.h). Input px; 0 = no test (config/drive.toml:
     // retinal vessels are on the surface, thin and sharp).
     double surfaceLineHalfWidthPx = 3.5;
+    // The output centreline is moved to the centre of the line's profile in the input image,
+    // fitted with a sloping background (line_profile.h), by at most this much, px; 0 = not.
+    double profileFitMaxShiftPx = 6.0;
 
     bool operator==(const CenterlineParams&) const = default;
 };

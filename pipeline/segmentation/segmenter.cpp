@@ -4,9 +4,10 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 
 #include "pipeline/segmentation/image_kernels.h"
-#include "pipeline/segmentation/line_sharpness.h"
+#include "pipeline/segmentation/line_profile.h"
 
 namespace vl::segmentation {
 
@@ -108,6 +109,7 @@ void Segmenter::reserve(cv::Size ws, cv::Size inputSize) {
     workGraph_.nodes.reserve(n / 2);
     workGraph_.branches.reserve(n / 2);
     workGraph_.points.reserve(4 * n);
+    shifts_.reserve(4 * n);
     branchPts_.reserve(n + 2);
     nodeMap_.reserve(n / 2);
     for (auto* v : {&stack_, &members_, &queue_})
@@ -184,6 +186,62 @@ bool Segmenter::dropSurfaceLines(cv::Mat1b& skel, const cv::Mat& image, int down
         changed = true;
     }
     return changed;
+}
+
+void Segmenter::fitCentres(const cv::Mat& image, SegmentationResult& out) {
+    LineCentreSettings cs;
+    cs.maxShift = static_cast<float>(params_.centerline.profileFitMaxShiftPx);
+    cs.dark = params_.darkVessels;
+    for (const CenterlineBranch& b : out.graph.branches) {
+        CenterlinePoint* pts = out.graph.points.data() + b.firstPoint;
+        const int n = static_cast<int>(b.pointCount);
+        shifts_.assign(static_cast<size_t>(n), std::numeric_limits<float>::quiet_NaN());
+        // Every third point (6 px apart at the default spacing): the shift varies slowly
+        // along a vein, and the fit is the costly part.
+        for (int i = 0; i < n; i += 3) {
+            const CenterlinePoint& q = pts[i];
+            const cv::Point2f nrm(-q.tangent.y, q.tangent.x);
+            const float sigma = std::max(1.5f, q.width / 2.355f);
+            cs.reach = std::clamp(static_cast<int>(std::lround(1.5f * q.width)), 8, 32);
+            float sh = 0.f;
+            if (fitLineCentre(image, q.position, nrm, sigma, cs, sh))
+                shifts_[static_cast<size_t>(i)] = sh;
+        }
+        // The fitted shifts (every third point) are median-filtered over three neighbours (one
+        // profile may catch a neighbouring vein) and interpolated linearly in between, so that
+        // the centreline stays smooth. The end points stay on their nodes (branches meet there).
+        int prevK = -1;
+        float prevShift = 0.f;
+        const auto filtered = [&](int k) { // median of the fitted shifts at k - 3, k, k + 3
+            float w[3] = {0.f, 0.f, 0.f};
+            int m = 0;
+            for (int j = std::max(0, k - 3); j <= std::min(n - 1, k + 3) && m < 3; j += 3)
+                if (shifts_[static_cast<size_t>(j)] == shifts_[static_cast<size_t>(j)])
+                    w[m++] = shifts_[static_cast<size_t>(j)];
+            if (m == 0)
+                return std::numeric_limits<float>::quiet_NaN();
+            return m == 1   ? w[0]
+                   : m == 2 ? 0.5f * (w[0] + w[1])
+                            : std::max(std::min(w[0], w[1]), std::min(std::max(w[0], w[1]), w[2]));
+        };
+        for (int k = 0; k < n; k += 3) {
+            const float sh = filtered(k);
+            if (sh != sh)
+                continue;
+            const int from = prevK < 0 ? 1 : prevK + 1;
+            for (int i = from; i <= k && i + 1 < n; ++i) {
+                const float v = prevK < 0
+                                    ? sh
+                                    : prevShift + (sh - prevShift) * static_cast<float>(i - prevK) /
+                                                      static_cast<float>(k - prevK);
+                pts[i].position += v * cv::Point2f(-pts[i].tangent.y, pts[i].tangent.x);
+            }
+            prevK = k;
+            prevShift = sh;
+        }
+        for (int i = prevK + 1; prevK >= 0 && i + 1 < n; ++i) // past the last fitted point
+            pts[i].position += prevShift * cv::Point2f(-pts[i].tangent.y, pts[i].tangent.x);
+    }
 }
 
 Status Segmenter::run(const cv::Mat& image, const cv::Mat& fov, SegmentationResult& out,
@@ -438,6 +496,8 @@ Status Segmenter::run(const cv::Mat& image, const cv::Mat& fov, SegmentationResu
         c.width *= ff;
         out.graph.points.push_back(c);
     }
+    if (p.centerline.profileFitMaxShiftPx > 0)
+        fitCentres(image, out);
     const cv::Rect inRoi =
         cv::Rect(roi_.x * f, roi_.y * f, roi_.width * f + f, roi_.height * f + f) &
         cv::Rect(0, 0, image.cols, image.rows);

@@ -103,9 +103,11 @@ private:
     // Erases the skeleton branches most of whose pixels fail darkerThanBothSides.
     bool dropOneSidedBranches(cv::Mat1b& skel, float sideSigmas);
     // Erases the skeleton branches most of whose pixels are sharper lines in the input image
-    // than a vein can be (line_sharpness.h).
+    // than a vein can be (line_profile.h).
     bool dropSurfaceLines(cv::Mat1b& skel, const cv::Mat& image, int downsample,
                           float maxHalfWidthPx);
+    // Moves the output centreline points to the fitted centres of their profiles.
+    void fitCentres(const cv::Mat& image, SegmentationResult& out);
     void clearOutputs(const cv::Mat& image, SegmentationResult& out,
                       const SegmentationOutputs& what);
 
@@ -127,7 +129,7 @@ private:
     CenterlineGraph workGraph_;
     std::vector<cv::Point2f> branchPts_;
     std::vector<int> nodeMap_, stack_, members_, queue_;
-    std::vector<float> scratch_, scaleWidth_;
+    std::vector<float> scratch_, scaleWidth_, shifts_;
     cv::Rect roi_;
     cv::Size reservedFor_;
 };

@@ -7,7 +7,7 @@ set(VL_SEGMENTATION_SOURCES
     ${CMAKE_CURRENT_LIST_DIR}/hessian_features.cpp
     ${CMAKE_CURRENT_LIST_DIR}/image_kernels.cpp
     ${CMAKE_CURRENT_LIST_DIR}/iuwt.cpp
-    ${CMAKE_CURRENT_LIST_DIR}/line_sharpness.cpp
+    ${CMAKE_CURRENT_LIST_DIR}/line_profile.cpp
     ${CMAKE_CURRENT_LIST_DIR}/mask_refiner.cpp
     ${CMAKE_CURRENT_LIST_DIR}/segmenter.cpp
     ${CMAKE_CURRENT_LIST_DIR}/skeleton_tracer.cpp

@@ -13,7 +13,7 @@
 #include "pipeline/segmentation/hessian_features.h"
 #include "pipeline/segmentation/image_kernels.h"
 #include "pipeline/segmentation/iuwt.h"
-#include "pipeline/segmentation/line_sharpness.h"
+#include "pipeline/segmentation/line_profile.h"
 #include "pipeline/segmentation/skeleton_tracer.h"
 #include "pipeline/segmentation/thinning.h"
 #include "tests/segmentation/segmentation_metrics.h"
@@ -471,6 +471,30 @@ TEST(LineSharpness, SkinMarksAreSharpVeinsAreNot) {
     EXPECT_GT(vein, 6.f);
     // The sign of the normal does not matter.
     EXPECT_NEAR(lineHalfWidth(darkLine(10.f, 5.f, 30.f), c, -n, s), vein, 1e-4f);
+}
+
+TEST(LineCentre, FittedWithItsSlopingBackgroundTheCentreIsNotBiased) {
+    // A blurred vein centred at y = 40.3 on a background that brightens by 1.5 levels per px
+    // across it (the LED falloff): its darkest pixel is pulled towards the darker side.
+    cv::Mat1f img(80, 80);
+    for (int y = 0; y < img.rows; ++y)
+        for (int x = 0; x < img.cols; ++x) {
+            const float d = static_cast<float>(y) - 40.3f;
+            img(y, x) = 120.f + 1.5f * d - 25.f * std::exp(-0.5f * d * d / 36.f);
+        }
+    int darkest = 0;
+    for (int y = 30; y <= 50; ++y)
+        darkest = img(y, 40) < img(darkest, 40) ? y : darkest;
+    EXPECT_GT(std::abs(static_cast<float>(darkest) - 40.3f), 1.5f) << "the test needs a bias";
+    LineCentreSettings s;
+    s.reach = 16;
+    float shift = 0;
+    const cv::Point2f start(40.f, 43.f), n(0.f, 1.f);
+    ASSERT_TRUE(fitLineCentre(img, start, n, 6.f, s, shift));
+    EXPECT_NEAR(start.y + shift, 40.3f, 0.3f);
+    // No dip: no centre.
+    const cv::Mat1f ramp = img - img + 100.f;
+    EXPECT_FALSE(fitLineCentre(ramp, start, n, 6.f, s, shift));
 }
 
 TEST(LineSharpness, NoLineOrNoRoomGivesNoAnswer) {

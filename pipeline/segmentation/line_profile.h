@@ -1,6 +1,8 @@
-// line_sharpness.h - how sharp a dark line is in the input image: the test that tells a mark on
-// the skin (a crease, a hair) from a vein under it.
+// line_profile.h - a dark line's profile across a centreline point, read in the input image at
+// full resolution: how sharp the line is (the test that tells a mark on the skin from a vein
+// under it) and where its centre is (fitted with a sloping background).
 //
+// Sharpness.
 // Light that reaches a vein has crossed at least a millimetre of scattering tissue on its way
 // in and out, so a vein's shadow is blurred by that much whatever its size: at the device's
 // 6-7 px/mm its profile takes several pixels to recover from its darkest point. Creases and
@@ -28,5 +30,22 @@ struct LineProfileSettings {
 // image: CV_8UC1, CV_16UC1 or CV_32FC1. Allocates nothing.
 float lineHalfWidth(const cv::Mat& image, cv::Point2f centre, cv::Point2f normal,
                     const LineProfileSettings& s);
+
+// Centre. The working resolution's centreline (skeleton pixels moved to the ridge of the
+// Hessian response, then a spline) lands within about a working pixel of the line, and a
+// brightness slope across the line (the LED falloff, a tendon's shading beside the vein)
+// moves its darkest point off its centre. The profile is fitted with a Gaussian dip of the
+// vein's blur on a linear background; the slope is absorbed by the background.
+struct LineCentreSettings {
+    int reach = 16;       // the profile spans -reach .. +reach px (<= 32)
+    float maxShift = 6.f; // the centre is sought within +-maxShift px (<= 16) of the point,
+                          // on a half-pixel grid refined by a parabola
+    int alongHalf = 2;    // averaged over 2 * alongHalf + 1 px along the line
+    bool dark = true;
+};
+// Offset (px, along `normal`) of the fitted centre from `centre`, with the dip's sigma
+// `sigma` px. False when there is no dip or its best position is at the edge of the search.
+bool fitLineCentre(const cv::Mat& image, cv::Point2f centre, cv::Point2f normal, float sigma,
+                   const LineCentreSettings& s, float& shift);
 
 } // namespace vl::segmentation
