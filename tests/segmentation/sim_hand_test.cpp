@@ -8,8 +8,8 @@
 // committed now a plain IUWT threshold scores far less (measured below, about 0.3 Dice), the
 // targets are not met, and IssueTargets is disabled; what runs is that the IAS pipeline beats
 // the plain IUWT threshold on both scores, measured on the same frames, and that its Dice
-// stays above 0.5 (measured 0.571 / 0.586 with the skin-mark test and the finger-root margin;
-// 0.34 / 0.33 without them).
+// stays above 0.5 (measured 0.571 / 0.586 with the skin-mark test and the finger-root margin,
+// 0.34 / 0.33 without them; recall 0.413 / 0.426).
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
