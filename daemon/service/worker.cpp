@@ -190,9 +190,12 @@ void Worker::handleNir(const hal::FrameSlot& left, const hal::FrameSlot& right) 
         metrics_.stereoTracked.fetch_add(1, std::memory_order_relaxed);
     else if (r->stereo)
         metrics_.stereoFull.fetch_add(1, std::memory_order_relaxed);
-    // Say when the overlay changes how it is drawn, not on every frame.
+    // Say when the overlay changes how it is drawn, not on every frame, and at most once a
+    // second: a borderline frame stream that flips between 3D and 2D must not flood the log
+    // (the counters have every frame; the log catches up with the state within a second).
     const char* reason = r->fallback ? r->fallbackReason : "";
-    if (std::string_view(reason) != fallbackReason_) {
+    if (std::string_view(reason) != fallbackReason_ && t1 - overlayLogNs_ >= 1'000'000'000) {
+        overlayLogNs_ = t1;
         if (*reason)
             spdlog::warn("worker: {}: the 2D overlay is shown: {}", pipeline_->name(), reason);
         else if (r->stereo)

@@ -63,7 +63,8 @@ private:
     FrameRing& right_;
     OverlayRing& overlays_;
     std::unique_ptr<OverlayPipeline> pipeline_;
-    const char* fallbackReason_ = ""; // of the last frame (logged when it changes)
+    const char* fallbackReason_ = ""; // as last logged (logged when it changes)
+    int64_t overlayLogNs_ = 0;        // when it was logged
     ScanCollector scan_;
     ScanProcessor* scans_;
     const PatternTimeline& timeline_;
