@@ -134,6 +134,13 @@ void Segmenter::clearOutputs(const cv::Mat& image, SegmentationResult& out,
     }
 }
 
+void Segmenter::eraseBranch(cv::Mat1b& skel, const SkeletonBranch& b) const {
+    for (int i = 0; i < b.count; ++i) {
+        const cv::Point& q = skeleton_.pixels[static_cast<size_t>(b.first + i)];
+        skel(q.y, q.x) = 0;
+    }
+}
+
 bool Segmenter::dropOneSidedBranches(cv::Mat1b& skel, float sideSigmas) {
     bool changed = false;
     for (const SkeletonBranch& b : skeleton_.branches) {
@@ -144,10 +151,7 @@ bool Segmenter::dropOneSidedBranches(cv::Mat1b& skel, float sideSigmas) {
         }
         if (2 * pass >= b.count)
             continue;
-        for (int i = 0; i < b.count; ++i) {
-            const cv::Point& q = skeleton_.pixels[static_cast<size_t>(b.first + i)];
-            skel(q.y, q.x) = 0;
-        }
+        eraseBranch(skel, b);
         changed = true;
     }
     return changed;
@@ -179,10 +183,7 @@ bool Segmenter::dropSurfaceLines(cv::Mat1b& skel, const cv::Mat& image, int down
         }
         if (measured < 3 || 2 * sharp < measured)
             continue;
-        for (int i = 0; i < b.count; ++i) {
-            const cv::Point& q = skeleton_.pixels[static_cast<size_t>(b.first + i)];
-            skel(q.y, q.x) = 0;
-        }
+        eraseBranch(skel, b);
         changed = true;
     }
     return changed;

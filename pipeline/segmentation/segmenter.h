@@ -100,6 +100,8 @@ public:
 private:
     // Sizes every buffer for this working (and input) size: see the class comment.
     void reserve(cv::Size workSize, cv::Size inputSize);
+    // Clears a traced branch's pixels from the skeleton.
+    void eraseBranch(cv::Mat1b& skel, const SkeletonBranch& b) const;
     // Erases the skeleton branches most of whose pixels fail darkerThanBothSides.
     bool dropOneSidedBranches(cv::Mat1b& skel, float sideSigmas);
     // Erases the skeleton branches most of whose pixels are sharper lines in the input image
