@@ -15,7 +15,7 @@ inline float lambda2Of(float a, float b, float c) {
     const float mean = 0.5f * (a + c);
     const float half = 0.5f * (a - c);
     const float d = std::sqrt(half * half + b * b);
-    return mean >= 0.f ? mean + d : mean - d;
+    return mean + (mean >= 0.f ? d : -d); // a select, not a branch: vectorises
 }
 
 } // namespace
@@ -82,9 +82,8 @@ void HessianAnalyzer::analyze(const cv::Mat1f& src, const cv::Mat1b& mask, const
             kernels::copy(smooth, out.fine);
         const float norm = std::pow(sigma, static_cast<float>(p.gamma));
         const uint8_t kk = static_cast<uint8_t>(k);
-        // One pass per row: the Hessian by finite differences, response = -sigma^gamma *
-        // lambda2, and the best scale so far (by response) with its Hessian, kept for the
-        // direction. Written without branches so that the compiler vectorises it.
+        // Per row: the Hessian by finite differences, response = -sigma^gamma * lambda2, and
+        // the best scale so far (by response) with its Hessian, kept for the direction.
         for (int y = 0; y < h; ++y) {
             const float* __restrict up = smooth.ptr<float>(std::max(0, y - 1));
             const float* __restrict c = smooth.ptr<float>(y);
@@ -95,24 +94,33 @@ void HessianAnalyzer::analyze(const cv::Mat1f& src, const cv::Mat1b& mask, const
             float* __restrict ha = hxx.ptr<float>(y);
             float* __restrict hb = hxy.ptr<float>(y);
             float* __restrict hc = hyy.ptr<float>(y);
-            const auto at = [&](int x, int xl, int xr) {
-                const float a = c[xl] - 2.f * c[x] + c[xr];
-                const float cc = up[x] - 2.f * c[x] + dn[x];
-                const float b = 0.25f * (dn[xr] - dn[xl] - up[xr] + up[xl]);
-                const float rv = -norm * lambda2Of(a, b, cc);
-                r[x] = rv;
-                const bool better = rv > bst[x];
-                bst[x] = better ? rv : bst[x];
-                sc[x] = better ? kk : sc[x];
-                ha[x] = better ? a : ha[x];
-                hb[x] = better ? b : hb[x];
-                hc[x] = better ? cc : hc[x];
+            // Two passes: the response (the square root dominates; this loop vectorises), then
+            // the best scale so far with its Hessian, where the response beats it (GCC does not
+            // vectorise selects that store to five arrays, so these are plain branches, taken
+            // at a fraction of the pixels).
+            const auto hessianAt = [&](int x, int xl, int xr, float& a, float& b, float& cc) {
+                a = c[xl] - 2.f * c[x] + c[xr];
+                cc = up[x] - 2.f * c[x] + dn[x];
+                b = 0.25f * (dn[xr] - dn[xl] - up[xr] + up[xl]);
             };
-            at(0, 0, std::min(1, w - 1));
-            for (int x = 1; x < w - 1; ++x)
-                at(x, x - 1, x + 1);
-            if (w > 1)
-                at(w - 1, w - 2, w - 1);
+            for (int x = 1; x < w - 1; ++x) {
+                const float a = c[x - 1] - 2.f * c[x] + c[x + 1];
+                const float cc = up[x] - 2.f * c[x] + dn[x];
+                const float b = 0.25f * (dn[x + 1] - dn[x - 1] - up[x + 1] + up[x - 1]);
+                r[x] = -norm * lambda2Of(a, b, cc);
+            }
+            for (const int x : {0, w - 1}) {
+                float a, b, cc;
+                hessianAt(x, std::max(0, x - 1), std::min(w - 1, x + 1), a, b, cc);
+                r[x] = -norm * lambda2Of(a, b, cc);
+            }
+            for (int x = 0; x < w; ++x) {
+                if (!(r[x] > bst[x]))
+                    continue;
+                bst[x] = r[x];
+                sc[x] = kk;
+                hessianAt(x, std::max(0, x - 1), std::min(w - 1, x + 1), ha[x], hb[x], hc[x]);
+            }
         }
         const float noise = std::max(
             1e-12f, kernels::sampleQuantile(resp, mask, 2, 0.5, /*absolute=*/true, samples_));

@@ -43,47 +43,61 @@ void downsampleTyped(const cv::Mat& src, int f, bool invert, bool logScale, floa
     }
 }
 
-// The 8-neighbour offsets in a row-major image of width w.
-inline void neighbourOffsets(int w, int (&off)[8]) {
-    const int o[8] = {-w - 1, -w, -w + 1, -1, 1, w - 1, w, w + 1};
-    std::copy(std::begin(o), std::end(o), std::begin(off));
-}
-
-// Flood fill from `seed` over pixels where mask != 0 and visited == 0; fills `members` with
-// the component's pixel indices (y * cols + x) and marks them visited.
-void flood(const cv::Mat1b& mask, cv::Mat1b& visited, int seed, bool eightConnected,
-           std::vector<int>& stack, std::vector<int>& members) {
-    const int w = mask.cols;
-    const int h = mask.rows;
-    members.clear();
+// Scanline flood fill from (seedY, seedX) over the pixels where canFill(y, x), calling
+// mark(y, x) once for each (mark must make canFill false there). Whole runs of a row are taken
+// at once and only the start of each run in the rows above and below is stacked, which keeps
+// the stack short and the work per pixel to a few loads; a pixel-by-pixel flood spent most of
+// its time on the stack and on index divisions. Eight-connected fills look one pixel past the
+// run's ends in the neighbouring rows. The stack holds (y << 16) | x.
+template <class CanFill, class Mark>
+void spanFlood(int w, int h, int seedY, int seedX, bool eightConnected, std::vector<int>& stack,
+               CanFill&& canFill, Mark&& mark) {
     stack.clear();
-    stack.push_back(seed);
-    visited(seed / w, seed % w) = 1;
+    stack.push_back((seedY << 16) | seedX);
     while (!stack.empty()) {
-        const int p = stack.back();
+        const int y = stack.back() >> 16;
+        const int x = stack.back() & 0xffff;
         stack.pop_back();
-        members.push_back(p);
-        const int y = p / w;
-        const int x = p % w;
-        for (int dy = -1; dy <= 1; ++dy) {
-            const int yy = y + dy;
-            if (yy < 0 || yy >= h)
+        if (!canFill(y, x))
+            continue;
+        int xl = x, xr = x;
+        while (xl > 0 && canFill(y, xl - 1))
+            --xl;
+        while (xr + 1 < w && canFill(y, xr + 1))
+            ++xr;
+        for (int xx = xl; xx <= xr; ++xx)
+            mark(y, xx);
+        const int a = eightConnected ? std::max(0, xl - 1) : xl;
+        const int b = eightConnected ? std::min(w - 1, xr + 1) : xr;
+        for (const int ny : {y - 1, y + 1}) {
+            if (ny < 0 || ny >= h)
                 continue;
-            const uint8_t* m = mask.ptr<uint8_t>(yy);
-            uint8_t* v = visited.ptr<uint8_t>(yy);
-            for (int dx = -1; dx <= 1; ++dx) {
-                const int xx = x + dx;
-                if (xx < 0 || xx >= w || (dx == 0 && dy == 0))
-                    continue;
-                if (!eightConnected && dx != 0 && dy != 0)
-                    continue;
-                if (m[xx] && !v[xx]) {
-                    v[xx] = 1;
-                    stack.push_back(yy * w + xx);
-                }
+            bool inRun = false;
+            for (int xx = a; xx <= b; ++xx) {
+                const bool c = canFill(ny, xx);
+                if (c && !inRun)
+                    stack.push_back((ny << 16) | xx);
+                inRun = c;
             }
         }
     }
+}
+
+// Flood fill from `seed` (y * cols + x) over pixels where mask != 0 and visited == 0; fills
+// `members` with the component's pixel indices and marks them visited.
+void flood(const cv::Mat1b& mask, cv::Mat1b& visited, int seed, bool eightConnected,
+           std::vector<int>& stack, std::vector<int>& members) {
+    const int w = mask.cols;
+    members.clear();
+    spanFlood(
+        w, mask.rows, seed / w, seed % w, eightConnected, stack,
+        [&](int y, int x) {
+            return mask.ptr<uint8_t>(y)[x] != 0 && visited.ptr<uint8_t>(y)[x] == 0;
+        },
+        [&](int y, int x) {
+            visited.ptr<uint8_t>(y)[x] = 1;
+            members.push_back(y * w + x);
+        });
 }
 
 template <class Emit>
@@ -291,61 +305,77 @@ void fillOutsideMask(cv::Mat1f& image, const cv::Mat1b& mask, int margin, cv::Ma
     if (insideCount == 0 || insideCount == static_cast<int64_t>(w) * h)
         return;
     const float insideMean = static_cast<float>(insideSum / static_cast<double>(insideCount));
+    // The queue holds pixels packed as (y << 16) | x (both < 65536), ring after ring. The
+    // neighbourhoods are read through row pointers clipped at the image's edges: this runs
+    // over every pixel outside the hand within `margin`, where per-neighbour bounds checks
+    // and index divisions cost more than the arithmetic.
+    const auto pack = [](int y, int x) { return (y << 16) | x; };
+    const auto rowsAround = [&](int y, int& y0, int& y1) {
+        y0 = std::max(0, y - 1);
+        y1 = std::min(h - 1, y + 1);
+    };
     // First ring: outside pixels with an inside 8-neighbour.
     queue.clear();
     for (int y = 0; y < h; ++y) {
+        int y0, y1;
+        rowsAround(y, y0, y1);
+        const uint8_t* s = state.ptr<uint8_t>(y);
         for (int x = 0; x < w; ++x) {
-            if (state(y, x) != 0)
+            if (s[x] != 0)
                 continue;
+            const int x0 = std::max(0, x - 1), x1 = std::min(w - 1, x + 1);
             bool touches = false;
-            for (int dy = -1; dy <= 1 && !touches; ++dy)
-                for (int dx = -1; dx <= 1 && !touches; ++dx) {
-                    const int yy = y + dy;
-                    const int xx = x + dx;
-                    if (yy >= 0 && yy < h && xx >= 0 && xx < w && state(yy, xx) == 1)
-                        touches = true;
-                }
-            if (touches) {
-                state(y, x) = 2;
-                queue.push_back(y * w + x);
+            for (int yy = y0; yy <= y1 && !touches; ++yy) {
+                const uint8_t* r = state.ptr<uint8_t>(yy);
+                for (int xx = x0; xx <= x1; ++xx)
+                    touches |= r[xx] == 1;
             }
+            if (touches)
+                queue.push_back(pack(y, x));
         }
     }
-    // The queue holds ring after ring; [begin, end) is the current ring. Values of a ring are
-    // computed from the previous rings only, then the ring is marked filled.
+    for (const int q : queue)
+        state(q >> 16, q & 0xffff) = 2;
+    // [begin, end) is the current ring. Values of a ring are computed from the previous rings
+    // only, then the ring is marked filled.
     size_t begin = 0;
     for (int ring = 0; ring < margin && begin < queue.size(); ++ring) {
         const size_t end = queue.size();
         for (size_t i = begin; i < end; ++i) {
-            const int y = queue[i] / w;
-            const int x = queue[i] % w;
+            const int y = queue[i] >> 16;
+            const int x = queue[i] & 0xffff;
+            int y0, y1;
+            rowsAround(y, y0, y1);
+            const int x0 = std::max(0, x - 1), x1 = std::min(w - 1, x + 1);
             float sum = 0.f;
             int n = 0;
-            for (int dy = -1; dy <= 1; ++dy)
-                for (int dx = -1; dx <= 1; ++dx) {
-                    const int yy = y + dy;
-                    const int xx = x + dx;
-                    if (yy >= 0 && yy < h && xx >= 0 && xx < w && state(yy, xx) == 1) {
-                        sum += image(yy, xx);
+            for (int yy = y0; yy <= y1; ++yy) {
+                const uint8_t* r = state.ptr<uint8_t>(yy);
+                const float* v = image.ptr<float>(yy);
+                for (int xx = x0; xx <= x1; ++xx)
+                    if (r[xx] == 1) {
+                        sum += v[xx];
                         ++n;
                     }
-                }
+            }
             image(y, x) = n ? sum / static_cast<float>(n) : insideMean;
         }
         for (size_t i = begin; i < end; ++i)
-            state(queue[i] / w, queue[i] % w) = 1;
+            state(queue[i] >> 16, queue[i] & 0xffff) = 1;
         for (size_t i = begin; i < end; ++i) {
-            const int y = queue[i] / w;
-            const int x = queue[i] % w;
-            for (int dy = -1; dy <= 1; ++dy)
-                for (int dx = -1; dx <= 1; ++dx) {
-                    const int yy = y + dy;
-                    const int xx = x + dx;
-                    if (yy >= 0 && yy < h && xx >= 0 && xx < w && state(yy, xx) == 0) {
-                        state(yy, xx) = 2;
-                        queue.push_back(yy * w + xx);
+            const int y = queue[i] >> 16;
+            const int x = queue[i] & 0xffff;
+            int y0, y1;
+            rowsAround(y, y0, y1);
+            const int x0 = std::max(0, x - 1), x1 = std::min(w - 1, x + 1);
+            for (int yy = y0; yy <= y1; ++yy) {
+                uint8_t* r = state.ptr<uint8_t>(yy);
+                for (int xx = x0; xx <= x1; ++xx)
+                    if (r[xx] == 0) {
+                        r[xx] = 2;
+                        queue.push_back(pack(yy, xx));
                     }
-                }
+            }
         }
         begin = end;
     }
@@ -497,35 +527,33 @@ void fillHoles(cv::Mat1b& mask, int maxArea, cv::Mat1b& visited, std::vector<int
         for (int x = 0; x < w; ++x)
             v[x] = m[x] ? 1 : 0;
     }
+    const auto unseen = [&](int y, int x) { return inv.ptr<uint8_t>(y)[x] == 0; };
+    const auto see = [&](int y, int x) { inv.ptr<uint8_t>(y)[x] = 1; };
+    // The zero regions touching the border are no holes: flooded first, without a member list
+    // (they are most of the image).
+    for (int x = 0; x < w; ++x) {
+        if (unseen(0, x))
+            spanFlood(w, h, 0, x, false, stack, unseen, see);
+        if (unseen(h - 1, x))
+            spanFlood(w, h, h - 1, x, false, stack, unseen, see);
+    }
+    for (int y = 0; y < h; ++y) {
+        if (unseen(y, 0))
+            spanFlood(w, h, y, 0, false, stack, unseen, see);
+        if (unseen(y, w - 1))
+            spanFlood(w, h, y, w - 1, false, stack, unseen, see);
+    }
+    // What is left unseen are the holes.
     for (int y = 0; y < h; ++y)
         for (int x = 0; x < w; ++x) {
-            if (inv(y, x))
+            if (!unseen(y, x))
                 continue;
             members.clear();
-            stack.clear();
-            stack.push_back(y * w + x);
-            inv(y, x) = 1;
-            bool border = false;
-            while (!stack.empty()) {
-                const int p = stack.back();
-                stack.pop_back();
-                members.push_back(p);
-                const int py = p / w;
-                const int px = p % w;
-                if (py == 0 || px == 0 || py == h - 1 || px == w - 1)
-                    border = true;
-                const int ny[4] = {py - 1, py + 1, py, py};
-                const int nx[4] = {px, px, px - 1, px + 1};
-                for (int k = 0; k < 4; ++k) {
-                    if (ny[k] < 0 || ny[k] >= h || nx[k] < 0 || nx[k] >= w)
-                        continue;
-                    if (!inv(ny[k], nx[k])) {
-                        inv(ny[k], nx[k]) = 1;
-                        stack.push_back(ny[k] * w + nx[k]);
-                    }
-                }
-            }
-            if (!border && (maxArea < 0 || static_cast<int>(members.size()) <= maxArea))
+            spanFlood(w, h, y, x, false, stack, unseen, [&](int yy, int xx) {
+                see(yy, xx);
+                members.push_back(yy * w + xx);
+            });
+            if (maxArea < 0 || static_cast<int>(members.size()) <= maxArea)
                 for (int p : members)
                     mask(p / w, p % w) = 1;
         }
@@ -631,29 +659,48 @@ void nearestSeed(cv::Mat1i& seedId, cv::Mat1f& distance) {
         for (int x = 0; x < w; ++x)
             d[x] = s[x] >= 0 ? 0.f : kBig;
     }
-    const auto relax = [&](int y, int x, int yy, int xx, float cost) {
-        if (yy < 0 || yy >= h || xx < 0 || xx >= w)
-            return;
-        const float c = distance(yy, xx) + cost;
-        if (c < distance(y, x)) {
-            distance(y, x) = c;
-            seedId(y, x) = seedId(yy, xx);
+    // A 3-4 chamfer in two raster passes; the neighbours are taken in a fixed order, so ties
+    // go to the same seed on every run.
+    const auto relax = [](float& d, int& s, float dn, int sn, float cost) {
+        if (dn + cost < d) {
+            d = dn + cost;
+            s = sn;
         }
     };
-    for (int y = 0; y < h; ++y)
+    for (int y = 0; y < h; ++y) {
+        float* d = distance.ptr<float>(y);
+        int* s = seedId.ptr<int>(y);
+        const float* du = y > 0 ? distance.ptr<float>(y - 1) : nullptr;
+        const int* su = y > 0 ? seedId.ptr<int>(y - 1) : nullptr;
         for (int x = 0; x < w; ++x) {
-            relax(y, x, y, x - 1, 3.f);
-            relax(y, x, y - 1, x - 1, 4.f);
-            relax(y, x, y - 1, x, 3.f);
-            relax(y, x, y - 1, x + 1, 4.f);
+            if (x > 0)
+                relax(d[x], s[x], d[x - 1], s[x - 1], 3.f);
+            if (du) {
+                if (x > 0)
+                    relax(d[x], s[x], du[x - 1], su[x - 1], 4.f);
+                relax(d[x], s[x], du[x], su[x], 3.f);
+                if (x + 1 < w)
+                    relax(d[x], s[x], du[x + 1], su[x + 1], 4.f);
+            }
         }
-    for (int y = h - 1; y >= 0; --y)
+    }
+    for (int y = h - 1; y >= 0; --y) {
+        float* d = distance.ptr<float>(y);
+        int* s = seedId.ptr<int>(y);
+        const float* dd = y + 1 < h ? distance.ptr<float>(y + 1) : nullptr;
+        const int* sd = y + 1 < h ? seedId.ptr<int>(y + 1) : nullptr;
         for (int x = w - 1; x >= 0; --x) {
-            relax(y, x, y, x + 1, 3.f);
-            relax(y, x, y + 1, x + 1, 4.f);
-            relax(y, x, y + 1, x, 3.f);
-            relax(y, x, y + 1, x - 1, 4.f);
+            if (x + 1 < w)
+                relax(d[x], s[x], d[x + 1], s[x + 1], 3.f);
+            if (dd) {
+                if (x + 1 < w)
+                    relax(d[x], s[x], dd[x + 1], sd[x + 1], 4.f);
+                relax(d[x], s[x], dd[x], sd[x], 3.f);
+                if (x > 0)
+                    relax(d[x], s[x], dd[x - 1], sd[x - 1], 4.f);
+            }
         }
+    }
     for (int y = 0; y < h; ++y) {
         float* d = distance.ptr<float>(y);
         for (int x = 0; x < w; ++x)

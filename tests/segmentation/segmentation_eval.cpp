@@ -367,6 +367,29 @@ int main(int argc, char** argv) {
                                     off[off.size() / 2], off[3 * off.size() / 4],
                                     off[9 * off.size() / 10]);
                 }
+                if (!o.dump.empty()) {
+                    // A picture to look at: the camera image, the true centreline (green), ours
+                    // (red; yellow where they coincide) and the rough segmentation (blue tint).
+                    cv::Mat3b vis;
+                    cv::cvtColor(sv.nir, vis, cv::COLOR_GRAY2BGR);
+                    const int f = params.downsample;
+                    const cv::Rect roi = seg.workRoi();
+                    for (int y = 0; y < vis.rows; ++y)
+                        for (int x = 0; x < vis.cols; ++x) {
+                            cv::Vec3b& px = vis(y, x);
+                            const int wx = x / f - roi.x, wy = y / f - roi.y;
+                            if (wx >= 0 && wy >= 0 && wx < roi.width && wy < roi.height &&
+                                seg.features().rough(wy, wx))
+                                px[0] = static_cast<uint8_t>(std::min(255, px[0] + 60));
+                            const bool t = sv.centreline.at<uint8_t>(y, x) != 0;
+                            const bool m = lines(y, x) != 0;
+                            if (t || m)
+                                px = cv::Vec3b(0, t ? 255 : 0, m ? 255 : 0);
+                        }
+                    std::string name = sv.name;
+                    std::replace(name.begin(), name.end(), '/', '_');
+                    cv::imwrite(o.dump + "/" + name + "_vis.png", vis);
+                }
                 const double pr = metrics::recallWithin(lines, sv.centreline, 2.0, sv.hand);
                 rec5[v] += metrics::recallWithin(sv.centreline, lines, 5.0);
                 {

@@ -443,6 +443,132 @@ TEST(Kernels, SquareMorphologyMatchesOpenCv) {
     }
 }
 
+namespace {
+// Random blobs, 0/1, inside a bigger buffer: the kernels get the non-continuous views the
+// segmenter hands them (work areas are ROIs of frame-sized buffers).
+cv::Mat1b blobView(cv::Mat1b& buffer, int seed, int threshold) {
+    cv::RNG rng(static_cast<uint64_t>(seed));
+    buffer.create(90, 140);
+    cv::Mat1f noise(buffer.size());
+    rng.fill(noise, cv::RNG::UNIFORM, 0.f, 1.f);
+    cv::GaussianBlur(noise, noise, {0, 0}, 1.5);
+    cv::normalize(noise, noise, 0, 100, cv::NORM_MINMAX);
+    for (int y = 0; y < buffer.rows; ++y)
+        for (int x = 0; x < buffer.cols; ++x)
+            buffer(y, x) = noise(y, x) > static_cast<float>(threshold) ? 1 : 0;
+    return buffer(cv::Rect(7, 5, 121, 77));
+}
+} // namespace
+
+TEST(Kernels, ComponentsAndHolesMatchOpenCv) {
+    std::vector<int> stack, members;
+    cv::Mat1b visited;
+    int totalHoles = 0;
+    for (int seed = 1; seed <= 6; ++seed) {
+        cv::Mat1b buffer;
+        const cv::Mat1b view = blobView(buffer, seed, 45 + 4 * seed);
+        const cv::Mat1b src = view.clone();
+        cv::Mat1i label;
+        cv::Mat stats, centroids;
+        // removeSmallComponents: 8-connected components under 12 pixels go.
+        const int n = cv::connectedComponentsWithStats(src, label, stats, centroids, 8);
+        cv::Mat1b want(src.size(), uint8_t{0});
+        for (int y = 0; y < src.rows; ++y)
+            for (int x = 0; x < src.cols; ++x)
+                want(y, x) = label(y, x) > 0 && stats.at<int>(label(y, x), cv::CC_STAT_AREA) >= 12;
+        cv::Mat1b got = view;
+        kernels::removeSmallComponents(got, 12, visited, stack, members);
+        EXPECT_EQ(cv::norm(want, got, cv::NORM_INF), 0) << "removeSmallComponents, seed " << seed;
+        // keepLargestComponent.
+        kernels::copy(src, view);
+        int largest = 0;
+        for (int k = 1; k < n; ++k)
+            largest = std::max(largest, stats.at<int>(k, cv::CC_STAT_AREA));
+        EXPECT_EQ(kernels::keepLargestComponent(got, visited, stack, members), largest);
+        EXPECT_EQ(cv::countNonZero(got), largest);
+        // fillHoles: 4-connected zero regions off the border, of at most 20 pixels.
+        kernels::copy(src, view);
+        const cv::Mat1b zeros = src == 0;
+        const int nz = cv::connectedComponentsWithStats(zeros, label, stats, centroids, 4);
+        std::vector<bool> border(static_cast<size_t>(nz), false);
+        for (int y = 0; y < src.rows; ++y)
+            for (int x = 0; x < src.cols; ++x)
+                if (y == 0 || x == 0 || y == src.rows - 1 || x == src.cols - 1)
+                    border[static_cast<size_t>(label(y, x))] = true;
+        int holes = 0;
+        for (int y = 0; y < src.rows; ++y)
+            for (int x = 0; x < src.cols; ++x) {
+                const int l = label(y, x);
+                const bool hole = l > 0 && !border[static_cast<size_t>(l)] &&
+                                  stats.at<int>(l, cv::CC_STAT_AREA) <= 20;
+                want(y, x) = src(y, x) || hole ? 1 : 0;
+                holes += hole;
+            }
+        kernels::fillHoles(got, 20, visited, stack, members);
+        EXPECT_EQ(cv::norm(want, got, cv::NORM_INF), 0) << "fillHoles, seed " << seed;
+        totalHoles += holes;
+    }
+    EXPECT_GT(totalHoles, 0) << "the blobs should have made some holes to fill";
+}
+
+TEST(Kernels, NearestSeedIsTheChamferNearest) {
+    cv::Mat1i seedBuffer(70, 90, -1);
+    cv::Mat1i seeds = seedBuffer(cv::Rect(3, 4, 80, 60));
+    const std::vector<cv::Point> at = {{5, 7}, {60, 12}, {33, 50}, {70, 55}, {40, 30}};
+    for (size_t i = 0; i < at.size(); ++i)
+        seeds(at[i]) = static_cast<int>(i);
+    cv::Mat1f dist;
+    kernels::nearestSeed(seeds, dist);
+    // The 3-4 chamfer distance in pixels: 4/3 per diagonal step, 1 per straight one.
+    const auto chamfer = [](cv::Point a, cv::Point b) {
+        const int dx = std::abs(a.x - b.x), dy = std::abs(a.y - b.y);
+        return (4.f * static_cast<float>(std::min(dx, dy)) +
+                3.f * static_cast<float>(std::abs(dx - dy))) /
+               3.f;
+    };
+    for (int y = 0; y < seeds.rows; ++y)
+        for (int x = 0; x < seeds.cols; ++x) {
+            float best = 1e9f;
+            for (const cv::Point& q : at)
+                best = std::min(best, chamfer({x, y}, q));
+            ASSERT_NEAR(dist(y, x), best, 1e-4) << x << "," << y;
+            const int id = seeds(y, x);
+            ASSERT_TRUE(id >= 0 && id < static_cast<int>(at.size()));
+            ASSERT_NEAR(chamfer({x, y}, at[static_cast<size_t>(id)]), best, 1e-4) << x << "," << y;
+        }
+}
+
+TEST(Kernels, FillOutsideMaskContinuesTheInsideOutwards) {
+    cv::Mat1f buffer(60, 80, 5.f);
+    cv::Mat1f image = buffer(cv::Rect(4, 3, 70, 50));
+    cv::Mat1b mask(image.size(), uint8_t{0});
+    cv::circle(mask, {35, 25}, 12, 1, cv::FILLED);
+    for (int y = 0; y < image.rows; ++y)
+        for (int x = 0; x < image.cols; ++x)
+            image(y, x) = mask(y, x) ? 1.f + 0.01f * static_cast<float>(x) : -100.f;
+    const cv::Mat1f before = image.clone();
+    cv::Mat1b state;
+    std::vector<int> queue;
+    kernels::fillOutsideMask(image, mask, 4, state, queue);
+    float insideMean = 0;
+    int count = 0;
+    for (int y = 0; y < image.rows; ++y)
+        for (int x = 0; x < image.cols; ++x) {
+            if (mask(y, x)) {
+                ASSERT_EQ(image(y, x), before(y, x)); // the inside is not touched
+                insideMean += before(y, x);
+                ++count;
+            }
+        }
+    insideMean /= static_cast<float>(count);
+    // Within the margin: values of the nearby inside (1.13-1.47 across the disc), not -100;
+    // beyond it: the inside mean.
+    EXPECT_NEAR(image(25, 35 + 14), 1.47f, 0.03f);
+    EXPECT_NEAR(image(25, 35 - 14), 1.23f, 0.03f);
+    EXPECT_NEAR(image(2, 2), insideMean, 1e-4f);
+    EXPECT_EQ(buffer(0, 0), 5.f); // outside the view: untouched
+}
+
 // ---------------------------------------------------------------- line sharpness
 namespace {
 // A horizontal dark line through y = 40.3 on a 200-level background: a box of `width`
