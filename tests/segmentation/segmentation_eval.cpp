@@ -8,9 +8,11 @@
 //   segmentation_eval sim --split DIR [--config FILE] [--set k=v]...
 //                       (DIR holds `veinlight simulate --kind hand` captures; tune on seeds 1-10,
 //                       the tests score 101-103)
-//   --dump DIR writes mask / soft map per image; --quiet prints only the means.
+//   --dump DIR writes mask / soft map per image (sim: an overlay of the true centreline,
+//   ours and the rough segmentation); --quiet prints only the means.
 //   sim diagnostics (environment): CONTRAST=1 centreline recall by the true vein's contrast,
-//   OFFSETS=1 how far the true centreline lies from ours, BRANCHES=1 one line per branch,
+//   and by crowding (another vein within 1 mm), OFFSETS=1 how far the true centreline lies
+//   from ours, BRANCHES=1 one line per branch,
 //   IUWT_TOP=q the plain IUWT threshold at the top q of the hand.
 #include <algorithm>
 #include <array>
@@ -37,6 +39,24 @@ namespace fs = std::filesystem;
 using namespace vl::segmentation;
 
 namespace {
+
+// Whether point k of vein vi has another vein's surface within gapMm of its own surface, away
+// (> 6 mm) from every junction, where a branch necessarily touches its parent.
+bool crowdedAt(const std::vector<vl::sim::TrueVein>& veins, size_t vi, size_t k, double gapMm) {
+    const cv::Vec3d p = veins[vi].points[k];
+    for (const auto& v : veins)
+        if (v.parent >= 0 && !v.points.empty() && cv::norm(p - v.points.front()) < 6.0)
+            return false;
+    for (size_t j = 0; j < veins.size(); ++j) {
+        if (j == vi)
+            continue;
+        for (size_t m = 0; m < veins[j].points.size(); ++m)
+            if (cv::norm(p - veins[j].points[m]) - veins[vi].radiusMm[k] - veins[j].radiusMm[m] <
+                gapMm)
+                return true;
+    }
+    return false;
+}
 
 struct Options {
     std::string dataset;
@@ -277,6 +297,9 @@ int main(int argc, char** argv) {
         double stageRec[2][3] = {};
         double baseDice[2] = {}, baseRec[2] = {}, baseRecThin[2] = {};
         double contrastCount[5] = {}, contrastHit[5] = {}, contrastHit5[5] = {};
+        // ... and by crowding: [0] a vein alone, [1] another vein's surface within 1 mm of its
+        // surface (away from their junctions), where the scattering blur merges the two.
+        double crowdCount[2] = {}, crowdHit[2] = {};
         int n = 0;
         Segmenter seg(params);
         for (const fs::path& d : dirs) {
@@ -348,6 +371,9 @@ int main(int argc, char** argv) {
                                 contrastCount[b] += 1;
                                 contrastHit[b] += dl(y, x) <= 2 ? 1 : 0;
                                 contrastHit5[b] += dl(y, x) <= 5 ? 1 : 0;
+                                const int crowd = crowdedAt(*veins, vi, k, 1.0) ? 1 : 0;
+                                crowdCount[crowd] += 1;
+                                crowdHit[crowd] += dl(y, x) <= 2 ? 1 : 0;
                             }
                     }
                 }
@@ -490,6 +516,10 @@ int main(int argc, char** argv) {
                             bands[b], contrastCount[b],
                             contrastHit[b] / std::max(1.0, contrastCount[b]),
                             contrastHit5[b] / std::max(1.0, contrastCount[b]));
+            for (int c = 0; c < 2; ++c)
+                std::printf("  %-17s: %5.0f true points, recall@2px %.3f\n",
+                            c ? "crowded (< 1 mm)" : "alone", crowdCount[c],
+                            crowdHit[c] / std::max(1.0, crowdCount[c]));
         }
         std::printf("mean segmentation time %.2f ms (thread CPU %.2f ms):", ms / (2.0 * n),
                     cpuMs / (2.0 * n));
