@@ -11,7 +11,8 @@
 //   --dump DIR writes mask / soft map per image (sim: an overlay of the true centreline,
 //   ours and the rough segmentation); --quiet prints only the means.
 //   sim diagnostics (environment): CONTRAST=1 centreline recall by the true vein's contrast,
-//   and by crowding (another vein within 1 mm), OFFSETS=1 how far the true centreline lies
+//   and by crowding (another vein within 1 mm), STRONG=1 (with CONTRAST=1) where the strong
+//   (>= 10 %) lone veins are lost, OFFSETS=1 how far the true centreline lies
 //   from ours, BRANCHES=1 one line per branch,
 //   IUWT_TOP=q the plain IUWT threshold at the top q of the hand.
 #include <algorithm>
@@ -300,6 +301,7 @@ int main(int argc, char** argv) {
         // ... and by crowding: [0] a vein alone, [1] another vein's surface within 1 mm of its
         // surface (away from their junctions), where the scattering blur merges the two.
         double crowdCount[2] = {}, crowdHit[2] = {};
+        double strongClass[6] = {};
         int n = 0;
         Segmenter seg(params);
         for (const fs::path& d : dirs) {
@@ -372,6 +374,32 @@ int main(int argc, char** argv) {
                                 contrastHit[b] += dl(y, x) <= 2 ? 1 : 0;
                                 contrastHit5[b] += dl(y, x) <= 5 ? 1 : 0;
                                 const int crowd = crowdedAt(*veins, vi, k, 1.0) ? 1 : 0;
+                                if (std::getenv("STRONG") && c >= 0.1 && !crowd) {
+                                    // Where the strong, lone veins are lost.
+                                    const int f = params.downsample;
+                                    const cv::Rect roi = seg.workRoi();
+                                    const int wx = x / f - roi.x, wy = y / f - roi.y;
+                                    float ratio = -1e9f;
+                                    bool rough = false, analysed = false;
+                                    for (int dy = -1; dy <= 1; ++dy)
+                                        for (int dx = -1; dx <= 1; ++dx) {
+                                            const int xx = wx + dx, yy = wy + dy;
+                                            if (xx < 0 || yy < 0 || xx >= roi.width ||
+                                                yy >= roi.height)
+                                                continue;
+                                            ratio = std::max(ratio, seg.features().ratio(yy, xx));
+                                            rough |= seg.features().rough(yy, xx) != 0;
+                                            analysed |=
+                                                seg.workAnalysis()(yy + roi.y, xx + roi.x) != 0;
+                                        }
+                                    const int cls = dl(y, x) <= 2   ? 0
+                                                    : dl(y, x) <= 6 ? 1
+                                                    : !analysed     ? 2
+                                                    : rough         ? 3
+                                                    : ratio > 1.5f  ? 4
+                                                                    : 5;
+                                    strongClass[cls] += 1;
+                                }
                                 crowdCount[crowd] += 1;
                                 crowdHit[crowd] += dl(y, x) <= 2 ? 1 : 0;
                             }
@@ -516,6 +544,16 @@ int main(int argc, char** argv) {
                             bands[b], contrastCount[b],
                             contrastHit[b] / std::max(1.0, contrastCount[b]),
                             contrastHit5[b] / std::max(1.0, contrastCount[b]));
+            if (std::getenv("STRONG")) {
+                const char* what[] = {"found (2 px)",   "found 2-6 px off", "not analysed",
+                                      "rough, no line", "weak (1.5-thr)",   "no response"};
+                double total = 0;
+                for (double c : strongClass)
+                    total += c;
+                for (int c = 0; c < 6; ++c)
+                    std::printf("  strong lone veins, %-17s: %.3f\n", what[c],
+                                strongClass[c] / std::max(1.0, total));
+            }
             for (int c = 0; c < 2; ++c)
                 std::printf("  %-17s: %5.0f true points, recall@2px %.3f\n",
                             c ? "crowded (< 1 mm)" : "alone", crowdCount[c],
