@@ -3,4 +3,4 @@
 # and two threads.   ./bench/stereo_bench --benchmark_repetitions=5
 veinlight_add_benchmark(stereo_bench
     SOURCES ${CMAKE_CURRENT_LIST_DIR}/stereo_bench.cpp
-    LIBS veinlight_hal veinlight_pipeline)
+    LIBS veinlight_core veinlight_hal veinlight_pipeline)

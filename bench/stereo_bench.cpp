@@ -5,8 +5,8 @@
 // removed after loading. The skin model is scanned from the Gray codes once, before any timing:
 // the device scans in an idle window, not per frame. OpenCV is held to one thread; the issue's
 // budget is per core.
-//   BM_SegmentBothViews        two Segmenters (one per view, as vein_reconstructor.h's usage
-//                              and `veinlight process` keep them), left then right
+//   BM_SegmentBothViews        both views, left then right, as the daemon's stereo overlay
+//                              segments them on one core (the right view graph-only)
 //   BM_Reconstruct             VeinReconstructor::reconstruct on the two centreline graphs:
 //                              matching, triangulation, fitting, depth below the skin
 //                              (target <= 10 ms); /tracker_seed:1 also hands it the NIR
@@ -17,12 +17,10 @@
 //   BM_Frame_OneThread         both segmentations + reconstruction + render, one thread
 //                              (target <= 40 ms); /tracker_seed as above
 //   BM_Frame_TwoThreads        the same with the right view segmented on a second thread while
-//                              the left is segmented on this one (target <= 25 ms). Nothing in
-//                              the codebase segments the two views in parallel yet (`veinlight
-//                              process` segments them one after the other), so the benchmark
-//                              does it with a std::thread per frame, as the structured-light
-//                              bench decodes its two views; starting the thread costs tens of
-//                              microseconds, noise at this scale.
+//                              the left is segmented on this one (target <= 25 ms), through the
+//                              daemon's own SegmentationThread (daemon/service).
+// The segmentation is the daemon's: the left view with its mask (the 2D fallback draws it), the
+// right one graph-only.
 // All timings are wall clock (UseRealTime): the two-thread case has work off the main thread.
 // Counters: per-stage milliseconds, means over the iterations (from the stages' own timing
 // reports where they have one).
@@ -33,13 +31,13 @@
 #include <memory>
 #include <optional>
 #include <string>
-#include <thread>
 #include <unistd.h>
 #include <vector>
 
 #include <benchmark/benchmark.h>
 #include <opencv2/core.hpp>
 
+#include "daemon/service/segmentation_thread.h"
 #include "hal/io/capture_dir.h"
 #include "hal/sim/capture_renderer.h"
 #include "pipeline/render/vein_projection.h"
@@ -116,38 +114,37 @@ const Scene* scene() {
 
 // Everything one stereo stream keeps from frame to frame (what a worker would own).
 struct Stream {
-    explicit Stream(const Scene& s)
-        : reconstructor(s.rig) {
+    explicit Stream(const Scene& s, bool rightOnItsThread = false)
+        : right(seg::SegmentationParams{}, seg::SegmentationOutputs{.mask = false},
+                rightOnItsThread)
+        , reconstructor(s.rig) {
         const auto t = Clock::now();
         reconstructor.setSkin(s.skin);
         setSkinMs = msSince(t);
     }
-    seg::Segmenter left, right;
-    seg::SegmentationResult leftResult, rightResult;
+    seg::Segmenter left;
+    seg::SegmentationResult leftResult;
+    vl::service::SegmentationThread right;
+    [[nodiscard]] const seg::SegmentationResult& rightResult() const { return right.result(); }
     st::VeinReconstructor reconstructor;
     st::VeinFrame frame;
     cv::Mat projectorFrame;
     double setSkinMs = 0; // the prior from the skin model, once per scan
 };
 
+// As StereoOverlayPipeline::process: the right view started (on its thread, or run in wait()
+// when the stream has none), the left one segmented here.
 vl::Status segmentBoth(const Scene& s, Stream& k) {
-    if (auto r = k.left.run(s.left, cv::Mat(), k.leftResult); !r)
-        return r;
-    return k.right.run(s.right, cv::Mat(), k.rightResult);
-}
-
-vl::Status segmentBothParallel(const Scene& s, Stream& k) {
-    vl::Status right;
-    std::thread worker([&] { right = k.right.run(s.right, cv::Mat(), k.rightResult); });
+    k.right.start(s.right);
     vl::Status left = k.left.run(s.left, cv::Mat(), k.leftResult);
-    worker.join();
+    vl::Status right = k.right.wait();
     return left ? right : left;
 }
 
 vl::Status reconstruct(const Scene& s, Stream& k, double segmentationMs, bool withImages) {
     st::StereoFrame f;
     f.left = &k.leftResult.graph;
-    f.right = &k.rightResult.graph;
+    f.right = &k.rightResult().graph;
     if (withImages) {
         f.leftImage = &s.left;
         f.rightImage = &s.right;
@@ -204,10 +201,10 @@ void BM_SegmentBothViews(benchmark::State& state) {
             return;
         }
         for (size_t i = 0; i < sum.size(); ++i)
-            sum[i] += k.leftResult.timing.ms[i] + k.rightResult.timing.ms[i];
+            sum[i] += k.leftResult.timing.ms[i] + k.rightResult().timing.ms[i];
         left += k.leftResult.timing.totalMs;
-        right += k.rightResult.timing.totalMs;
-        benchmark::DoNotOptimize(k.rightResult.graph.points.data());
+        right += k.rightResult().timing.totalMs;
+        benchmark::DoNotOptimize(k.rightResult().graph.points.data());
     }
     const double n = static_cast<double>(state.iterations());
     for (size_t i = 0; i < sum.size(); ++i) // both views summed
@@ -216,7 +213,7 @@ void BM_SegmentBothViews(benchmark::State& state) {
     state.counters["left_ms"] = left / n;
     state.counters["right_ms"] = right / n;
     state.counters["branches"] = static_cast<double>(k.leftResult.graph.branches.size() +
-                                                     k.rightResult.graph.branches.size());
+                                                     k.rightResult().graph.branches.size());
 }
 BENCHMARK(BM_SegmentBothViews)->Unit(benchmark::kMillisecond)->UseRealTime();
 
@@ -304,10 +301,10 @@ void runFrame(benchmark::State& state, bool twoThreads) {
         state.SkipWithError(projector.error().message.c_str());
         return;
     }
-    Stream k(*s);
+    Stream k(*s, twoThreads);
     const auto frame = [&](Sums* sums) -> vl::Status {
         const auto t = Clock::now();
-        if (auto r = twoThreads ? segmentBothParallel(*s, k) : segmentBoth(*s, k); !r)
+        if (auto r = segmentBoth(*s, k); !r)
             return r;
         const double segmentationMs = msSince(t);
         if (auto r = reconstruct(*s, k, segmentationMs, withImages); !r)

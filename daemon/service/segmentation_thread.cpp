@@ -6,12 +6,17 @@
 
 namespace vl::service {
 
-SegmentationThread::SegmentationThread(const segmentation::SegmentationParams& params)
-    : segmenter_(params) {
-    thread_ = std::thread([this] { run(); });
+SegmentationThread::SegmentationThread(const segmentation::SegmentationParams& params,
+                                       segmentation::SegmentationOutputs outputs, bool threaded)
+    : segmenter_(params)
+    , outputs_(outputs) {
+    if (threaded)
+        thread_ = std::thread([this] { run(); });
 }
 
 SegmentationThread::~SegmentationThread() {
+    if (!thread_.joinable())
+        return;
     if (busy_)
         done_.acquire();
     stop_.store(true, std::memory_order_relaxed);
@@ -20,19 +25,31 @@ SegmentationThread::~SegmentationThread() {
 }
 
 void SegmentationThread::start(const cv::Mat& image) {
-    if (busy_)
+    if (busy_ && thread_.joinable())
         done_.acquire(); // the caller skipped wait(): finish that frame first
     image_ = &image;
     busy_ = true;
-    go_.release();
+    if (thread_.joinable())
+        go_.release();
 }
 
 Status SegmentationThread::wait() {
     if (!busy_)
         return Error::failed("segmentation thread: wait() without start()");
-    done_.acquire();
+    if (thread_.joinable())
+        done_.acquire();
+    else
+        segment();
     busy_ = false;
     return status_;
+}
+
+void SegmentationThread::segment() {
+    try {
+        status_ = segmenter_.run(*image_, cv::Mat(), result_, outputs_);
+    } catch (const std::exception& e) {
+        status_ = Error::failed(std::string("segmentation: ") + e.what());
+    }
 }
 
 void SegmentationThread::run() {
@@ -40,11 +57,7 @@ void SegmentationThread::run() {
         go_.acquire();
         if (stop_.load(std::memory_order_relaxed))
             return;
-        try {
-            status_ = segmenter_.run(*image_, cv::Mat(), result_);
-        } catch (const std::exception& e) {
-            status_ = Error::failed(std::string("segmentation: ") + e.what());
-        }
+        segment();
         done_.release();
     }
 }

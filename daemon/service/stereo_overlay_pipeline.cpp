@@ -34,14 +34,11 @@ StereoOverlayPipeline::StereoOverlayPipeline(const geometry::Rig& rig,
                                              int threads, render::VeinProjector projector,
                                              std::unique_ptr<PlaneOverlayPipeline> fallback)
     : leftSegmenter_(segmentation)
-    , rightSegmenter_(segmentation)
+    , right_(segmentation, segmentation::SegmentationOutputs{.mask = false}, threads >= 2)
     , reconstructor_(rig, stereo)
     , projector_(std::move(projector))
     , fallback_(std::move(fallback))
-    , minPairs_(minPairs) {
-    if (threads >= 2)
-        rightThread_ = std::make_unique<SegmentationThread>(segmentation);
-}
+    , minPairs_(minPairs) {}
 
 Expected<OverlayResult> StereoOverlayPipeline::fallBack(const char* reason, bool leftSegmented,
                                                         const cv::Mat& left, const cv::Mat& right,
@@ -78,18 +75,15 @@ Expected<OverlayResult> StereoOverlayPipeline::process(const cv::Mat& left, cons
             tracked = reconstructor_.track(left, right, frame_).ok();
         if (!tracked) {
             const auto ts = std::chrono::steady_clock::now();
-            if (rightThread_)
-                rightThread_->start(right);
+            right_.start(right);
             const Status ls = leftSegmenter_.run(left, cv::Mat(), segLeft_);
-            const Status rs = rightThread_ ? rightThread_->wait()
-                                           : rightSegmenter_.run(right, cv::Mat(), segRight_);
+            const Status rs = right_.wait();
             if (!ls)
                 return ls.error().in("left view");
             leftSegmented = true;
             if (!rs)
                 return rs.error().in("right view");
-            const segmentation::SegmentationResult& segRight =
-                rightThread_ ? rightThread_->result() : segRight_;
+            const segmentation::SegmentationResult& segRight = right_.result();
             // The tracker reads 8-bit frames; other formats reconstruct every frame.
             const bool trackable = left.type() == CV_8UC1 && right.type() == CV_8UC1;
             stereo::StereoFrame in;

@@ -12,7 +12,8 @@
 //    handful of matches is as likely a crease seen by both cameras as a vein).
 // The left view's segmentation is reused by the fallback, so it costs no second run. With
 // `threads` >= 2 the right view is segmented on a thread of its own (segmentation_thread.h)
-// while this one segments the left.
+// while this one segments the left; it renders only its graph (the mask is the fallback's,
+// and the fallback draws the left view).
 #pragma once
 
 #include <memory>
@@ -54,9 +55,9 @@ private:
                                      const cv::Mat& right, const OverlayContext& context,
                                      cv::Mat& projectorFrame);
 
-    segmentation::Segmenter leftSegmenter_, rightSegmenter_;
-    segmentation::SegmentationResult segLeft_, segRight_;
-    std::unique_ptr<SegmentationThread> rightThread_; // threads >= 2: the right view's
+    segmentation::Segmenter leftSegmenter_;
+    segmentation::SegmentationResult segLeft_;
+    SegmentationThread right_; // on a thread of its own when threads >= 2
     stereo::VeinReconstructor reconstructor_;
     stereo::VeinFrame frame_;
     render::VeinProjector projector_;

@@ -1,6 +1,6 @@
-// SegmentationThread: the same result as segmenting on the caller's thread, frame after frame;
-// errors come back as the frame's Status; destruction with a frame in flight is clean. Part of
-// runtime_test, so it also runs under TSan and ASan.
+// SegmentationThread: the same result as segmenting on the caller's thread, frame after frame,
+// threaded or not; errors come back as the frame's Status; destruction with a frame in flight
+// is clean. Part of runtime_test, so it also runs under TSan and ASan.
 #include <gtest/gtest.h>
 #include <opencv2/imgproc.hpp>
 
@@ -45,6 +45,29 @@ TEST(SegmentationThread, SameResultAsTheCallersThreadFrameAfterFrame) {
         EXPECT_EQ(got.graph.points.size(), want.graph.points.size()) << "frame " << frame;
         EXPECT_FALSE(got.graph.branches.empty()) << "frame " << frame;
     }
+}
+
+TEST(SegmentationThread, UnthreadedSegmentsInWaitAndGraphOnlyHasNoMask) {
+    const auto params = smallParams();
+    SegmentationThread inline_(params, segmentation::SegmentationOutputs{.mask = false}, false);
+    segmentation::Segmenter direct(params);
+    segmentation::SegmentationResult want;
+    for (int frame = 0; frame < 3; ++frame) {
+        const cv::Mat img = handImage(4 * frame);
+        inline_.start(img);
+        ASSERT_TRUE(direct.run(img, cv::Mat(), want).ok());
+        const Status s = inline_.wait();
+        ASSERT_TRUE(s.ok()) << s.error().message;
+        const auto& got = inline_.result();
+        EXPECT_TRUE(got.mask.empty()) << "the mask was not asked for";
+        ASSERT_EQ(got.graph.points.size(), want.graph.points.size()) << "frame " << frame;
+        for (size_t i = 0; i < want.graph.points.size(); ++i)
+            ASSERT_EQ(got.graph.points[i].position, want.graph.points[i].position);
+    }
+    const cv::Mat empty;
+    inline_.start(empty);
+    EXPECT_FALSE(inline_.wait().ok());
+    EXPECT_FALSE(inline_.wait().ok()) << "a wait() without start() is refused";
 }
 
 TEST(SegmentationThread, BadInputComesBackAsTheFramesStatus) {
