@@ -65,6 +65,34 @@ bool readAnyProfile(const cv::Mat& image, cv::Point2f centre, cv::Point2f normal
     }
 }
 
+// Solves the symmetric positive-definite 3x3 system A x = b by Cholesky, written out: this
+// runs 25 times per fitted centreline point, where cv::solve's generic path (Mat headers, a
+// dispatch per call) cost more than the arithmetic. False when A is not positive definite.
+bool solveSpd3(const cv::Matx33d& A, const cv::Vec3d& b, cv::Vec3d& x) {
+    const double l00 = A(0, 0);
+    if (!(l00 > 0))
+        return false;
+    const double r0 = std::sqrt(l00);
+    const double l10 = A(1, 0) / r0, l20 = A(2, 0) / r0;
+    const double d1 = A(1, 1) - l10 * l10;
+    if (!(d1 > 0))
+        return false;
+    const double r1 = std::sqrt(d1);
+    const double l21 = (A(2, 1) - l20 * l10) / r1;
+    const double d2 = A(2, 2) - l20 * l20 - l21 * l21;
+    if (!(d2 > 0))
+        return false;
+    const double r2 = std::sqrt(d2);
+    // L y = b, then L^T x = y.
+    const double y0 = b[0] / r0;
+    const double y1 = (b[1] - l10 * y0) / r1;
+    const double y2 = (b[2] - l20 * y0 - l21 * y1) / r2;
+    x[2] = y2 / r2;
+    x[1] = (y1 - l21 * x[2]) / r1;
+    x[0] = (y0 - l10 * x[1] - l20 * x[2]) / r0;
+    return true;
+}
+
 } // namespace
 
 float lineHalfWidth(const cv::Mat& image, cv::Point2f centre, cv::Point2f normal,
@@ -151,7 +179,7 @@ bool fitLineCentre(const cv::Mat& image, cv::Point2f centre, cv::Point2f normal,
         float r = std::numeric_limits<float>::max();
         // A dip (not a bump), deeper than twice the residual's noise: on a flat or merely
         // sloping profile every t0 fits alike and none is the centre.
-        if (cv::solve(A, rhs, beta, cv::DECOMP_CHOLESKY)) {
+        if (solveSpd3(A, rhs, beta)) {
             const double res = std::max(0.0, vv - beta.dot(rhs));
             if (-beta[2] > 2.0 * std::sqrt(res / (n - 3.0)) + 1e-3)
                 r = static_cast<float>(res);
