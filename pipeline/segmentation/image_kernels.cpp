@@ -314,24 +314,22 @@ void fillOutsideMask(cv::Mat1f& image, const cv::Mat1b& mask, int margin, cv::Ma
         y0 = std::max(0, y - 1);
         y1 = std::min(h - 1, y + 1);
     };
-    // First ring: outside pixels with an inside 8-neighbour.
+    // First ring: outside pixels with an inside 8-neighbour. The state is 0/1 here, so the
+    // 3x3 test is an OR of three column ORs, rolled along the row (three loads a pixel).
     queue.clear();
     for (int y = 0; y < h; ++y) {
         int y0, y1;
         rowsAround(y, y0, y1);
+        const uint8_t* a = state.ptr<uint8_t>(y0);
         const uint8_t* s = state.ptr<uint8_t>(y);
+        const uint8_t* b = state.ptr<uint8_t>(y1);
+        uint8_t left = 0, centre = a[0] | s[0] | b[0];
         for (int x = 0; x < w; ++x) {
-            if (s[x] != 0)
-                continue;
-            const int x0 = std::max(0, x - 1), x1 = std::min(w - 1, x + 1);
-            bool touches = false;
-            for (int yy = y0; yy <= y1 && !touches; ++yy) {
-                const uint8_t* r = state.ptr<uint8_t>(yy);
-                for (int xx = x0; xx <= x1; ++xx)
-                    touches |= r[xx] == 1;
-            }
-            if (touches)
+            const uint8_t right = x + 1 < w ? a[x + 1] | s[x + 1] | b[x + 1] : uint8_t{0};
+            if (s[x] == 0 && (left | centre | right))
                 queue.push_back(pack(y, x));
+            left = centre;
+            centre = right;
         }
     }
     for (const int q : queue)

@@ -31,11 +31,47 @@ bool sampleAt(const cv::Mat& img, float x, float y, float& v) {
     return true;
 }
 
+// Bilinear sample of a point known to lie inside the image (to within rounding: the cell is
+// clamped, so it never reads outside).
+template <typename T>
+float sampleInside(const cv::Mat& img, float x, float y) {
+    const int x0 = std::min(static_cast<int>(x), img.cols - 2);
+    const int y0 = std::min(static_cast<int>(y), img.rows - 2);
+    const float fx = x - static_cast<float>(x0), fy = y - static_cast<float>(y0);
+    const T* r0 = img.ptr<T>(y0) + x0;
+    const T* r1 = img.ptr<T>(y0 + 1) + x0;
+    const float a = static_cast<float>(r0[0]), b = static_cast<float>(r0[1]);
+    const float c = static_cast<float>(r1[0]), d = static_cast<float>(r1[1]);
+    return (a + fx * (b - a)) + fy * ((c + fx * (d - c)) - (a + fx * (b - a)));
+}
+
 template <typename T>
 bool readProfile(const cv::Mat& img, cv::Point2f c, cv::Point2f n, const LineProfileSettings& s,
                  int reach, std::array<float, 2 * kMaxReach + 1>& prof) {
     const cv::Point2f t(n.y, -n.x); // along the line
     const float sign = s.dark ? 1.f : -1.f;
+    // The samples span a parallelogram; when its corners are inside the image, so is every
+    // sample (the common case, read without a test per sample). Should rounding put an
+    // interior sample a hair outside, sampleInside still reads inside (it clamps its cell).
+    bool inside = true;
+    for (const int i : {-reach, reach})
+        for (const int j : {-s.alongHalf, s.alongHalf}) {
+            const cv::Point2f q = c + static_cast<float>(i) * n + static_cast<float>(j) * t;
+            inside = inside && q.x >= 0.f && q.y >= 0.f &&
+                     q.x <= static_cast<float>(img.cols - 1) &&
+                     q.y <= static_cast<float>(img.rows - 1);
+        }
+    if (inside && img.cols >= 2 && img.rows >= 2) {
+        for (int i = -reach; i <= reach; ++i) {
+            float sum = 0.f;
+            for (int j = -s.alongHalf; j <= s.alongHalf; ++j) {
+                const cv::Point2f q = c + static_cast<float>(i) * n + static_cast<float>(j) * t;
+                sum += sampleInside<T>(img, q.x, q.y);
+            }
+            prof[static_cast<size_t>(i + reach)] = sign * sum; // dark line = a minimum
+        }
+        return true;
+    }
     for (int i = -reach; i <= reach; ++i) {
         float sum = 0.f;
         for (int j = -s.alongHalf; j <= s.alongHalf; ++j) {
