@@ -160,7 +160,9 @@ void HessianAnalyzer::analyze(const cv::Mat1f& src, const cv::Mat1b& mask, const
             const float ex = second ? e2x : e1x, ey = second ? e2y : e1y;
             const float len2 = second ? n2 : n1;
             const bool valid = len2 > 1e-30f;
-            const float inv = valid ? 1.f / std::sqrt(valid ? len2 : 1.f) : 0.f;
+            // Computed for every pixel (an unconditional division vectorises; a guarded one
+            // may not be executed speculatively), used where valid.
+            const float inv = 1.f / std::sqrt(std::max(len2, 1e-30f));
             const bool ridge = rat[x] > 0.f;
             // Isotropic Hessian: any direction will do.
             dx[x] = ridge ? (valid ? ex * inv : 1.f) : 0.f;

@@ -15,6 +15,8 @@ set(VL_SEGMENTATION_SOURCES
 list(APPEND VL_PIPELINE_SOURCES ${VL_SEGMENTATION_SOURCES})
 # The per-frame kernels are plain loops written for the vectoriser; GCC's -O2 only vectorises
 # loops whose trip count is known, so optimised builds use -O3 here. -fno-math-errno lets
-# sqrt/log vectorise (errno is never read).
+# sqrt/log vectorise (errno is never read); -fno-trapping-math lets loops with selects around
+# a division or square root vectorise (nothing here reads floating-point exception flags; the
+# values are unchanged).
 set_source_files_properties(${VL_SEGMENTATION_SOURCES} PROPERTIES COMPILE_OPTIONS
-    "$<$<CONFIG:Release,RelWithDebInfo,MinSizeRel>:-O3;-fno-math-errno>")
+    "$<$<CONFIG:Release,RelWithDebInfo,MinSizeRel>:-O3;-fno-math-errno;-fno-trapping-math>")
