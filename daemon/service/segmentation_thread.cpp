@@ -44,6 +44,12 @@ Status SegmentationThread::wait() {
     return status_;
 }
 
+void SegmentationThread::abandon() {
+    if (busy_ && thread_.joinable())
+        done_.acquire();
+    busy_ = false;
+}
+
 void SegmentationThread::segment() {
     try {
         status_ = segmenter_.run(*image_, cv::Mat(), result_, outputs_);

@@ -39,6 +39,10 @@ public:
     void start(const cv::Mat& image);
     // Waits for the frame started last and returns how it went.
     Status wait();
+    // Gives up the frame started last, if any: on a thread, waits for it to finish (after this
+    // the image is no longer read); inline, drops it unsegmented. For a caller that leaves the
+    // frame early (an exception on its side) and is about to release the image.
+    void abandon();
     // Valid after a successful wait() until the next start().
     [[nodiscard]] const segmentation::SegmentationResult& result() const { return result_; }
 

@@ -12,6 +12,11 @@ namespace {
 double msSince(std::chrono::steady_clock::time_point t) {
     return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t).count();
 }
+
+struct AbandonOnExit {
+    SegmentationThread& thread;
+    ~AbandonOnExit() { thread.abandon(); }
+};
 } // namespace
 
 Expected<std::unique_ptr<StereoOverlayPipeline>>
@@ -76,6 +81,9 @@ Expected<OverlayResult> StereoOverlayPipeline::process(const cv::Mat& left, cons
         if (!tracked) {
             const auto ts = std::chrono::steady_clock::now();
             right_.start(right);
+            // However this scope is left (an exception included), the right view's thread is
+            // done reading `right` before the caller releases it; a no-op after wait().
+            const AbandonOnExit settle{right_};
             const Status ls = leftSegmenter_.run(left, cv::Mat(), segLeft_);
             const Status rs = right_.wait();
             if (!ls)

@@ -57,6 +57,9 @@ Status GaussianMatchedFilter::run(const cv::Mat& image, const cv::Mat& fov,
     const int f = std::clamp(p.downsample, 1, 8);
     if (image.cols < 8 * f || image.rows < 8 * f)
         return Error::badInput("image: too small for downsample " + std::to_string(f));
+    if (image.cols > kernels::kMaxSide || image.rows > kernels::kMaxSide)
+        return Error::badInput("image: larger than " + std::to_string(kernels::kMaxSide) +
+                               " px on a side");
     cv::Mat1f work;
     std::vector<float> scratch;
     kernels::downsampleBox(image, f, p.darkVessels, /*logScale=*/false, work, scratch);

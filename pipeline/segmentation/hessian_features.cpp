@@ -104,9 +104,8 @@ void HessianAnalyzer::analyze(const cv::Mat1f& src, const cv::Mat1b& mask, const
                 b = 0.25f * (dn[xr] - dn[xl] - up[xr] + up[xl]);
             };
             for (int x = 1; x < w - 1; ++x) {
-                const float a = c[x - 1] - 2.f * c[x] + c[x + 1];
-                const float cc = up[x] - 2.f * c[x] + dn[x];
-                const float b = 0.25f * (dn[x + 1] - dn[x - 1] - up[x + 1] + up[x - 1]);
+                float a, b, cc;
+                hessianAt(x, x - 1, x + 1, a, b, cc);
                 r[x] = -norm * lambda2Of(a, b, cc);
             }
             for (const int x : {0, w - 1}) {

@@ -17,6 +17,10 @@
 
 namespace vl::segmentation::kernels {
 
+// The flood fills and the outside fill keep pixel positions packed as (y << 16) | x in an int:
+// images up to this many pixels on a side (the segmenters refuse larger ones).
+inline constexpr int kMaxSide = 32767;
+
 // The top-left `size` of `buffer` as a view, growing the buffer when it is smaller. Per-frame
 // work areas (the hand's bounding box) change size from frame to frame; taking views of
 // buffers sized once for the whole frame keeps that from reallocating.

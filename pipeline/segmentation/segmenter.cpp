@@ -266,6 +266,10 @@ Status Segmenter::run(const cv::Mat& image, const cv::Mat& fov, SegmentationResu
         return Error::badInput("image is " + std::to_string(image.cols) + "x" +
                                std::to_string(image.rows) + ", too small for downsample " +
                                std::to_string(f));
+    if (image.cols > kernels::kMaxSide || image.rows > kernels::kMaxSide)
+        return Error::badInput("image is " + std::to_string(image.cols) + "x" +
+                               std::to_string(image.rows) + ", larger than " +
+                               std::to_string(kernels::kMaxSide) + " px on a side");
     StageClock clock(out.timing);
     const double toW = 1.0 / f;
     const cv::Size ws(image.cols / f, image.rows / f);

@@ -84,6 +84,21 @@ TEST(SegmentationThread, BadInputComesBackAsTheFramesStatus) {
     EXPECT_FALSE(thread.wait().ok()) << "a wait() without start() is refused";
 }
 
+TEST(SegmentationThread, AbandonWaitsForTheFrameOrDropsItInline) {
+    for (const bool threaded : {true, false}) {
+        SegmentationThread thread(smallParams(), {}, threaded);
+        cv::Mat img = handImage(0);
+        thread.start(img);
+        thread.abandon(); // the image may go now
+        img.release();
+        thread.abandon(); // nothing started: a no-op
+        EXPECT_FALSE(thread.wait().ok()) << "abandoned: nothing to wait for";
+        const cv::Mat next = handImage(2);
+        thread.start(next);
+        EXPECT_TRUE(thread.wait().ok()) << (threaded ? "threaded" : "inline");
+    }
+}
+
 TEST(SegmentationThread, DestroyedWithAFrameInFlight) {
     const cv::Mat img = handImage(0);
     {

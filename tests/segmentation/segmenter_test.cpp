@@ -181,6 +181,9 @@ TEST(Segmenter, RejectsBadInputAsBadInput) {
     EXPECT_TRUE(bad(cv::Mat1b(200, 200, uint8_t{100}), cv::Mat1b(100, 200, uint8_t{255})));
     EXPECT_TRUE(bad(cv::Mat1b(200, 200, uint8_t{100}), cv::Mat1f(200, 200, 1.f)));
     EXPECT_TRUE(bad(cv::Mat1b(20, 20, uint8_t{100}), cv::Mat())); // too small for downsample 4
+    // Too tall for the kernels' packed pixel positions.
+    const cv::Mat1b strip(40000, 64, uint8_t{100});
+    EXPECT_TRUE(bad(strip, cv::Mat()));
 }
 
 TEST(Segmenter, StageTimesAreMeasured) {
