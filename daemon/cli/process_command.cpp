@@ -21,6 +21,7 @@
 #include "daemon/cli/arg_parser.h"
 #include "daemon/cli/commands.h"
 #include "daemon/config/config_loader.h"
+#include "daemon/service/segmentation_thread.h"
 #include "hal/io/atomic_file.h"
 #include "hal/io/capture_dir.h"
 #include "hal/io/mesh_ply.h"
@@ -52,8 +53,10 @@ struct ProcessOptions {
     sl::StructuredLightParams skin;
     segmentation::SegmentationParams segmentation;
     stereo::StereoParams stereo;
-    std::optional<int> frame; // --frame N
-    bool all = false;         // --all
+    int threads = config::PipelineConfig{}.threads; // pipeline.threads: >= 2 segments the
+                                                    // right view on a second thread
+    std::optional<int> frame;                       // --frame N
+    bool all = false;                               // --all
 };
 
 // What the run did, for the one summary line per output.
@@ -167,9 +170,13 @@ struct NirPair {
 
 // Everything the vein outputs need, made once for all frames.
 struct VeinStage {
+    VeinStage(const segmentation::SegmentationParams& params, int threads)
+        : left(params)
+        , right(params, {}, threads >= 2) {}
     geometry::Rig rig;
-    segmentation::Segmenter left, right;
-    segmentation::SegmentationResult leftResult, rightResult;
+    segmentation::Segmenter left;
+    segmentation::SegmentationResult leftResult;
+    service::SegmentationThread right; // the daemon's: on a thread of its own with 2 threads
     std::unique_ptr<stereo::VeinReconstructor> reconstructor;
     std::optional<render::VeinProjector> projector;
     stereo::VeinFrame frame;
@@ -181,14 +188,18 @@ struct VeinStage {
 Status addVeinOutputs(VeinStage& stage, const NirPair& pair, const ProcessOptions& options,
                       const std::vector<fs::path>& dirs, PendingOutputs& out, Summary& summary) {
     const auto t0 = Clock::now();
-    if (auto s = stage.left.run(pair.left, cv::Mat(), stage.leftResult); !s)
-        return s.error().in("left view of frame " + std::to_string(pair.frame));
-    if (auto s = stage.right.run(pair.right, cv::Mat(), stage.rightResult); !s)
-        return s.error().in("right view of frame " + std::to_string(pair.frame));
+    stage.right.start(pair.right);
+    const Status ls = stage.left.run(pair.left, cv::Mat(), stage.leftResult);
+    const Status rs = stage.right.wait();
+    if (!ls)
+        return ls.error().in("left view of frame " + std::to_string(pair.frame));
+    if (!rs)
+        return rs.error().in("right view of frame " + std::to_string(pair.frame));
     const double segmentationMs = msSince(t0);
+    const segmentation::SegmentationResult& rightResult = stage.right.result();
     stereo::StereoFrame f;
     f.left = &stage.leftResult.graph;
-    f.right = &stage.rightResult.graph;
+    f.right = &rightResult.graph;
     f.segmentationMs = segmentationMs;
     if (auto s = stage.reconstructor->reconstruct(f, stage.frame); !s)
         return s.error().in("frame " + std::to_string(pair.frame));
@@ -219,7 +230,7 @@ Status addVeinOutputs(VeinStage& stage, const NirPair& pair, const ProcessOption
     for (const fs::path& dir : dirs) {
         out.add(dir, "veins.json", json);
         out.addPng(dir, "left_mask.png", stage.leftResult.mask);
-        out.addPng(dir, "right_mask.png", stage.rightResult.mask);
+        out.addPng(dir, "right_mask.png", rightResult.mask);
         out.add(dir, "veins_mesh.ply", ply);
         if (drawn)
             out.addPng(dir, "projector.png", stage.projectorFrame);
@@ -268,6 +279,7 @@ Expected<ProcessOptions> parseOptions(const ParsedArgs& args) {
             return Error::badInput(report.errors.front());
         o.skin = report.config.structuredLight;
         o.segmentation = report.config.segmentation;
+        o.threads = report.config.pipeline.threads;
     }
     return o;
 }
@@ -330,10 +342,8 @@ Status run(const ProcessOptions& options, Summary& summary) {
         if (auto s = addSkinOutputs(*capture, options, out, summary, skin); !s)
             return s;
     if (nir) {
-        VeinStage stage;
+        VeinStage stage(options.segmentation, options.threads);
         stage.rig = rig;
-        stage.left.setParams(options.segmentation);
-        stage.right.setParams(options.segmentation);
         stage.reconstructor = std::make_unique<stereo::VeinReconstructor>(rig, options.stereo);
         stage.reconstructor->setSkin(skin);
         if (rig.hasProjector()) {
