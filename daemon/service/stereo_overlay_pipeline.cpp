@@ -49,6 +49,10 @@ Expected<OverlayResult> StereoOverlayPipeline::fallBack(const char* reason, bool
                                                         const cv::Mat& left, const cv::Mat& right,
                                                         const OverlayContext& context,
                                                         cv::Mat& projectorFrame) {
+    // The 3D path segments the left view without its mask; the 2D overlay draws it.
+    if (leftSegmented)
+        if (Status s = leftSegmenter_.renderMaps(cv::Mat(), {.mask = true}, segLeft_); !s)
+            return s.error().in("left view");
     auto r = leftSegmented ? fallback_->draw(segLeft_, context, projectorFrame)
                            : fallback_->process(left, right, context, projectorFrame);
     if (r) {
@@ -84,7 +88,7 @@ Expected<OverlayResult> StereoOverlayPipeline::process(const cv::Mat& left, cons
             // However this scope is left (an exception included), the right view's thread is
             // done reading `right` before the caller releases it; a no-op after wait().
             const AbandonOnExit settle{right_};
-            const Status ls = leftSegmenter_.run(left, cv::Mat(), segLeft_);
+            const Status ls = leftSegmenter_.run(left, cv::Mat(), segLeft_, {.mask = false});
             const Status rs = right_.wait();
             if (!ls)
                 return ls.error().in("left view");

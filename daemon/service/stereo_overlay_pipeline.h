@@ -10,10 +10,11 @@
 //    depth range, and on simulated hands its veins are then 7-16 mm off (docs/stereo.md);
 //  - the reconstruction failed, or it rests on fewer than `minPairs` measured matches (a
 //    handful of matches is as likely a crease seen by both cameras as a vein).
-// The left view's segmentation is reused by the fallback, so it costs no second run. With
-// `threads` >= 2 the right view is segmented on a thread of its own (segmentation_thread.h)
-// while this one segments the left; it renders only its graph (the mask is the fallback's,
-// and the fallback draws the left view).
+// The left view's segmentation is reused by the fallback, so it costs no second run. Both
+// views are segmented graph-only (the matcher needs no more); the left mask is rendered from
+// the same run only when the fallback draws it (Segmenter::renderMaps). With `threads` >= 2
+// the right view is segmented on a thread of its own (segmentation_thread.h) while this one
+// segments the left.
 #pragma once
 
 #include <memory>

@@ -307,6 +307,8 @@ Status Segmenter::run(const cv::Mat& image, const cv::Mat& fov, SegmentationResu
     const cv::Rect box = kernels::nonZeroBounds(region_);
     if (box.empty()) {
         roi_ = {};
+        lastInputSize_ = image.size();
+        lastFactor_ = f;
         clearOutputs(image, out, what);
         clock.lap(Stage::Prepare);
         clock.finish();
@@ -503,11 +505,34 @@ Status Segmenter::run(const cv::Mat& image, const cv::Mat& fov, SegmentationResu
     }
     if (p.centerline.profileFitMaxShiftPx > 0)
         fitCentres(image, out);
+    lastInputSize_ = image.size();
+    lastFactor_ = f;
+    upsampleMaps(fov, what, out);
+    clock.lap(Stage::Output);
+    clock.finish();
+    return {};
+}
+
+void Segmenter::upsampleMaps(const cv::Mat& fov, const SegmentationOutputs& what,
+                             SegmentationResult& out) {
+    const cv::Size size = lastInputSize_;
+    const int f = lastFactor_;
+    if (roi_.empty()) { // no hand: nothing found
+        if (what.mask) {
+            out.mask.create(size);
+            kernels::fill(out.mask, 0);
+        }
+        if (what.vesselness) {
+            out.vesselness.create(size);
+            kernels::fill(out.vesselness, 0.f);
+        }
+        return;
+    }
     const cv::Rect inRoi =
         cv::Rect(roi_.x * f, roi_.y * f, roi_.width * f + f, roi_.height * f + f) &
-        cv::Rect(0, 0, image.cols, image.rows);
+        cv::Rect(0, 0, size.width, size.height);
     if (what.mask) {
-        out.mask.create(image.size());
+        out.mask.create(size);
         kernels::upsampleThreshold(maskF_, f, inRoi, 0.5f, 255, out.mask, scratch_);
         if (!fov.empty())
             for (int y = inRoi.y; y < inRoi.y + inRoi.height; ++y) {
@@ -518,7 +543,7 @@ Status Segmenter::run(const cv::Mat& image, const cv::Mat& fov, SegmentationResu
             }
     }
     if (what.vesselness) {
-        out.vesselness.create(image.size());
+        out.vesselness.create(size);
         kernels::upsampleBilinear(softFull_, f, inRoi, out.vesselness, scratch_);
         if (!fov.empty())
             for (int y = inRoi.y; y < inRoi.y + inRoi.height; ++y) {
@@ -528,8 +553,15 @@ Status Segmenter::run(const cv::Mat& image, const cv::Mat& fov, SegmentationResu
                     m[x] = v[x] ? m[x] : 0.f;
             }
     }
-    clock.lap(Stage::Output);
-    clock.finish();
+}
+
+Status Segmenter::renderMaps(const cv::Mat& fov, const SegmentationOutputs& what,
+                             SegmentationResult& out) {
+    if (lastInputSize_.empty())
+        return Error::badInput("segmenter: no segmented frame to render maps of");
+    if (!fov.empty() && (fov.size() != lastInputSize_ || fov.type() != CV_8UC1))
+        return Error::badInput("FOV mask: an 8-bit mask of the segmented frame's size expected");
+    upsampleMaps(fov, what, out);
     return {};
 }
 

@@ -83,6 +83,12 @@ public:
     Status run(const cv::Mat& image, const cv::Mat& fov, SegmentationResult& out,
                const SegmentationOutputs& what = {});
 
+    // Renders the maps of `what` at the input resolution from the last successful run, for a
+    // caller that asked run() for less and needs a map after all (the daemon's 2D fallback
+    // draws the mask of a frame it first segmented for the 3D overlay). `fov` as given to that
+    // run. BadInput when there was no successful run or `fov` does not fit it.
+    Status renderMaps(const cv::Mat& fov, const SegmentationOutputs& what, SegmentationResult& out);
+
     // Forgets what is carried between frames (the clustering's centroids).
     void reset() { refiner_.reset(); }
 
@@ -112,6 +118,8 @@ private:
     void fitCentres(const cv::Mat& image, SegmentationResult& out);
     void clearOutputs(const cv::Mat& image, SegmentationResult& out,
                       const SegmentationOutputs& what);
+    // The mask / soft map of the last run at the input resolution (zero without a hand).
+    void upsampleMaps(const cv::Mat& fov, const SegmentationOutputs& what, SegmentationResult& out);
 
     SegmentationParams params_;
     Iuwt wavelet_;
@@ -134,6 +142,8 @@ private:
     std::vector<float> scratch_, scaleWidth_, shifts_;
     cv::Rect roi_;
     cv::Size reservedFor_;
+    cv::Size lastInputSize_; // of the last successful run (empty: none yet)
+    int lastFactor_ = 1;     // its downsampling factor
 };
 
 } // namespace vl::segmentation

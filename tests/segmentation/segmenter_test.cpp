@@ -157,6 +157,26 @@ TEST(Segmenter, FovLimitsTheWorkAndTheOutput) {
         EXPECT_LT(p.position.x, 162.f);
 }
 
+TEST(Segmenter, MapsRenderedAfterAGraphOnlyRunEqualTheFullRunsMaps) {
+    synthetic::Scene s;
+    s.size = {320, 240};
+    const auto r = synthetic::render(s, {synthetic::straight({160, 120}, 20, 500, 8, 0.25f)});
+    cv::Mat1b fov(s.size, uint8_t{0});
+    fov.colRange(0, 200).setTo(255);
+    Segmenter full(syntheticParams()), lazy(syntheticParams());
+    SegmentationResult want, got;
+    EXPECT_FALSE(lazy.renderMaps(cv::Mat(), {true, true}, got).ok()) << "no run yet";
+    ASSERT_TRUE(full.run(r.image, fov, want, {true, true}).ok());
+    ASSERT_TRUE(lazy.run(r.image, fov, got, {false, false}).ok());
+    EXPECT_TRUE(got.mask.empty());
+    ASSERT_TRUE(lazy.renderMaps(fov, {true, true}, got).ok());
+    EXPECT_GT(cv::countNonZero(want.mask), 500);
+    EXPECT_EQ(cv::norm(want.mask, got.mask, cv::NORM_INF), 0);
+    EXPECT_EQ(cv::norm(want.vesselness, got.vesselness, cv::NORM_INF), 0);
+    EXPECT_FALSE(lazy.renderMaps(cv::Mat1b(10, 10, uint8_t{1}), {true, false}, got).ok())
+        << "a FOV of another size";
+}
+
 TEST(Segmenter, NoHandMeansNoVeins) {
     const cv::Mat1b dark(1024, 1280, uint8_t{6});
     Segmenter seg; // device defaults: the hand mask is on

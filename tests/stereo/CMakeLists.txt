@@ -13,6 +13,11 @@ veinlight_add_gtest(stereo_test
     SOURCES stereo_test.cpp
     LIBS veinlight_stereo_eval)
 
+# The daemon's 3D overlay with its 2D fallback, on the synthetic hand (fast).
+veinlight_add_gtest(stereo_overlay_test
+    SOURCES stereo_overlay_test.cpp
+    LIBS veinlight_stereo_eval veinlight_core)
+
 # `veinlight process` in-process on small simulated captures (outputs, --frame/--all, bad input).
 veinlight_add_gtest(stereo_process_test
     SOURCES process_test.cpp

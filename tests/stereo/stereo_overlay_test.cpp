@@ -1,0 +1,88 @@
+// The daemon's 3D overlay (daemon/service/stereo_overlay_pipeline.h) on a synthetic hand: the
+// true centrelines drawn as dark, blurred lines into both views of a lit hand. Checks the
+// paths the daemon's integration test meets only by chance: the 2D fallback after both views
+// were segmented (too few matched points), which draws the left mask rendered from the 3D
+// path's graph-only run.
+#include <gtest/gtest.h>
+#include <opencv2/imgproc.hpp>
+
+#include "daemon/service/skin_state.h"
+#include "daemon/service/stereo_overlay_pipeline.h"
+#include "pipeline/render/plane_warp.h"
+#include "tests/stereo/synthetic_hand.h"
+
+namespace vl::service {
+namespace {
+
+// A lit hand region with the visible true centrelines as dark lines, blurred like veins.
+cv::Mat nirView(const geometry::CameraModel& camera, const sim::ViewCentrelines& lines) {
+    cv::Mat1b img(camera.size, uint8_t{8});
+    cv::ellipse(img, {img.cols / 2, img.rows / 2}, {img.cols * 2 / 5, img.rows * 2 / 5}, 0, 0, 360,
+                cv::Scalar(170), cv::FILLED);
+    for (const sim::Centreline2d& c : lines)
+        for (size_t k = 1; k < c.size(); ++k)
+            if (c[k - 1] && c[k])
+                cv::line(img, cv::Point(*c[k - 1]), cv::Point(*c[k]), cv::Scalar(135), 18);
+    cv::GaussianBlur(img, img, {0, 0}, 5.0);
+    return img;
+}
+
+struct Fixture {
+    stereo_test::SyntheticHand hand = stereo_test::makeSyntheticHand(1);
+    cv::Mat left = nirView(hand.rig.left, hand.left);
+    cv::Mat right = nirView(hand.rig.right, hand.right);
+    SkinState skin;
+    Fixture() {
+        skin.scanId = 1;
+        skin.model = hand.skin;
+    }
+    std::unique_ptr<StereoOverlayPipeline> pipeline(int minPairs, int threads) const {
+        auto warp = render::buildPlaneWarp(hand.rig, 350.0, 1.0);
+        EXPECT_TRUE(warp.ok());
+        auto plane = std::make_unique<PlaneOverlayPipeline>(segmentation::SegmentationParams{},
+                                                            std::move(*warp));
+        auto p =
+            StereoOverlayPipeline::create(hand.rig, {}, {}, minPairs, threads, std::move(plane));
+        EXPECT_TRUE(p.ok()) << p.error().message;
+        return std::move(*p);
+    }
+};
+
+TEST(StereoOverlay, TooFewMatchesFallBackToThe2dOverlayOfTheSameSegmentation) {
+    const Fixture f;
+    for (const int threads : {1, 2}) {
+        auto pipeline = f.pipeline(/*minPairs=*/1000000, threads);
+        OverlayContext ctx;
+        ctx.skin = &f.skin;
+        ctx.skinMatchesHand = true;
+        ctx.budgetMs = 1000; // a full reconstruction, not the tracker
+        cv::Mat frame;
+        const auto r = pipeline->process(f.left, f.right, ctx, frame);
+        ASSERT_TRUE(r.ok()) << r.error().message;
+        EXPECT_TRUE(r->fallback);
+        EXPECT_STREQ(r->fallbackReason, "too few matched centreline points");
+        EXPECT_FALSE(r->stereo);
+        EXPECT_TRUE(r->veinsFound) << "the 2D overlay draws the left view's veins";
+        ASSERT_FALSE(frame.empty());
+        EXPECT_GT(cv::countNonZero(frame.reshape(1)), 500) << "threads " << threads;
+    }
+}
+
+TEST(StereoOverlay, WithTheSkinAndEnoughMatchesTheVeinsAreDrawnFrom3d) {
+    const Fixture f;
+    auto pipeline = f.pipeline(/*minPairs=*/12, 2);
+    OverlayContext ctx;
+    ctx.skin = &f.skin;
+    ctx.skinMatchesHand = true;
+    ctx.budgetMs = 1000;
+    cv::Mat frame;
+    const auto r = pipeline->process(f.left, f.right, ctx, frame);
+    ASSERT_TRUE(r.ok()) << r.error().message;
+    EXPECT_FALSE(r->fallback) << r->fallbackReason;
+    EXPECT_TRUE(r->stereo);
+    EXPECT_TRUE(r->veinsFound);
+    EXPECT_GT(cv::countNonZero(frame.reshape(1)), 500);
+}
+
+} // namespace
+} // namespace vl::service
