@@ -6,7 +6,7 @@
 // the device scans in an idle window, not per frame. OpenCV is held to one thread; the issue's
 // budget is per core.
 //   BM_SegmentBothViews        both views, left then right, as the daemon's stereo overlay
-//                              segments them on one core (the right view graph-only)
+//                              segments them on one core (graph-only)
 //   BM_Reconstruct             VeinReconstructor::reconstruct on the two centreline graphs:
 //                              matching, triangulation, fitting, depth below the skin
 //                              (target <= 10 ms); /tracker_seed:1 also hands it the NIR
@@ -19,8 +19,8 @@
 //   BM_Frame_TwoThreads        the same with the right view segmented on a second thread while
 //                              the left is segmented on this one (target <= 25 ms), through the
 //                              daemon's own SegmentationThread (daemon/service).
-// The segmentation is the daemon's: the left view with its mask (the 2D fallback draws it), the
-// right one graph-only.
+// The segmentation is the daemon's: both views graph-only (the 2D fallback renders the left
+// mask when it draws).
 // All timings are wall clock (UseRealTime): the two-thread case has work off the main thread.
 // Counters: per-stage milliseconds, means over the iterations (from the stages' own timing
 // reports where they have one).
@@ -136,7 +136,7 @@ struct Stream {
 // when the stream has none), the left one segmented here.
 vl::Status segmentBoth(const Scene& s, Stream& k) {
     k.right.start(s.right);
-    vl::Status left = k.left.run(s.left, cv::Mat(), k.leftResult);
+    vl::Status left = k.left.run(s.left, cv::Mat(), k.leftResult, {.mask = false});
     vl::Status right = k.right.wait();
     return left ? right : left;
 }
