@@ -124,14 +124,7 @@ void Segmenter::clearOutputs(const cv::Mat& image, SegmentationResult& out,
     out.graph.clear();
     out.graph.imageSize = image.size();
     out.analysedBox = {};
-    if (what.mask) {
-        out.mask.create(image.size());
-        kernels::fill(out.mask, 0);
-    }
-    if (what.vesselness) {
-        out.vesselness.create(image.size());
-        kernels::fill(out.vesselness, 0.f);
-    }
+    upsampleMaps(cv::Mat(), what, out); // roi_ is empty: zero maps
 }
 
 void Segmenter::eraseBranch(cv::Mat1b& skel, const SkeletonBranch& b) const {
@@ -271,6 +264,8 @@ Status Segmenter::run(const cv::Mat& image, const cv::Mat& fov, SegmentationResu
                                std::to_string(image.rows) + ", larger than " +
                                std::to_string(kernels::kMaxSide) + " px on a side");
     StageClock clock(out.timing);
+    lastInputSize_ = image.size(); // what renderMaps() renders for (no error return below)
+    lastFactor_ = f;
     const double toW = 1.0 / f;
     const cv::Size ws(image.cols / f, image.rows / f);
     if (ws != reservedFor_)
@@ -307,8 +302,6 @@ Status Segmenter::run(const cv::Mat& image, const cv::Mat& fov, SegmentationResu
     const cv::Rect box = kernels::nonZeroBounds(region_);
     if (box.empty()) {
         roi_ = {};
-        lastInputSize_ = image.size();
-        lastFactor_ = f;
         clearOutputs(image, out, what);
         clock.lap(Stage::Prepare);
         clock.finish();
@@ -505,8 +498,6 @@ Status Segmenter::run(const cv::Mat& image, const cv::Mat& fov, SegmentationResu
     }
     if (p.centerline.profileFitMaxShiftPx > 0)
         fitCentres(image, out);
-    lastInputSize_ = image.size();
-    lastFactor_ = f;
     upsampleMaps(fov, what, out);
     clock.lap(Stage::Output);
     clock.finish();
