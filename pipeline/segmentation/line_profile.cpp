@@ -11,28 +11,8 @@ namespace {
 
 constexpr int kMaxReach = 32;
 
-template <typename T>
-float pixel(const cv::Mat& img, int x, int y) {
-    return static_cast<float>(img.ptr<T>(y)[x]);
-}
-
-// Bilinear sample; false outside the image.
-template <typename T>
-bool sampleAt(const cv::Mat& img, float x, float y, float& v) {
-    if (!(x >= 0.f && y >= 0.f && x <= static_cast<float>(img.cols - 1) &&
-          y <= static_cast<float>(img.rows - 1)))
-        return false;
-    const int x0 = std::min(static_cast<int>(x), img.cols - 2);
-    const int y0 = std::min(static_cast<int>(y), img.rows - 2);
-    const float fx = x - static_cast<float>(x0), fy = y - static_cast<float>(y0);
-    const float a = pixel<T>(img, x0, y0), b = pixel<T>(img, x0 + 1, y0);
-    const float c = pixel<T>(img, x0, y0 + 1), d = pixel<T>(img, x0 + 1, y0 + 1);
-    v = (a + fx * (b - a)) + fy * ((c + fx * (d - c)) - (a + fx * (b - a)));
-    return true;
-}
-
-// Bilinear sample of a point known to lie inside the image (to within rounding: the cell is
-// clamped, so it never reads outside).
+// Bilinear sample of a point inside the image (to within rounding: the cell is clamped, so it
+// never reads outside).
 template <typename T>
 float sampleInside(const cv::Mat& img, float x, float y) {
     const int x0 = std::min(static_cast<int>(x), img.cols - 2);
@@ -45,41 +25,34 @@ float sampleInside(const cv::Mat& img, float x, float y) {
     return (a + fx * (b - a)) + fy * ((c + fx * (d - c)) - (a + fx * (b - a)));
 }
 
+bool insideImage(const cv::Mat& img, cv::Point2f q) {
+    return q.x >= 0.f && q.y >= 0.f && q.x <= static_cast<float>(img.cols - 1) &&
+           q.y <= static_cast<float>(img.rows - 1);
+}
+
+// The profile across the line, summed along it; false when a sample falls outside the image.
 template <typename T>
 bool readProfile(const cv::Mat& img, cv::Point2f c, cv::Point2f n, const LineProfileSettings& s,
                  int reach, std::array<float, 2 * kMaxReach + 1>& prof) {
+    if (img.cols < 2 || img.rows < 2)
+        return false;
     const cv::Point2f t(n.y, -n.x); // along the line
     const float sign = s.dark ? 1.f : -1.f;
     // The samples span a parallelogram; when its corners are inside the image, so is every
-    // sample (the common case, read without a test per sample). Should rounding put an
-    // interior sample a hair outside, sampleInside still reads inside (it clamps its cell).
-    bool inside = true;
+    // sample (the common case: no test per sample). Should rounding put an interior sample a
+    // hair outside, sampleInside still reads inside.
+    bool corners = true;
     for (const int i : {-reach, reach})
-        for (const int j : {-s.alongHalf, s.alongHalf}) {
-            const cv::Point2f q = c + static_cast<float>(i) * n + static_cast<float>(j) * t;
-            inside = inside && q.x >= 0.f && q.y >= 0.f &&
-                     q.x <= static_cast<float>(img.cols - 1) &&
-                     q.y <= static_cast<float>(img.rows - 1);
-        }
-    if (inside && img.cols >= 2 && img.rows >= 2) {
-        for (int i = -reach; i <= reach; ++i) {
-            float sum = 0.f;
-            for (int j = -s.alongHalf; j <= s.alongHalf; ++j) {
-                const cv::Point2f q = c + static_cast<float>(i) * n + static_cast<float>(j) * t;
-                sum += sampleInside<T>(img, q.x, q.y);
-            }
-            prof[static_cast<size_t>(i + reach)] = sign * sum; // dark line = a minimum
-        }
-        return true;
-    }
+        for (const int j : {-s.alongHalf, s.alongHalf})
+            corners = corners &&
+                      insideImage(img, c + static_cast<float>(i) * n + static_cast<float>(j) * t);
     for (int i = -reach; i <= reach; ++i) {
         float sum = 0.f;
         for (int j = -s.alongHalf; j <= s.alongHalf; ++j) {
             const cv::Point2f q = c + static_cast<float>(i) * n + static_cast<float>(j) * t;
-            float v;
-            if (!sampleAt<T>(img, q.x, q.y, v))
+            if (!corners && !insideImage(img, q))
                 return false;
-            sum += v;
+            sum += sampleInside<T>(img, q.x, q.y);
         }
         prof[static_cast<size_t>(i + reach)] = sign * sum; // dark line = a minimum
     }
