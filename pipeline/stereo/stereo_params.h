@@ -96,8 +96,14 @@ struct MatchParams {
     // With a skin model: a candidate whose point lies outside [minDepthMm, maxDepthMm] below
     // the skin along the left ray is no match, mm. A vein is under the skin: what lies on it
     // (creases, hairs, freckles, tendon shading) triangulates onto the skin and is refused.
+    // The veins the cameras find lie within about 4 mm of the skin (deeper, their contrast is
+    // below 5 % and the segmentation finds none: `CONTRAST=1 segmentation_eval sim`); 5 mm
+    // along an oblique ray covers them, and what lies deeper is a wrong pairing. On 38
+    // simulated hands (seeds 1-5, 11-40, 101-103) 9 -> 6 -> 5 -> 4 mm raised the share of
+    // reconstructed points within 1 mm of a true vein 0.739 -> 0.752 -> 0.763 -> 0.778 at the
+    // same completeness (0.27-0.28); 4 would cut into the true 3-4 mm veins on oblique rays.
     double minDepthMm = 0.5;
-    double maxDepthMm = 9.0;
+    double maxDepthMm = 5.0;
     // ... and a run whose median depth is less than this is dropped: the skin of the back of
     // the hand (epidermis and dermis) is about a millimetre thick and veins run beneath it, mm.
     double minRunDepthMm = 1.0;
@@ -127,6 +133,12 @@ struct FitParams {
     double widthScale = 1.0;
     // Veins shorter than this after fitting are dropped, mm.
     double minVeinMm = 4.0;
+    // With a skin model: a fitted vein whose median depth below the skin (along its normal,
+    // the depth that is shown) is less than this is dropped, mm. The run gate of the matcher
+    // (MatchParams::minRunDepthMm) sees only a run's measured points along the rays; the
+    // interpolation and the ends the fit adds can still put a mark on the skin (a crease, a
+    // tendon's edge) into the veins, and that lies on the skin, not a millimetre beneath it.
+    double minVeinDepthMm = 0.9;
 
     bool operator==(const FitParams&) const = default;
 };

@@ -1,6 +1,7 @@
 // vein_reconstructor.cpp - see vein_reconstructor.h.
 #include "pipeline/stereo/vein_reconstructor.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -51,6 +52,8 @@ VeinReconstructor::VeinReconstructor(const geometry::Rig& rig, const StereoParam
     valid_.reserve(kMatches);
     inlier_.reserve(kMatches);
     veinOf_.reserve(kMatches);
+    keptIndex_.reserve(1024);
+    veinDepths_.reserve(kMatches);
     seeds_.reserve(kMatches);
     match_.matches.reserve(kMatches);
     match_.runs.reserve(1024);
@@ -88,6 +91,49 @@ void VeinReconstructor::computeDepths(VeinSet& veins, bool useSkin) const {
         s.depthMm =
             above ? static_cast<float>(above->distance) : std::numeric_limits<float>::quiet_NaN();
     }
+}
+
+int VeinReconstructor::dropShallowVeins(VeinSet& veins) {
+    if (!veins.hasDepth)
+        return 0;
+    keptIndex_.assign(veins.veins.size(), -1);
+    size_t keptVeins = 0, keptSamples = 0;
+    for (size_t v = 0; v < veins.veins.size(); ++v) {
+        const VeinCurve curve = veins.veins[v];
+        veinDepths_.clear();
+        for (const VeinSample& s : veins.samplesOf(curve))
+            if (s.depthMm == s.depthMm)
+                veinDepths_.push_back(s.depthMm);
+        // Where the skin model does not reach most of the vein, there is nothing to judge by.
+        if (veinDepths_.size() * 2 > curve.count) {
+            const auto mid = veinDepths_.begin() + static_cast<long>(veinDepths_.size() / 2);
+            std::nth_element(veinDepths_.begin(), mid, veinDepths_.end());
+            if (*mid < params_.fit.minVeinDepthMm)
+                continue;
+        }
+        keptIndex_[v] = static_cast<int32_t>(keptVeins);
+        // Compact in place: the kept samples move down over the dropped ones.
+        std::copy(veins.samples.begin() + curve.first,
+                  veins.samples.begin() + curve.first + curve.count,
+                  veins.samples.begin() + static_cast<long>(keptSamples));
+        VeinCurve& kept = veins.veins[keptVeins++];
+        kept = curve;
+        kept.first = static_cast<uint32_t>(keptSamples);
+        keptSamples += curve.count;
+    }
+    const int dropped = static_cast<int>(veins.veins.size() - keptVeins);
+    if (dropped == 0)
+        return 0;
+    veins.veins.resize(keptVeins);
+    veins.samples.resize(keptSamples);
+    for (size_t i = 0; i < veinOf_.size(); ++i) {
+        if (veinOf_[i] < 0)
+            continue;
+        veinOf_[i] = keptIndex_[static_cast<size_t>(veinOf_[i])];
+        if (veinOf_[i] < 0)
+            inlier_[i] = 0;
+    }
+    return dropped;
 }
 
 Status VeinReconstructor::reconstruct(const StereoFrame& frame, VeinFrame& out) {
@@ -186,17 +232,18 @@ Status VeinReconstructor::reconstruct(const StereoFrame& frame, VeinFrame& out) 
         v.leftBranch = run.leftBranch;
         v.rightBranch = run.rightBranch;
         for (size_t i = a; i < a + c; ++i)
-            if (inlier_[i]) {
+            if (inlier_[i])
                 veinOf_[i] = static_cast<int32_t>(before);
-                out.report.pairs += match_.matches[i].measured ? 1 : 0;
-            }
     }
     out.report.timing.fittingMs = msSince(t);
 
     // --- depth below the skin -------------------------------------------------------------
     t = Clock::now();
     computeDepths(out.veins, useSkin);
+    out.report.shallowVeins = dropShallowVeins(out.veins);
     out.report.timing.depthMs = msSince(t);
+    for (size_t i = 0; i < n; ++i)
+        out.report.pairs += inlier_[i] && match_.matches[i].measured ? 1 : 0;
 
     // --- tracking seeds -------------------------------------------------------------------
     seeds_.clear();

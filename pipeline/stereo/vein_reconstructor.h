@@ -81,6 +81,7 @@ struct ReconstructionReport {
     tracking::TrackStats track;
     ReconstructionTiming timing;
     int pairs = 0;         // measured matches that went into the veins (inliers)
+    int shallowVeins = 0;  // fitted veins dropped as lying on the skin (FitParams::minVeinDepthMm)
     int trackedFrames = 0; // since the last full reconstruction
 };
 
@@ -123,6 +124,9 @@ public:
 
 private:
     void computeDepths(VeinSet& veins, bool useSkin) const;
+    // Drops the veins whose median depth is less than FitParams::minVeinDepthMm, with their
+    // matches (no longer inliers, so not tracked either); returns how many.
+    int dropShallowVeins(VeinSet& veins);
 
     StereoParams params_;
     std::unique_ptr<StereoGeometry> geometry_; // stable address for the parts below
@@ -139,6 +143,8 @@ private:
     std::vector<cv::Vec3d> points_, fitted_;
     std::vector<uint8_t> valid_, inlier_;
     std::vector<int32_t> veinOf_;
+    std::vector<int32_t> keptIndex_; // per vein: its index after dropShallowVeins, -1 dropped
+    std::vector<float> veinDepths_;
     std::vector<tracking::TrackSeed> seeds_;
     VeinSet last_; // the last full reconstruction, for tracked frames
     bool haveLast_ = false;

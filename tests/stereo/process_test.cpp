@@ -70,7 +70,7 @@ protected:
         const fs::path root =
             test::scratchDir("stereo_process_source_" + std::to_string(::getpid()));
         sim::CaptureSpec spec;
-        spec.seed = 3;
+        spec.seed = 2;
         spec.cameraSize = {640, 512};
         spec.projectorSize = {640, 360};
         single_ = root / "single";

@@ -127,6 +127,8 @@ int main(int argc, char** argv) {
             m.minDepthMm = v;
         else if (k == "maxDepthMm")
             m.maxDepthMm = v;
+        else if (k == "minVeinDepthMm")
+            f.minVeinDepthMm = v;
         else if (k == "minRunDepthMm")
             m.minRunDepthMm = v;
         else if (k == "skinSmoothPx")
@@ -294,8 +296,9 @@ int main(int argc, char** argv) {
     std::printf("timing: matching %.2f ms, triangulation %.2f, fitting %.2f, depth %.2f, "
                 "tracker start %.2f\n",
                 tm.matchingMs, tm.triangulationMs, tm.fittingMs, tm.depthMs, tm.trackingMs);
-    std::printf("veins: %zu, %zu samples, %.0f mm\n", out.veins.veins.size(),
-                out.veins.samples.size(), out.veins.totalLengthMm());
+    std::printf("veins: %zu, %zu samples, %.0f mm (%d dropped as lying on the skin)\n",
+                out.veins.veins.size(), out.veins.samples.size(), out.veins.totalLengthMm(),
+                out.report.shallowVeins);
     for (size_t v = 0; v < out.veins.veins.size(); ++v) {
         std::vector<double> d, depth;
         for (const auto& s : out.veins.samplesOf(out.veins.veins[v])) {

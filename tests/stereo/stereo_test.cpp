@@ -244,6 +244,65 @@ TEST_P(OracleHand, AVeinSeenInOneViewOnlyIsNotReconstructed) {
     }
 }
 
+// A fitted vein lying less deep than FitParams::minVeinDepthMm is dropped with its matches: set
+// between the true veins' depths, the gate keeps the deeper ones, intact and contiguous.
+TEST_P(OracleHand, VeinsShallowerThanTheDepthGateAreDroppedWithTheirMatches) {
+    const stereo_test::SyntheticHand hand = stereo_test::makeSyntheticHand(GetParam());
+    const auto left = stereo_test::graphFromTruth(hand.veins, hand.left, hand.rig.left, {});
+    const auto right = stereo_test::graphFromTruth(hand.veins, hand.right, hand.rig.right,
+                                                   hand.rig.leftToRight, {});
+    const auto medianDepth = [](const VeinSet& set, const VeinCurve& v) {
+        std::vector<float> d;
+        for (const VeinSample& s : set.samplesOf(v))
+            d.push_back(s.depthMm);
+        std::nth_element(d.begin(), d.begin() + static_cast<long>(d.size() / 2), d.end());
+        return d[d.size() / 2];
+    };
+    StereoParams params;
+    params.fit.minVeinDepthMm = 0;
+    VeinReconstructor all(hand.rig, params);
+    all.setSkin(hand.skin);
+    VeinFrame base;
+    ASSERT_TRUE(all.reconstruct({&left, &right}, base).ok());
+    ASSERT_GE(base.veins.veins.size(), 2u);
+    EXPECT_EQ(base.report.shallowVeins, 0);
+    std::vector<float> depths;
+    for (const VeinCurve& v : base.veins.veins)
+        depths.push_back(medianDepth(base.veins, v));
+    std::sort(depths.begin(), depths.end());
+    // In the first gap of the sorted depths: at least one vein goes, at least one stays.
+    const size_t k =
+        static_cast<size_t>(std::adjacent_find(depths.begin(), depths.end(),
+                                               [](float a, float b) { return b > a + 0.05f; }) -
+                            depths.begin());
+    ASSERT_LT(k + 1, depths.size()) << "the veins lie alike deep";
+    params.fit.minVeinDepthMm = 0.5 * (depths[k] + depths[k + 1]);
+    VeinReconstructor gated(hand.rig, params);
+    gated.setSkin(hand.skin);
+    VeinFrame out;
+    ASSERT_TRUE(gated.reconstruct({&left, &right}, out).ok());
+    const auto expectedDropped = static_cast<int>(k + 1);
+    EXPECT_EQ(out.report.shallowVeins, expectedDropped);
+    ASSERT_EQ(out.veins.veins.size(), base.veins.veins.size() - k - 1);
+    uint32_t next = 0;
+    for (const VeinCurve& v : out.veins.veins) {
+        EXPECT_EQ(v.first, next) << "the kept samples are contiguous";
+        next += v.count;
+        EXPECT_GE(medianDepth(out.veins, v), params.fit.minVeinDepthMm);
+    }
+    EXPECT_EQ(next, out.veins.samples.size());
+    // The dropped veins' matches are no inliers (so not tracked); the rest point at kept veins.
+    int pairs = 0;
+    for (size_t i = 0; i < gated.inliers().size(); ++i) {
+        const int32_t v = gated.veinOfMatch()[i];
+        EXPECT_EQ(gated.inliers()[i] != 0, v >= 0) << i;
+        EXPECT_LT(v, static_cast<int32_t>(out.veins.veins.size()));
+        pairs += gated.inliers()[i] && gated.matches().matches[i].measured ? 1 : 0;
+    }
+    EXPECT_EQ(out.report.pairs, pairs);
+    EXPECT_LT(out.report.pairs, base.report.pairs);
+}
+
 INSTANTIATE_TEST_SUITE_P(Seeds, OracleHand, testing::Values(1, 2, 3));
 
 TEST(VeinReconstructor, RefusesGraphsOfAnotherImageSize) {
