@@ -94,7 +94,7 @@ int main(int argc, char** argv) {
         return usage();
     const fs::path captureDir = argv[1];
     int frame = -1;
-    std::string prior = "skinplane", skinMode = "scan", dump;
+    std::string prior = "plane", skinMode = "scan", dump; // the daemon's default prior
     bool priors = false;
     int repeat = 1;
     double oracleNoise = -1;    // >= 0: graphs from the ground truth with this noise (px)
@@ -273,8 +273,12 @@ int main(int argc, char** argv) {
 
     if (prior == "plane")
         params.prior.source = stereo::PriorSource::Plane;
+    else if (prior == "skinplane")
+        params.prior.source = stereo::PriorSource::SkinPlane;
     else if (prior == "skinsurface")
         params.prior.source = stereo::PriorSource::SkinSurface;
+    else
+        return usage();
     stereo::VeinReconstructor recon(*rig, params);
     recon.setSkin(skin);
     stereo::VeinFrame out;
