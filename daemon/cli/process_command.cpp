@@ -279,6 +279,7 @@ Expected<ProcessOptions> parseOptions(const ParsedArgs& args) {
             return Error::badInput(report.errors.front());
         o.skin = report.config.structuredLight;
         o.segmentation = report.config.segmentation;
+        o.stereo = report.config.stereo;
         o.threads = report.config.pipeline.threads;
     }
     return o;

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "pipeline/segmentation/segmentation_params.h"
+#include "pipeline/stereo/stereo_params.h"
 #include "pipeline/structured_light/structured_light_params.h"
 
 namespace vl::config {
@@ -123,6 +124,7 @@ struct Config {
     MetricsConfig metrics;
     segmentation::SegmentationParams segmentation;
     structured_light::StructuredLightParams structuredLight;
+    stereo::StereoParams stereo;
 
     bool operator==(const Config&) const = default;
 };

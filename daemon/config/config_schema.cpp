@@ -3,6 +3,7 @@
 #include "daemon/config/config_schema.h"
 
 #include "daemon/config/segmentation_section.h"
+#include "daemon/config/stereo_section.h"
 #include "daemon/config/structured_light_section.h"
 
 namespace vl::config {
@@ -113,6 +114,7 @@ Schema buildSchema(Config& c) {
     bindSegmentation(schema.section("segmentation", "vein segmentation"), c.segmentation);
     bindStructuredLight(schema.section("structured_light", "skin scans (Gray codes)"),
                         c.structuredLight);
+    bindStereo(schema.section("stereo", "the 3D veins (matching, fitting, tracking)"), c.stereo);
     return schema;
 }
 

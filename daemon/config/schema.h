@@ -12,6 +12,7 @@
 #include <memory>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include <toml++/toml.h>
@@ -54,6 +55,10 @@ public:
     KeyBuilder<double> add(std::string name, double& field);
     KeyBuilder<float> add(std::string name, float& field);
     KeyBuilder<std::string> add(std::string name, std::string& field);
+    // An enumeration, written as one of the given names.
+    template <class E>
+    void addChoice(std::string name, E& field, std::vector<std::pair<std::string, E>> choices,
+                   std::string doc);
 
 private:
     KeySchema& newKey(std::string name);
@@ -102,5 +107,32 @@ private:
     T& field_;
     std::vector<std::function<std::string(const T&)>> checks_;
 };
+
+template <class E>
+void SectionSchema::addChoice(std::string name, E& field,
+                              std::vector<std::pair<std::string, E>> choices, std::string doc) {
+    KeySchema& k = newKey(std::move(name));
+    k.doc = std::move(doc);
+    k.typeName = "string";
+    for (const auto& c : choices)
+        k.allowed += (k.allowed.empty() ? "\"" : " | \"") + c.first + "\"";
+    const std::string allowed = k.allowed;
+    k.assign = [&field, choices, allowed](const toml::node& n) -> std::string {
+        if (!n.is_string())
+            return "expected string";
+        for (const auto& c : choices)
+            if (c.first == **n.as_string()) {
+                field = c.second;
+                return {};
+            }
+        return "value \"" + **n.as_string() + "\" is not one of " + allowed;
+    };
+    k.show = [&field, choices]() -> std::string {
+        for (const auto& c : choices)
+            if (c.second == field)
+                return "\"" + c.first + "\"";
+        return "\"\"";
+    };
+}
 
 } // namespace vl::config

@@ -40,8 +40,8 @@ Expected<std::unique_ptr<Runtime>> Runtime::create(const config::Config& config,
         auto plane = std::make_unique<PlaneOverlayPipeline>(config.segmentation, std::move(*warp));
         if (config.pipeline.overlay == "stereo") {
             auto stereo = StereoOverlayPipeline::create(
-                backends->rig, config.segmentation, stereo::StereoParams{},
-                config.pipeline.stereoMinPairs, config.pipeline.threads, std::move(plane));
+                backends->rig, config.segmentation, config.stereo, config.pipeline.stereoMinPairs,
+                config.pipeline.threads, std::move(plane));
             if (!stereo)
                 return stereo.error().in("pipeline.overlay");
             pipeline = std::move(*stereo);

@@ -64,6 +64,36 @@ TEST(ConfigLoader, OverridesAreValidatedLikeTheFile) {
     EXPECT_FALSE(parseOverride("display.dir").ok());
 }
 
+// [stereo]: the 3D parameters reach stereo::StereoParams; the prior is one of its names.
+TEST(ConfigLoader, StereoSectionSetsTheReconstructionAndRefusesAnUnknownPrior) {
+    auto r = loadConfigText("[stereo]\n"
+                            "prior = \"skinsurface\"\n"
+                            "max_depth_mm = 6\n"
+                            "min_vein_depth_mm = 0.7\n"
+                            "track_max_frames = 10\n",
+                            "t.toml");
+    ASSERT_TRUE(r.ok()) << r.errors[0];
+    EXPECT_EQ(r.config.stereo.prior.source, stereo::PriorSource::SkinSurface);
+    EXPECT_DOUBLE_EQ(r.config.stereo.match.maxDepthMm, 6.0);
+    EXPECT_DOUBLE_EQ(r.config.stereo.fit.minVeinDepthMm, 0.7);
+    EXPECT_EQ(r.config.stereo.track.maxTrackedFrames, 10);
+    EXPECT_NE(formatConfig(r.config).find("prior = \"skinsurface\""), std::string::npos);
+
+    r = loadConfigText("[stereo]\nprior = \"surf\"\nmax_depth_mm = 99\nprior2 = 1\n", "t.toml");
+    ASSERT_EQ(r.errors.size(), 3u);
+    EXPECT_NE(r.errors[0].find("t.toml:2:9: stereo.prior: value \"surf\" is not one of "
+                               "\"plane\" | \"skinplane\" | \"skinsurface\""),
+              std::string::npos)
+        << r.errors[0];
+    EXPECT_NE(r.errors[1].find("stereo.max_depth_mm"), std::string::npos) << r.errors[1];
+    EXPECT_NE(r.errors[2].find("stereo.prior2: unknown key"), std::string::npos) << r.errors[2];
+    // The defaults are the code's, and the shipped file writes them out.
+    EXPECT_EQ(loadConfigText("", "t.toml").config.stereo, stereo::StereoParams{});
+    const auto shipped = loadConfig((test::sourceDir() / "config" / "veinlight.toml").string());
+    ASSERT_TRUE(shipped.ok());
+    EXPECT_EQ(shipped.config.stereo, stereo::StereoParams{});
+}
+
 TEST(ConfigLoader, IntegerIsAcceptedForFloatKeys) {
     const auto r = loadConfigText("[pipeline]\nbudget_ms = 20\n", "t.toml");
     ASSERT_TRUE(r.ok());

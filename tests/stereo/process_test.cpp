@@ -168,6 +168,21 @@ TEST_F(ProcessVeins, WritesEveryOutputOfTheSpec) {
     EXPECT_EQ(lines(r.out), 2) << r.out; // one summary line per output group
 }
 
+// The [stereo] section of --config reaches the reconstruction: veins shorter than 1 m are
+// dropped, so there are none, which the run says.
+TEST_F(ProcessVeins, StereoSectionOfTheConfigApplies) {
+    fs::create_directories(dir_);
+    const fs::path config = dir_ / "stereo.toml";
+    std::ofstream(config) << "[stereo]\nmin_vein_mm = 1000\n";
+    const CliRun r =
+        process({capture_.string(), "--out", out_.string(), "--config", config.string()});
+    ASSERT_EQ(r.status, 0) << r.err;
+    EXPECT_NE(r.err.find("no veins found"), std::string::npos) << r.err;
+    auto veins = io::readVeinsJson(out_ / "veins.json");
+    ASSERT_TRUE(veins.ok()) << veins.error().message;
+    EXPECT_TRUE(veins->veins.veins.empty());
+}
+
 TEST_F(ProcessVeins, WithoutProjectorNodesWarnsAndSkipsProjectorPng) {
     auto calib = io::readCalibFile(capture_ / "calib.yaml");
     ASSERT_TRUE(calib.ok());
