@@ -112,10 +112,12 @@ int VeinReconstructor::dropShallowVeins(VeinSet& veins) {
                 continue;
         }
         keptIndex_[v] = static_cast<int32_t>(keptVeins);
-        // Compact in place: the kept samples move down over the dropped ones.
-        std::copy(veins.samples.begin() + curve.first,
-                  veins.samples.begin() + curve.first + curve.count,
-                  veins.samples.begin() + static_cast<long>(keptSamples));
+        // Compact in place: the kept samples move down over the dropped ones (std::copy
+        // wants its destination outside the source range, so not onto themselves).
+        if (keptSamples != curve.first)
+            std::copy(veins.samples.begin() + curve.first,
+                      veins.samples.begin() + curve.first + curve.count,
+                      veins.samples.begin() + static_cast<long>(keptSamples));
         VeinCurve& kept = veins.veins[keptVeins++];
         kept = curve;
         kept.first = static_cast<uint32_t>(keptSamples);

@@ -144,7 +144,7 @@ private:
     std::vector<uint8_t> valid_, inlier_;
     std::vector<int32_t> veinOf_;
     std::vector<int32_t> keptIndex_; // per vein: its index after dropShallowVeins, -1 dropped
-    std::vector<float> veinDepths_;
+    std::vector<float> veinDepths_;  // one vein's depths, for their median
     std::vector<tracking::TrackSeed> seeds_;
     VeinSet last_; // the last full reconstruction, for tracked frames
     bool haveLast_ = false;
