@@ -13,7 +13,8 @@
 //   sim diagnostics (environment): CONTRAST=1 centreline recall by the true vein's contrast,
 //   and by crowding (another vein within 1 mm), STRONG=1 (with CONTRAST=1) where the strong
 //   (>= 10 %) lone veins are lost, OFFSETS=1 how far the true centreline lies
-//   from ours, BRANCHES=1 one line per branch,
+//   from ours, DIP=1 whether the image's own minimum lies on the truth or on our line where
+//   ours is 2-6 px off, BRANCHES=1 one line per branch,
 //   IUWT_TOP=q the plain IUWT threshold at the top q of the hand.
 #include <algorithm>
 #include <array>
@@ -57,6 +58,64 @@ bool crowdedAt(const std::vector<vl::sim::TrueVein>& veins, size_t vi, size_t k,
                 return true;
     }
     return false;
+}
+
+// DIP=1: where our centreline runs 2-6 px from the true one, is that the segmenter's error or
+// the image's? Along the true normal (+-8 px) the image's own minimum (Gaussian sigma 1.5 px)
+// is found and compared with the true centre and with our line. counts[0] image minimum at the
+// truth, [1] at our line with another true vein within 20 px (merged bands), [2] at our line
+// with no vein near (shading), [3] elsewhere.
+void classifyOffsets(const cv::Mat1b& nir, const cv::Mat1b& lines, const cv::Mat1f& distToOurs,
+                     const vl::sim::ViewCentrelines& truth, std::array<double, 4>& counts) {
+    cv::Mat1f smooth;
+    nir.convertTo(smooth, CV_32F);
+    cv::GaussianBlur(smooth, smooth, cv::Size(), 1.5);
+    const auto inside = [&](cv::Point p) {
+        return p.x >= 0 && p.y >= 0 && p.x < nir.cols && p.y < nir.rows;
+    };
+    for (size_t vi = 0; vi < truth.size(); ++vi) {
+        const auto& line = truth[vi];
+        for (size_t k = 2; k + 2 < line.size(); ++k) {
+            if (!line[k] || !line[k - 2] || !line[k + 2])
+                continue;
+            const cv::Point2d q = *line[k];
+            const cv::Point pq(cvRound(q.x), cvRound(q.y));
+            if (!inside(pq) || distToOurs(pq) <= 2 || distToOurs(pq) > 6)
+                continue;
+            const cv::Point2d t = *line[k + 2] - *line[k - 2];
+            const double len = std::hypot(t.x, t.y);
+            if (len < 1e-6)
+                continue;
+            const cv::Point2d nrm(-t.y / len, t.x / len);
+            double atOurs = 1e9, atMin = 0, vmin = 1e30;
+            for (double s = -8; s <= 8; s += 0.5) {
+                const cv::Point p(cvRound(q.x + s * nrm.x), cvRound(q.y + s * nrm.y));
+                if (!inside(p))
+                    continue;
+                if (lines(p) && std::abs(s) < std::abs(atOurs))
+                    atOurs = s;
+                if (smooth(p) < vmin) {
+                    vmin = smooth(p);
+                    atMin = s;
+                }
+            }
+            if (std::abs(atMin) <= 1.5) {
+                counts[0] += 1;
+            } else if (std::abs(atMin - atOurs) <= 1.5) {
+                bool near = false;
+                for (size_t o = 0; o < truth.size() && !near; ++o)
+                    if (o != vi)
+                        for (const auto& r : truth[o])
+                            if (r && std::hypot(r->x - q.x, r->y - q.y) < 20) {
+                                near = true;
+                                break;
+                            }
+                counts[near ? 1 : 2] += 1;
+            } else {
+                counts[3] += 1;
+            }
+        }
+    }
 }
 
 struct Options {
@@ -302,6 +361,7 @@ int main(int argc, char** argv) {
         // surface (away from their junctions), where the scattering blur merges the two.
         double crowdCount[2] = {}, crowdHit[2] = {};
         double strongClass[6] = {};
+        std::array<double, 4> dipClass{};
         int n = 0;
         Segmenter seg(params);
         for (const fs::path& d : dirs) {
@@ -403,6 +463,14 @@ int main(int argc, char** argv) {
                                 crowdCount[crowd] += 1;
                                 crowdHit[crowd] += dl(y, x) <= 2 ? 1 : 0;
                             }
+                    }
+                }
+                if (std::getenv("DIP")) {
+                    const auto c2d = vl::sim::readCentrelinesJson(d / "gt" / "centrelines_2d.json");
+                    if (c2d) {
+                        cv::Mat1f dl;
+                        cv::distanceTransform(lines == 0, dl, cv::DIST_L2, cv::DIST_MASK_PRECISE);
+                        classifyOffsets(sv.nir, lines, dl, (*c2d)[v], dipClass);
                     }
                 }
                 if (std::getenv("OFFSETS")) {
@@ -537,6 +605,15 @@ int main(int argc, char** argv) {
                             "%.3f, of its thinning %.3f\n",
                             std::getenv("IUWT_TOP"), baseDice[v] / n, baseRec[v] / n,
                             baseRecThin[v] / n);
+        if (std::getenv("DIP")) {
+            const double total =
+                std::max(1.0, dipClass[0] + dipClass[1] + dipClass[2] + dipClass[3]);
+            std::printf("  true centreline 2-6 px from ours (%.0f points): the image's minimum at "
+                        "the truth %.3f, at ours with another vein within 20 px %.3f, at ours "
+                        "alone %.3f, elsewhere %.3f\n",
+                        dipClass[0] + dipClass[1] + dipClass[2] + dipClass[3], dipClass[0] / total,
+                        dipClass[1] / total, dipClass[2] / total, dipClass[3] / total);
+        }
         if (std::getenv("CONTRAST")) {
             const char* bands[] = {"2-3 %", "3-4.5 %", "4.5-7 %", "7-10 %", ">= 10 %"};
             for (int b = 0; b < 5; ++b)
