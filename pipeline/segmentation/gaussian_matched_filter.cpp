@@ -55,11 +55,8 @@ Status GaussianMatchedFilter::run(const cv::Mat& image, const cv::Mat& fov,
     if (!fov.empty() && (fov.size() != image.size() || fov.type() != CV_8UC1))
         return Error::badInput("fov: an 8-bit mask of the image's size expected");
     const int f = std::clamp(p.downsample, 1, 8);
-    if (image.cols < 8 * f || image.rows < 8 * f)
-        return Error::badInput("image: too small for downsample " + std::to_string(f));
-    if (image.cols > kernels::kMaxSide || image.rows > kernels::kMaxSide)
-        return Error::badInput("image: larger than " + std::to_string(kernels::kMaxSide) +
-                               " px on a side");
+    if (Status s = kernels::checkImageSize(image.size(), f, 8); !s)
+        return s;
     cv::Mat1f work;
     std::vector<float> scratch;
     kernels::downsampleBox(image, f, p.darkVessels, /*logScale=*/false, work, scratch);

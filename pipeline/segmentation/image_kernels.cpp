@@ -5,8 +5,21 @@
 #include <algorithm>
 #include <cmath>
 #include <numeric>
+#include <string>
 
 namespace vl::segmentation::kernels {
+
+Status checkImageSize(cv::Size size, int factor, int minWorkSide) {
+    const auto describe = [&] {
+        return "image is " + std::to_string(size.width) + "x" + std::to_string(size.height);
+    };
+    if (size.width < minWorkSide * factor || size.height < minWorkSide * factor)
+        return Error::badInput(describe() + ", too small for downsample " + std::to_string(factor));
+    if (size.width > kMaxSide || size.height > kMaxSide)
+        return Error::badInput(describe() + ", larger than " + std::to_string(kMaxSide) +
+                               " px on a side");
+    return {};
+}
 
 namespace {
 

@@ -15,11 +15,17 @@
 
 #include <opencv2/core.hpp>
 
+#include "pipeline/base/expected.h"
+
 namespace vl::segmentation::kernels {
 
 // The flood fills and the outside fill keep pixel positions packed as (y << 16) | x in an int:
 // images up to this many pixels on a side (the segmenters refuse larger ones).
 inline constexpr int kMaxSide = 32767;
+
+// Whether `size` can be segmented at working resolution 1/factor: at least minWorkSide px on a
+// side once reduced, at most kMaxSide at input resolution. The error names the size.
+Status checkImageSize(cv::Size size, int factor, int minWorkSide);
 
 // The top-left `size` of `buffer` as a view, growing the buffer when it is smaller. Per-frame
 // work areas (the hand's bounding box) change size from frame to frame; taking views of

@@ -255,14 +255,8 @@ Status Segmenter::run(const cv::Mat& image, const cv::Mat& fov, SegmentationResu
         return Error::badInput("FOV mask: an 8-bit single-channel image expected");
     const SegmentationParams& p = params_;
     const int f = std::clamp(p.downsample, 1, 8);
-    if (image.cols < 16 * f || image.rows < 16 * f)
-        return Error::badInput("image is " + std::to_string(image.cols) + "x" +
-                               std::to_string(image.rows) + ", too small for downsample " +
-                               std::to_string(f));
-    if (image.cols > kernels::kMaxSide || image.rows > kernels::kMaxSide)
-        return Error::badInput("image is " + std::to_string(image.cols) + "x" +
-                               std::to_string(image.rows) + ", larger than " +
-                               std::to_string(kernels::kMaxSide) + " px on a side");
+    if (Status s = kernels::checkImageSize(image.size(), f, 16); !s)
+        return s;
     StageClock clock(out.timing);
     lastInputSize_ = image.size(); // what renderMaps() renders for (no error return below)
     lastFactor_ = f;

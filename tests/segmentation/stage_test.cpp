@@ -658,5 +658,20 @@ TEST(GaussianMatchedFilter, KernelsHaveZeroMeanAndFindAVessel) {
     EXPECT_GT(metrics::compare(out.mask, r.truth, cv::Mat()).dice, 0.6);
 }
 
+TEST(GaussianMatchedFilter, RefusesImagesTooSmallOrTooLargeNamingTheirSize) {
+    SegmentationParams p;
+    p.downsample = 4;
+    GmfResult out;
+    const Status small = GaussianMatchedFilter().run(cv::Mat1b(20, 31, uint8_t{100}), {}, p, out);
+    ASSERT_FALSE(small.ok());
+    EXPECT_EQ(small.error().kind, ErrorKind::BadInput);
+    EXPECT_NE(small.error().message.find("31x20, too small for downsample 4"), std::string::npos)
+        << small.error().message;
+    const Status tall = GaussianMatchedFilter().run(cv::Mat1b(40000, 64, uint8_t{100}), {}, p, out);
+    ASSERT_FALSE(tall.ok());
+    EXPECT_NE(tall.error().message.find("64x40000, larger than 32767 px"), std::string::npos)
+        << tall.error().message;
+}
+
 } // namespace
 } // namespace vl::segmentation
