@@ -87,6 +87,7 @@ struct PipelineConfig {
 struct ScheduleConfig {
     int stillMs = 1500;
     double rescanS = 30.0;
+    double rescanAfterMoveS = 5.0;
     double motionThresholdPx = 1.5;
     bool scanOnStart = true;
     int scanTimeoutMs = 4000;

@@ -77,6 +77,10 @@ void bindPipeline(SectionSchema& s, PipelineConfig& c) {
 void bindSchedule(SectionSchema& s, ScheduleConfig& c) {
     s.add("still_ms", c.stillMs).range(0, 600000).unit("ms").doc("stillness before a scan");
     s.add("rescan_s", c.rescanS).range(0.0, 86400.0).unit("s").doc("scan age that asks a rescan");
+    s.add("rescan_after_move_s", c.rescanAfterMoveS)
+        .range(0.0, 86400.0)
+        .unit("s")
+        .doc("after the hand moved: the soonest next scan");
     s.add("motion_threshold_px", c.motionThresholdPx).range(0.0, 100.0).unit("px").doc("motion");
     s.add("scan_on_start", c.scanOnStart).doc("scan as soon as the hand is still after start");
     s.add("scan_timeout_ms", c.scanTimeoutMs).range(100, 60000).unit("ms").doc("scan timeout");

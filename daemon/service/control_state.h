@@ -17,6 +17,8 @@ struct ControlState {
     std::atomic<int64_t> motionAtNs{0};
     std::atomic<bool> handPresent{false};
     std::atomic<int64_t> lastPairNs{0}; // when the worker last got a NIR pair
+    // A skin scan exists and the hand has moved since it was taken: a new scan is wanted.
+    std::atomic<bool> skinStale{false};
     // worker -> output thread: the outcome of scan `scanId`, packed (scanId << 8 | outcome),
     // outcome 1 = acquired (all frames in), 2 = abandoned (motion), 3 = failed.
     std::atomic<uint64_t> scanEvent{0};

@@ -14,12 +14,22 @@ void ModeScheduler::noteMotion(const SchedulerInputs& in) {
         if (in.motionPx > params_.motionThresholdPx)
             lastMotionNs_ = std::max(lastMotionNs_, in.motionAtNs);
     }
+    // The skin going stale is motion too: a hand that starts to move slowly has drifted off
+    // its scan before its frame-to-frame motion passes the threshold, and must not be scanned
+    // in that instant, but once it rests again.
+    if (in.skinStale && !skinStale_)
+        lastMotionNs_ = std::max(lastMotionNs_, in.nowNs);
+    skinStale_ = in.skinStale;
 }
 
-bool ModeScheduler::scanDue(int64_t now) const {
+bool ModeScheduler::scanDue(const SchedulerInputs& in) const {
+    const int64_t now = in.nowNs;
     if (lastScanNs_ < 0)
         return params_.scanOnStart || now - lastMotionNs_ >= params_.rescanNs;
-    return now - lastScanNs_ >= params_.rescanNs;
+    if (now - lastScanNs_ >= params_.rescanNs)
+        return true;
+    return in.skinStale && params_.rescanAfterMoveNs > 0 &&
+           now - lastScanEndNs_ >= params_.rescanAfterMoveNs;
 }
 
 Mode ModeScheduler::update(const SchedulerInputs& in) {
@@ -54,7 +64,7 @@ Mode ModeScheduler::update(const SchedulerInputs& in) {
     // Still = no motion for still_ms, and seen to be so: a measurement newer than the last
     // motion (or the end of the last scan) must exist.
     const bool still = in.nowNs - lastMotionNs_ >= params_.stillNs && in.motionAtNs > lastMotionNs_;
-    if (still && scanDue(in.nowNs)) {
+    if (still && scanDue(in)) {
         mode_ = Mode::Scan;
         scanStartedNs_ = in.nowNs;
         ++scansStarted_;
@@ -67,6 +77,7 @@ void ModeScheduler::scanEnded(ScanOutcome outcome, int64_t nowNs) {
         return;
     mode_ = Mode::Nir;
     scanStartedNs_ = -1;
+    lastScanEndNs_ = nowNs;
     if (outcome == ScanOutcome::Completed)
         lastScanNs_ = nowNs;
     // After an abandoned or failed scan the hand must be still for a full still_ms again.

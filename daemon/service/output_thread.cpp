@@ -388,6 +388,7 @@ void OutputThread::run() {
         in.handPresent = control_.handPresent.load(std::memory_order_relaxed);
         in.motionAtNs = control_.motionAtNs.load(std::memory_order_acquire);
         in.motionPx = control_.motionPx.load(std::memory_order_relaxed);
+        in.skinStale = control_.skinStale.load(std::memory_order_relaxed);
         const Mode next = scheduler_.update(in);
         if (next != mode_ || scheduler_.blankReason() != metrics_.blankReason.load())
             enterMode(next, now);

@@ -58,6 +58,7 @@ OutputSettings Runtime::outputSettings(const config::Config& c, bool calibrated)
     s.calibrated = calibrated;
     s.schedule.stillNs = int64_t{c.schedule.stillMs} * hal::kNsPerMs;
     s.schedule.rescanNs = static_cast<int64_t>(c.schedule.rescanS * 1e9);
+    s.schedule.rescanAfterMoveNs = static_cast<int64_t>(c.schedule.rescanAfterMoveS * 1e9);
     s.schedule.motionThresholdPx = c.schedule.motionThresholdPx;
     s.schedule.scanOnStart = c.schedule.scanOnStart;
     s.schedule.scanTimeoutNs = int64_t{c.schedule.scanTimeoutMs} * hal::kNsPerMs;

@@ -50,6 +50,12 @@ bool ScanProcessor::submit(ScanImages& images) {
     return true;
 }
 
+void ScanProcessor::supersede() {
+    std::lock_guard lock(mutex_);
+    if (busy_)
+        superseded_.store(true, std::memory_order_relaxed);
+}
+
 void ScanProcessor::run() {
     // Decoding a scan takes a few hundred milliseconds of CPU: this thread yields to the
     // frame threads (nice is per thread on Linux).
@@ -80,6 +86,7 @@ void ScanProcessor::run() {
             callback_(job_, result, ms);
         std::lock_guard lock(mutex_);
         busy_ = false;
+        superseded_.store(false, std::memory_order_relaxed);
         if (stop_) {
             exited_ = true;
             cv_.notify_all();

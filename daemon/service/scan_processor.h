@@ -1,10 +1,11 @@
 // scan_processor.h - decodes completed skin scans on a thread of their own, so that the
 // worker keeps producing overlays while a scan is turned into a skin model.
 //
-// One scan at a time: the worker hands a completed ScanImages over by swapping buffers
-// (submit() fails, and the scan is counted as failed, if the previous one is still being
-// decoded). The work itself is a function given at construction; its result is published
-// through a callback on this thread.
+// One scan at a time: the worker hands a completed ScanImages over by swapping buffers.
+// submit() fails while the previous scan is still being decoded or recorded; the worker then
+// calls supersede(), which tells the long part of the work (the recording, which the newer
+// scan replaces anyway) to give up, and tries again on its next frames. The work itself is a
+// function given at construction; its result is published through a callback on this thread.
 #pragma once
 
 #include <atomic>
@@ -36,8 +37,13 @@ public:
     // is still busy then (a decode cannot be interrupted): the processor, and everything the
     // work uses, must then be left alone until the process exits.
     bool finish(std::chrono::milliseconds timeout);
-    // For long work (writing a recording): whether to give up early.
-    [[nodiscard]] bool cancelled() const { return cancelled_.load(std::memory_order_relaxed); }
+    // A newer scan is waiting: the running job's long work should give up early.
+    void supersede();
+    // For long work (writing a recording): whether to give up early (stopping, or superseded).
+    [[nodiscard]] bool cancelled() const {
+        return cancelled_.load(std::memory_order_relaxed) ||
+               superseded_.load(std::memory_order_relaxed);
+    }
     // Completed results: called on the processor's thread with the scan's images (valid during
     // the call), the result and the time it took.
     using Callback = std::function<void(const ScanImages&, const Expected<std::string>&, double)>;
@@ -54,6 +60,7 @@ private:
     bool stop_ = false;
     bool exited_ = false;
     std::atomic<bool> cancelled_{false};
+    std::atomic<bool> superseded_{false}; // reset when the job ends
     std::thread thread_;
 };
 

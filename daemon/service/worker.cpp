@@ -24,7 +24,7 @@ Worker::Worker(FrameRing& left, FrameRing& right, OverlayRing& overlays,
     , timeline_(timeline)
     , lit_(litTimeline)
     , skin_(skin)
-    , sinceScan_(frameSize)
+    , skinFit_(frameSize)
     , metrics_(metrics)
     , control_(control)
     , frameSignal_(frameSignal)
@@ -71,6 +71,7 @@ void Worker::run() {
                 frameSignal_.wait(signal, std::memory_order_acquire);
             continue;
         }
+        submitPendingScan();
         const hal::FrameSlot& l = left_.peek(0);
         const hal::FrameSlot& r = right_.peek(0);
         hal::TriggerTag tag = hal::TriggerTag::decode(l.meta.triggerTag);
@@ -94,6 +95,14 @@ void Worker::run() {
         metrics_.pairsDropped.store(c.dropped, std::memory_order_relaxed);
         metrics_.unpaired.store(c.unpairedLeft + c.unpairedRight, std::memory_order_relaxed);
     }
+}
+
+void Worker::submitPendingScan() {
+    if (pendingScan_ == 0 || !scans_->submit(scan_.images()))
+        return;
+    metrics_.scansAcquired.fetch_add(1, std::memory_order_relaxed);
+    spdlog::info("scan {}: handed to the decoder", pendingScan_);
+    pendingScan_ = 0;
 }
 
 void Worker::handleFreeRunning(const hal::FrameSlot& l, const hal::FrameSlot& r) {
@@ -148,31 +157,23 @@ void Worker::handleNir(const hal::FrameSlot& left, const hal::FrameSlot& right) 
     // presence so that the scheduler sees the hand arrive.
     if (control_.mode.load(std::memory_order_relaxed) != Mode::Nir || !hand || !pipeline_)
         return;
+    skinFit_.nirFrame(left.image);
     OverlayFrame* out = overlays_.tryAcquire();
     if (!out) {
         metrics_.overlayRingFull.fetch_add(1, std::memory_order_relaxed);
         return;
     }
-    // The newest skin scan, and whether the hand is still where it was scanned.
+    // The newest skin scan, and whether the hand is still where it was scanned; when it is
+    // not, the scheduler scans again once the hand rests.
     const std::shared_ptr<const SkinState> skin = skin_.load();
-    if (skin && skin->scanId != skinScanId_) {
-        skinScanId_ = skin->scanId;
-        skinReference_ = false;
-    }
-    if (skin && !skinReference_) {
-        sinceScan_.setReference(left.image);
-        skinReference_ = true;
-        skinMatches_ = true;
-    } else if (skin && skinMatches_) {
-        const tracking::GlobalMotion drift = sinceScan_.compareToReference(left.image);
-        skinMatches_ = drift.valid && drift.magnitudePx <= kSkinMotionPx;
-    }
+    const bool skinMatches = skinFit_.judge(skin ? skin->scanId : 0, left.image);
+    control_.skinStale.store(skin && !skinMatches, std::memory_order_relaxed);
     const double budget = budgetMs_.load(std::memory_order_relaxed);
     OverlayContext context;
     context.budgetMs = budget - static_cast<double>(clock_.nowNs() - t0) * 1e-6;
     context.captureNs = left.meta.timestampNs;
     context.skin = skin.get();
-    context.skinMatchesHand = skin && skinMatches_;
+    context.skinMatchesHand = skin && skinMatches;
     auto r = pipeline_->process(left.image, right.image, context, out->image);
     const int64_t t1 = clock_.nowNs();
     metrics_.workerUs.record(static_cast<double>(t1 - t0) * 1e-3);
@@ -210,6 +211,15 @@ void Worker::handleNir(const hal::FrameSlot& left, const hal::FrameSlot& right) 
 
 void Worker::handleScanFrame(const hal::TriggerTag& tag, const hal::FrameSlot& left,
                              const hal::FrameSlot& right) {
+    skinFit_.scanStarted(tag.scan);
+    if (pendingScan_ != 0 && tag.scan != pendingScan_) {
+        // A newer scan begins and will overwrite the images still waiting to be handed over.
+        metrics_.scansFailed.fetch_add(1, std::memory_order_relaxed);
+        spdlog::warn("scan {}: dropped, the previous scan was still being decoded when scan {} "
+                     "began",
+                     pendingScan_, tag.scan);
+        pendingScan_ = 0;
+    }
     const ScanCollector::Event e =
         scan_.accept(tag, left.image, right.image, left.meta.timestampNs);
     if (e == ScanCollector::Event::None)
@@ -225,13 +235,18 @@ void Worker::handleScanFrame(const hal::TriggerTag& tag, const hal::FrameSlot& l
         metrics_.lastScanAcquisitionMs.store(
             static_cast<double>(images.lastFrameNs - images.firstFrameNs) * 1e-6,
             std::memory_order_relaxed);
-        if (scans_ && scans_->submit(images)) {
-            metrics_.scansAcquired.fetch_add(1, std::memory_order_relaxed);
-        } else {
+        if (!scans_) {
             outcome = kScanFailed;
             metrics_.scansFailed.fetch_add(1, std::memory_order_relaxed);
-            spdlog::warn("scan {}: acquired but {}", tag.scan,
-                         scans_ ? "the previous scan is still being decoded" : "no decoder");
+            spdlog::warn("scan {}: acquired but there is no decoder", tag.scan);
+        } else if (scans_->submit(images)) {
+            metrics_.scansAcquired.fetch_add(1, std::memory_order_relaxed);
+        } else {
+            // The previous scan is still being decoded or recorded: its recording gives way
+            // (this scan replaces it), and this one is handed over once the decoder is free.
+            scans_->supersede();
+            pendingScan_ = tag.scan;
+            spdlog::info("scan {}: acquired, waiting for the previous scan's decoding", tag.scan);
         }
     }
     control_.scanEvent.store(static_cast<uint64_t>(tag.scan) << 8 | outcome,

@@ -17,6 +17,7 @@
 #include "daemon/service/runtime_metrics.h"
 #include "daemon/service/scan_collector.h"
 #include "daemon/service/scan_processor.h"
+#include "daemon/service/skin_fit.h"
 #include "daemon/service/skin_state.h"
 #include "daemon/service/spsc_ring.h"
 #include "daemon/service/stereo_pairer.h"
@@ -58,6 +59,8 @@ private:
     void handleFreeRunning(const hal::FrameSlot& left, const hal::FrameSlot& right);
     void handleScanFrame(const hal::TriggerTag& tag, const hal::FrameSlot& left,
                          const hal::FrameSlot& right);
+    // Hands an acquired scan that found the decoder busy over, once it is free.
+    void submitPendingScan();
 
     FrameRing& left_;
     FrameRing& right_;
@@ -67,17 +70,11 @@ private:
     int64_t overlayLogNs_ = 0;        // when it was logged
     ScanCollector scan_;
     ScanProcessor* scans_;
+    uint32_t pendingScan_ = 0; // an acquired scan waiting for the decoder (0 = none)
     const PatternTimeline& timeline_;
     const PatternTimeline& lit_;
     const SkinStore& skin_;
-    // Whether the hand is still where the newest skin scan saw it: the first NIR frame after
-    // the scan is the reference; a shift beyond kSkinMotionPx (or an unmeasurable frame) makes
-    // the scan stale until the next one.
-    static constexpr double kSkinMotionPx = 3.0;
-    tracking::GlobalMotionEstimator sinceScan_;
-    uint32_t skinScanId_ = 0;
-    bool skinReference_ = false;
-    bool skinMatches_ = false;
+    SkinFit skinFit_; // whether the hand is still where the newest skin scan saw it
     RuntimeMetrics& metrics_;
     ControlState& control_;
     std::atomic<uint32_t>& frameSignal_;

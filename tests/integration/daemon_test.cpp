@@ -151,6 +151,71 @@ TEST(Daemon, RunsOnTheSimulatedRigReloadsAndStopsCleanly) {
     EXPECT_EQ(capture->grayViews.size(), 2u);
 }
 
+TEST(Daemon, RescansAHandThatMovedOffItsSkinScanOnceItIsStillAgain) {
+    const fs::path dir = scratchDir("daemon_rescan");
+    const std::vector<std::string> argv = {(binaryDir() / "daemon" / "veinlightd").string(),
+                                           "--config",
+                                           (sourceDir() / "config" / "demo.toml").string(),
+                                           "--set",
+                                           "display.dir=" + (dir / "frames").string(),
+                                           "--set",
+                                           "log.dir=" + (dir / "log").string(),
+                                           "--set",
+                                           "metrics.state_dir=" + (dir / "state").string(),
+                                           "--set",
+                                           "schedule.still_ms=800",
+                                           "--set",
+                                           "schedule.rescan_s=3600",
+                                           "--set",
+                                           "schedule.rescan_after_move_s=1",
+                                           "--set",
+                                           "schedule.scan_timeout_ms=30000",
+                                           "--set",
+                                           "display.max_overlay_age_ms=1500",
+                                           "--set",
+                                           "sim.still_s=6",
+                                           "--set",
+                                           "sim.moving_s=1"};
+    ChildProcess d(argv, dir, {});
+    const fs::path log = dir / "log" / "veinlightd.log";
+    // The first skin model, the hand moving off it, then a second skin model and the 3D veins
+    // back after the move (rescan_s alone would have kept the 2D overlay for an hour).
+    const auto after = [&](const std::string& text, size_t from, const char* pattern) {
+        std::smatch m;
+        const std::string rest = from < text.size() ? text.substr(from) : std::string();
+        return std::regex_search(rest, m, std::regex(pattern))
+                   ? from + static_cast<size_t>(m.position(0)) + static_cast<size_t>(m.length(0))
+                   : std::string::npos;
+    };
+    size_t firstScan = std::string::npos, moved = std::string::npos;
+    size_t rescan = std::string::npos, shown = std::string::npos;
+    const bool ok = waitFor(
+        [&] {
+            const std::string text = readFile(log);
+            firstScan = after(text, 0, "scan [0-9]+: skin model");
+            if (firstScan == std::string::npos)
+                return false;
+            moved = after(text, firstScan, "the 2D overlay is shown: the hand has moved");
+            if (moved == std::string::npos)
+                return false;
+            rescan = after(text, moved, "scan [0-9]+: skin model");
+            if (rescan == std::string::npos)
+                return false;
+            shown = after(text, rescan, "the 3D veins are shown");
+            return shown != std::string::npos;
+        },
+        120s);
+    d.signal(SIGTERM);
+    const auto status = d.wait(5s);
+    EXPECT_TRUE(ok) << "skin model " << (firstScan != std::string::npos) << ", moved "
+                    << (moved != std::string::npos) << ", rescanned "
+                    << (rescan != std::string::npos) << ", 3D again "
+                    << (shown != std::string::npos) << "; log:\n"
+                    << readFile(log);
+    ASSERT_TRUE(status.has_value());
+    EXPECT_EQ(*status, 0);
+}
+
 TEST(Daemon, CheckConfigReportsLineAndExitsNonZero) {
     const fs::path dir = scratchDir("daemon_check");
     const fs::path bad = dir / "bad.toml";

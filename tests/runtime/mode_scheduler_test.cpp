@@ -55,6 +55,60 @@ TEST_F(SchedulerTest, ScanEndsOnTheWorkersVerdictAndRescanWaitsRescanS) {
     EXPECT_EQ(run(s, 1100 + 10'200, 0.0), Mode::Scan) << "rescan_s elapsed";
 }
 
+TEST_F(SchedulerTest, HandThatMovedOffItsScanIsRescannedOnceStillAgain) {
+    params.rescanAfterMoveNs = 3000 * kMs;
+    ModeScheduler s(params);
+    ASSERT_EQ(run(s, 1100, 0.0), Mode::Scan);
+    s.scanEnded(ScanOutcome::Completed, nowMs * kMs);
+    const int64_t endMs = nowMs;
+    // The hand moves, then rests: the skin scan no longer fits it.
+    EXPECT_EQ(run(s, endMs + 500, 3.0), Mode::Nir);
+    in.skinStale = true;
+    EXPECT_EQ(run(s, endMs + 2900, 0.0), Mode::Nir) << "no sooner than rescan_after_move";
+    EXPECT_EQ(run(s, endMs + 3100, 0.0), Mode::Scan) << "still, and the scan is stale";
+    EXPECT_EQ(s.scansStarted(), 2u);
+    // Its scan fails: the next try waits for rescan_after_move again, and for stillness.
+    s.scanEnded(ScanOutcome::Failed, nowMs * kMs);
+    const int64_t failedMs = nowMs;
+    EXPECT_EQ(run(s, failedMs + 2900, 0.0), Mode::Nir);
+    EXPECT_EQ(run(s, failedMs + 3100, 0.0), Mode::Scan);
+}
+
+TEST_F(SchedulerTest, HandDriftingSlowlyOffItsScanIsNotScannedUntilItRests) {
+    // The hand starts to move slowly: the skin goes stale while the frame-to-frame motion is
+    // still below the threshold. The scan waits still_ms from then, not from the last fast
+    // motion.
+    params.rescanAfterMoveNs = 3000 * kMs;
+    ModeScheduler s(params);
+    ASSERT_EQ(run(s, 1100, 0.0), Mode::Scan);
+    s.scanEnded(ScanOutcome::Completed, nowMs * kMs);
+    const int64_t endMs = nowMs;
+    EXPECT_EQ(run(s, endMs + 5000, 0.5), Mode::Nir);
+    in.skinStale = true;
+    EXPECT_EQ(run(s, endMs + 5900, 0.5), Mode::Nir) << "stale just now: not yet still";
+    EXPECT_EQ(run(s, endMs + 6100, 0.5), Mode::Scan);
+}
+
+TEST_F(SchedulerTest, MovedHandWaitsForRescanSWhenRescanAfterMoveIsOff) {
+    params.rescanAfterMoveNs = 0;
+    ModeScheduler s(params);
+    ASSERT_EQ(run(s, 1100, 0.0), Mode::Scan);
+    s.scanEnded(ScanOutcome::Completed, nowMs * kMs);
+    in.skinStale = true;
+    EXPECT_EQ(run(s, 1100 + 9000, 0.0), Mode::Nir);
+    EXPECT_EQ(run(s, 1100 + 10'200, 0.0), Mode::Scan) << "rescan_s elapsed";
+}
+
+TEST_F(SchedulerTest, HandStillOnItsScanIsNotRescannedEarly) {
+    params.rescanAfterMoveNs = 1000 * kMs;
+    ModeScheduler s(params);
+    ASSERT_EQ(run(s, 1100, 0.0), Mode::Scan);
+    s.scanEnded(ScanOutcome::Completed, nowMs * kMs);
+    in.skinStale = false;
+    EXPECT_EQ(run(s, 1100 + 9000, 0.0), Mode::Nir) << "the scan still fits the hand";
+    EXPECT_EQ(s.scansStarted(), 1u);
+}
+
 TEST_F(SchedulerTest, AbandonedScanNeedsANewStillWindow) {
     ModeScheduler s(params);
     ASSERT_EQ(run(s, 1100, 0.0), Mode::Scan);

@@ -30,7 +30,7 @@ labels_out='^(data|slow|hil|sanitize)$'
 #   renders is tested here through its own unit tests.
 # Better, such tests get a label of their own (e.g. `realtime`, `render`) and this list goes.
 too_slow_emulated='^(FreeRunning\.ProjectorStaysDark|Daemon\.RunsOnTheSimulatedRig'
-too_slow_emulated+='|ThreadsTest\.StillHandIsScanned'
+too_slow_emulated+='|ThreadsTest\.StillHandIsScanned|Daemon\.RescansAHandThatMoved'
 too_slow_emulated+='|SmallHandCapture|SimScene|SimCapture|SimCalibCapture|SimRigRender|LiveRig[A-Za-z]*|SimulateCommand)'
 start=$(date +%s)
 ctest --test-dir build-aarch64 --output-on-failure -j "$(nproc)" \

@@ -1,0 +1,93 @@
+// The scan processor: one scan at a time on its own thread; a newer scan supersedes the long
+// part of the running job (the recording) instead of being lost.
+#include <atomic>
+#include <chrono>
+#include <thread>
+
+#include <gtest/gtest.h>
+
+#include "daemon/service/scan_processor.h"
+
+namespace vl::service {
+namespace {
+
+using namespace std::chrono_literals;
+
+ScanImages scanWithId(uint32_t id) {
+    ScanImages s;
+    s.left.resize(2);
+    s.right.resize(2);
+    s.scanId = id;
+    return s;
+}
+
+TEST(ScanProcessor, ANewerScanSupersedesTheRunningRecordingAndIsDecodedNext) {
+    std::atomic<int> done{0};
+    std::atomic<bool> firstGaveUp{false};
+    std::atomic<uint32_t> lastId{0};
+    ScanProcessor* self = nullptr;
+    ScanProcessor p(
+        [&](const ScanImages& images) -> Expected<std::string> {
+            // The long work: runs until told to give up (at most 10 s).
+            const auto end = std::chrono::steady_clock::now() + 10s;
+            while (images.scanId == 1 && std::chrono::steady_clock::now() < end) {
+                if (self->cancelled()) {
+                    firstGaveUp = true;
+                    break;
+                }
+                std::this_thread::sleep_for(1ms);
+            }
+            EXPECT_TRUE(images.scanId == 1 || !self->cancelled()) << "a new job starts afresh";
+            return std::string("ok");
+        },
+        2, {16, 16});
+    self = &p;
+    p.onResult([&](const ScanImages& images, const Expected<std::string>&, double) {
+        lastId = images.scanId;
+        ++done;
+    });
+    ScanImages first = scanWithId(1);
+    ASSERT_TRUE(p.submit(first));
+    ScanImages second = scanWithId(2);
+    EXPECT_FALSE(p.submit(second)) << "busy with the first";
+    p.supersede();
+    const auto until = std::chrono::steady_clock::now() + 5s;
+    bool handed = false;
+    while (!handed && std::chrono::steady_clock::now() < until) {
+        handed = p.submit(second);
+        std::this_thread::sleep_for(1ms);
+    }
+    ASSERT_TRUE(handed) << "the first job gave way";
+    EXPECT_TRUE(firstGaveUp);
+    while (done < 2 && std::chrono::steady_clock::now() < until)
+        std::this_thread::sleep_for(1ms);
+    EXPECT_EQ(done.load(), 2);
+    EXPECT_EQ(lastId.load(), 2u);
+    EXPECT_TRUE(p.finish(2s));
+}
+
+TEST(ScanProcessor, SupersedeWhileIdleDoesNotCancelTheNextJob) {
+    std::atomic<bool> cancelledSeen{false};
+    std::atomic<int> done{0};
+    ScanProcessor* self = nullptr;
+    ScanProcessor p(
+        [&](const ScanImages&) -> Expected<std::string> {
+            cancelledSeen = self->cancelled();
+            return std::string("ok");
+        },
+        2, {16, 16});
+    self = &p;
+    p.onResult([&](const ScanImages&, const Expected<std::string>&, double) { ++done; });
+    p.supersede();
+    ScanImages s = scanWithId(5);
+    ASSERT_TRUE(p.submit(s));
+    const auto until = std::chrono::steady_clock::now() + 5s;
+    while (done < 1 && std::chrono::steady_clock::now() < until)
+        std::this_thread::sleep_for(1ms);
+    EXPECT_EQ(done.load(), 1);
+    EXPECT_FALSE(cancelledSeen);
+    EXPECT_TRUE(p.finish(2s));
+}
+
+} // namespace
+} // namespace vl::service

@@ -1,0 +1,72 @@
+// SkinFit: the worker's verdict on whether the hand is still where its skin was scanned.
+#include <cmath>
+
+#include <gtest/gtest.h>
+
+#include "daemon/service/skin_fit.h"
+
+namespace vl::service {
+namespace {
+
+const cv::Size kSize(320, 256);
+
+// A textured hand shifted right by `shift` px.
+cv::Mat hand(int shift) {
+    cv::Mat m(kSize, CV_8UC1);
+    for (int y = 0; y < kSize.height; ++y)
+        for (int x = 0; x < kSize.width; ++x)
+            m.at<uint8_t>(y, x) =
+                static_cast<uint8_t>(128 + 60 * std::sin((x - shift) * 0.08) * std::cos(y * 0.06));
+    return m;
+}
+
+TEST(SkinFit, NoSkinNeverFits) {
+    SkinFit fit(kSize);
+    fit.nirFrame(hand(0));
+    EXPECT_FALSE(fit.judge(0, hand(0)));
+}
+
+TEST(SkinFit, StillHandFitsUntilItMovesAndThenStaysStale) {
+    SkinFit fit(kSize);
+    fit.nirFrame(hand(0));
+    fit.scanStarted(1);
+    fit.scanStarted(1); // every frame of the scan says so
+    EXPECT_TRUE(fit.judge(1, hand(0)));
+    EXPECT_TRUE(fit.judge(1, hand(1))) << "within kSkinMotionPx";
+    EXPECT_FALSE(fit.judge(1, hand(8)));
+    EXPECT_FALSE(fit.judge(1, hand(0))) << "back in place is not trusted: stale until a scan";
+}
+
+TEST(SkinFit, MotionWhileTheScanIsDecodedIsSeen) {
+    // The skin of scan 1 arrives after the hand has moved: judged by the frame before the scan,
+    // it does not fit (judged by its first frame after arrival, it would have).
+    SkinFit fit(kSize);
+    fit.nirFrame(hand(0));
+    fit.scanStarted(1);
+    fit.nirFrame(hand(8)); // NIR frames between the scan and its skin
+    EXPECT_FALSE(fit.judge(1, hand(8)));
+}
+
+TEST(SkinFit, ASkinWithoutAFrameBeforeItsScanIsJudgedFromItsArrival) {
+    SkinFit fit(kSize);
+    fit.nirFrame(hand(4));
+    EXPECT_TRUE(fit.judge(7, hand(4)));
+    EXPECT_TRUE(fit.judge(7, hand(5)));
+    EXPECT_FALSE(fit.judge(7, hand(12)));
+}
+
+TEST(SkinFit, ANewScanFitsTheHandWhereItNowIs) {
+    SkinFit fit(kSize);
+    fit.nirFrame(hand(0));
+    fit.scanStarted(1);
+    EXPECT_TRUE(fit.judge(1, hand(0)));
+    fit.nirFrame(hand(10));
+    EXPECT_FALSE(fit.judge(1, hand(10)));
+    fit.scanStarted(2);
+    fit.nirFrame(hand(10));
+    EXPECT_TRUE(fit.judge(2, hand(10)));
+    EXPECT_FALSE(fit.judge(2, hand(20)));
+}
+
+} // namespace
+} // namespace vl::service
