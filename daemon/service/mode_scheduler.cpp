@@ -77,7 +77,10 @@ void ModeScheduler::scanEnded(ScanOutcome outcome, int64_t nowNs) {
         return;
     mode_ = Mode::Nir;
     scanStartedNs_ = -1;
-    lastScanEndNs_ = nowNs;
+    // An abandoned scan (the hand moved) is retried once the hand rests, without the spacing
+    // that keeps completed and failed ones apart.
+    if (outcome != ScanOutcome::Abandoned)
+        lastScanEndNs_ = nowNs;
     if (outcome == ScanOutcome::Completed)
         lastScanNs_ = nowNs;
     // After an abandoned or failed scan the hand must be still for a full still_ms again.

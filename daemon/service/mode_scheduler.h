@@ -22,9 +22,10 @@ namespace vl::service {
 struct ScheduleParams {
     int64_t stillNs = 1'500'000'000;
     int64_t rescanNs = 30'000'000'000;
-    // The soonest a scan follows the end of the last one (whatever its outcome) when the hand
-    // has moved off the skin scan; 0 = a moved hand waits for rescanNs. Spaces out the scans
-    // (each interrupts the overlay) when the hand moves often or its scans keep failing.
+    // The soonest a scan follows the end of the last completed or failed one when the hand has
+    // moved off the skin scan; 0 = a moved hand waits for rescanNs. Spaces out the scans (each
+    // interrupts the overlay) when the hand moves often or its scans keep failing; after an
+    // abandoned scan the hand only has to rest for stillNs again.
     int64_t rescanAfterMoveNs = 5'000'000'000;
     double motionThresholdPx = 1.5;
     bool scanOnStart = true;
@@ -74,7 +75,7 @@ private:
     int64_t lastMeasureNs_ = -1;
     bool skinStale_ = false;     // the last input's skinStale
     int64_t lastScanNs_ = -1;    // last completed scan
-    int64_t lastScanEndNs_ = -1; // last scan's end, whatever its outcome
+    int64_t lastScanEndNs_ = -1; // last completed or failed scan's end
     int64_t scanStartedNs_ = -1;
     uint64_t scansStarted_ = 0;
     uint64_t scansTimedOut_ = 0;

@@ -249,6 +249,11 @@ void FrameComposer::lightRow(const ViewMaps& maps, int y, float led, float amb,
             }
         }
     }
+    if (!request.warp || !lightMovesWithHand(projector))
+        addProjectorLight(maps, y, projector, r);
+}
+
+void FrameComposer::addProjectorLight(const ViewMaps& maps, int y, bool projector, float* r) const {
     if (projector) {
         addProjectorRow(maps, y, r);
     } else if (uniformProjector_ > 0) {
@@ -319,6 +324,9 @@ bool FrameComposer::projectorLight(const ProjectorOptics& p, const Illumination&
     uniformProjector_ = dark;
     if (!any)
         return false;
+    double lo = 0, hi = 0;
+    cv::minMaxLoc(projector_, &lo, &hi);
+    projectorFlat_ = hi - lo < 1e-6;
     const auto d = static_cast<float>(dark);
     for (int y = 0; y < proj_.height; ++y) {
         float* o = projector_.ptr<float>(y);
@@ -433,6 +441,8 @@ void FrameComposer::compose(const ViewMaps& maps, const SensorParams& sensor,
             float* t = rest_.ptr<float>(y);
             for (int x = 0; x < cam_.width; ++x)
                 t[x] = led * n[x] + amb * a[x];
+            if (lightMovesWithHand(lit))
+                addProjectorLight(maps, y, lit, t);
         }
     }
     // Pass 1, per row: all the light, then the horizontal half of the lens blur.

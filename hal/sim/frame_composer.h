@@ -56,6 +56,18 @@ private:
     // All the light reaching row y of the sensor (before the lens blur) into r.
     void lightRow(const ViewMaps& maps, int y, float led, float amb, const ExposureRequest& request,
                   bool projector, float* r) const;
+    // The projector's light on row y (its frames, or only its black level when `projector`
+    // is false) added to r.
+    void addProjectorLight(const ViewMaps& maps, int y, bool projector, float* r) const;
+    // Whether the projector's light is warped with a moved hand. A flat frame (white, black, or
+    // none) lights the hand evenly, so what the camera sees of it moves with the hand: the
+    // white frames a scan's motion checks compare must show a move. Structured frames (stripes,
+    // an overlay) keep the rest mapping: they stay put in the projector's frame, and warping
+    // them would make a scan of a hand resting in a new place undecodable. (Neither is exact
+    // for a displaced hand; the offline sequences re-render each pose.)
+    [[nodiscard]] bool lightMovesWithHand(bool projector) const {
+        return !projector || projectorFlat_;
+    }
     void addProjectorRow(const ViewMaps& maps, int y, float* r) const;
     // Exposure, gain, noise, offsets, rounding for one row.
     void sensorRow(const ViewMaps& maps, const SensorParams& sensor, const ExposureRequest& request,
@@ -71,6 +83,7 @@ private:
     Kernel lens_, defocus_, scatterKernel_;
     std::vector<float> noise_;    // one row of standard normal samples
     double uniformProjector_ = 0; // projector level when every frame was dark
+    bool projectorFlat_ = false;  // the exposure's projector image is one level everywhere
 };
 
 } // namespace vl::sim

@@ -3,10 +3,11 @@
 // Construction draws the hand scene of the seed (the same scene as `veinlight simulate --kind
 // hand --seed N`) and precomputes, per camera, the light maps of the hand at rest (and the
 // projector's shadow map); render() then only combines them (frame_composer.h). When the motion
-// script has the hand displaced, the LED and room light are warped by a homography: the one that
-// best maps where ~500 skin points seen by that camera are now to where they were (through the
-// camera's distortion). That is an approximation (a hand is not a plane); the projector's light
-// keeps the rest mapping. Offline sequences (capture_renderer.h) re-render each pose exactly.
+// script has the hand displaced, the light is warped by a homography: the one that best maps
+// where ~500 skin points seen by that camera are now to where they were (through the camera's
+// distortion). That is an approximation (a hand is not a plane), and the projector's light moves
+// with the hand as if painted on it (right for a scan's white check frames, which must see the
+// hand move). Offline sequences (capture_renderer.h) re-render each pose exactly.
 #pragma once
 
 #include <array>

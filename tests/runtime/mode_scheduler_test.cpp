@@ -89,6 +89,20 @@ TEST_F(SchedulerTest, HandDriftingSlowlyOffItsScanIsNotScannedUntilItRests) {
     EXPECT_EQ(run(s, endMs + 6100, 0.5), Mode::Scan);
 }
 
+TEST_F(SchedulerTest, AScanAbandonedAfterAMoveIsRetriedOnceTheHandRests) {
+    params.rescanAfterMoveNs = 3000 * kMs;
+    ModeScheduler s(params);
+    ASSERT_EQ(run(s, 1100, 0.0), Mode::Scan);
+    s.scanEnded(ScanOutcome::Completed, nowMs * kMs);
+    in.skinStale = true;
+    const int64_t endMs = nowMs;
+    ASSERT_EQ(run(s, endMs + 3100, 0.0), Mode::Scan);
+    s.scanEnded(ScanOutcome::Abandoned, nowMs * kMs);
+    const int64_t abandonedMs = nowMs;
+    EXPECT_EQ(run(s, abandonedMs + 900, 0.0), Mode::Nir) << "still_ms again";
+    EXPECT_EQ(run(s, abandonedMs + 1100, 0.0), Mode::Scan) << "without rescan_after_move";
+}
+
 TEST_F(SchedulerTest, MovedHandWaitsForRescanSWhenRescanAfterMoveIsOff) {
     params.rescanAfterMoveNs = 0;
     ModeScheduler s(params);

@@ -122,6 +122,26 @@ TEST_F(LiveRig, MovingHandMovesInTheImage) {
     EXPECT_LT(cv::norm(shift - expected), 1.0) << shift << " vs " << expected;
 }
 
+TEST_F(LiveRig, MovingHandCarriesTheProjectorsLightWithIt) {
+    // A scan's check frame (white, LEDs off) on a moved hand shows the move, as the camera
+    // would: the scan's motion check sees it and abandons the scan.
+    const cv::Mat white(360, 640, CV_8UC3, cv::Scalar::all(255));
+    Illumination lit;
+    lit.nirLedFraction = 0.0;
+    lit.projectorCount = 1;
+    lit.projector[0] = {&white, 1.0};
+    cv::Mat fa, fb;
+    render(*rig_, io::View::Left, 0.5, lit).convertTo(fa, CV_32F);
+    render(*rig_, io::View::Left, 5.0, lit).convertTo(fb, CV_32F);
+    const cv::Point2d shift = cv::phaseCorrelate(fa, fb);
+    auto* live = dynamic_cast<LiveSimRig*>(rig_);
+    ASSERT_NE(live, nullptr);
+    const cv::Vec3d c = live->motionWarp(io::View::Left, 5.0 + 0.004) * cv::Vec3d(160, 128, 1);
+    const cv::Point2d expected(160 - c[0] / c[2], 128 - c[1] / c[2]);
+    ASSERT_GT(cv::norm(expected), 1.0);
+    EXPECT_LT(cv::norm(shift - expected), 1.0) << shift << " vs " << expected;
+}
+
 TEST_F(LiveRig, MotionWarpKeepsVeinsWithinAFractionOfAPixel) {
     // Where the warp puts each vein point of the moved hand against where it really is.
     auto* live = dynamic_cast<LiveSimRig*>(rig_);
