@@ -5,9 +5,10 @@
 // projector's shadow map); render() then only combines them (frame_composer.h). When the motion
 // script has the hand displaced, the light is warped by a homography: the one that best maps
 // where ~500 skin points seen by that camera are now to where they were (through the camera's
-// distortion). That is an approximation (a hand is not a plane), and the projector's light moves
-// with the hand as if painted on it (right for a scan's white check frames, which must see the
-// hand move). Offline sequences (capture_renderer.h) re-render each pose exactly.
+// distortion). That is an approximation (a hand is not a plane); a flat projector frame (a
+// scan's white checks, which must see the hand move) moves with it, structured frames keep the
+// rest mapping (frame_composer.h). Offline sequences (capture_renderer.h) re-render each pose
+// exactly.
 #pragma once
 
 #include <array>
