@@ -1,6 +1,7 @@
 // metrics_reporter.cpp
 #include "daemon/service/metrics_reporter.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include <fmt/format.h>
@@ -63,6 +64,8 @@ MetricsSnapshot MetricsReporter::sample(double intervalS) {
     s.blankReason = blankReasonName(m.blankReason.load());
     s.motionPx = m.motionPx.load();
     s.handPresent = m.handPresent.load();
+    static constexpr const char* kSkin[] = {"none", "fits", "moved"};
+    s.skin = kSkin[std::min<size_t>(m.skinFit.load(), 2)];
     const uint64_t refreshes = m.refreshes.load();
     s.refreshHz = static_cast<double>(refreshes - refreshesBefore_) / dt;
     refreshesBefore_ = refreshes;
@@ -85,15 +88,15 @@ std::string MetricsReporter::logLine(const MetricsSnapshot& s) {
         "proc={:.1f} shown={:.1f} worker_ms p50={:.1f} p95={:.1f} p99={:.1f} latency_ms "
         "p50={:.1f} p99={:.1f} drops={} overruns={} stale={} restarts={} overlay "
         "3d={} tracked={} fallback_2d={} scans "
-        "ok={} abandoned={} failed={} motion_px={:.2f} hand={} display_hz={:.1f} "
+        "ok={} abandoned={} failed={} skin={} motion_px={:.2f} hand={} display_hz={:.1f} "
         "display_errors={} leds={} led_switches={} led_switch_us_max={:.0f}",
         s.mode, s.blankReason.empty() ? "" : "(" + s.blankReason + ")", s.captured[0],
         s.captured[1], s.processed, s.shown, s.captureFps[0], s.captureFps[1], s.processedFps,
         s.shownFps, orZero(s.workerP50Ms), orZero(s.workerP95Ms), orZero(s.workerP99Ms),
         orZero(s.latencyP50Ms), orZero(s.latencyP99Ms), s.drops, s.budgetOverruns, s.staleBlanks,
         s.restarts, s.stereoFull, s.stereoTracked, s.fallback2d, s.scansCompleted, s.scansAbandoned,
-        s.scansFailed, s.motionPx, s.handPresent ? "yes" : "no", s.refreshHz, s.displayErrors,
-        s.ledsOn ? "on" : "off", s.ledSwitches, s.ledMaxSwitchUs);
+        s.scansFailed, s.skin, s.motionPx, s.handPresent ? "yes" : "no", s.refreshHz,
+        s.displayErrors, s.ledsOn ? "on" : "off", s.ledSwitches, s.ledMaxSwitchUs);
 }
 
 std::string MetricsReporter::statusLine(const MetricsSnapshot& s) {
@@ -136,6 +139,7 @@ std::string MetricsReporter::statusJson(const MetricsSnapshot& s, const std::str
     j["last_scan_processing_ms"] = s.lastScanProcessingMs;
     j["motion_px"] = s.motionPx;
     j["hand_present"] = s.handPresent;
+    j["skin"] = s.skin;
     j["display_refresh_hz"] = s.refreshHz;
     j["display_errors"] = s.displayErrors;
     j["leds_on"] = s.ledsOn;

@@ -29,6 +29,7 @@ struct MetricsSnapshot {
     std::string blankReason;
     double motionPx = 0;
     bool handPresent = false;
+    std::string skin;           // "none", "fits", "moved": the newest skin scan against the hand
     double refreshHz = 0;       // projector refreshes (flips) per second
     uint64_t displayErrors = 0; // since start
     bool ledsOn = false;

@@ -50,6 +50,9 @@ struct RuntimeMetrics {
     std::atomic<double> lastScanProcessingMs{0.0};
     std::atomic<double> motionPx{0.0};
     std::atomic<bool> handPresent{false};
+    // The newest skin scan against the hand: 0 none yet, 1 fits it, 2 the hand has moved off
+    // it (the 2D overlay until the next scan).
+    std::atomic<uint8_t> skinFit{0};
     LatencyHistogram workerUs;
 
     // output thread

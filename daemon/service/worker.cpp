@@ -168,6 +168,7 @@ void Worker::handleNir(const hal::FrameSlot& left, const hal::FrameSlot& right) 
     const std::shared_ptr<const SkinState> skin = skin_.load();
     const bool skinMatches = skinFit_.judge(skin ? skin->scanId : 0, left.image);
     control_.skinStale.store(skin && !skinMatches, std::memory_order_relaxed);
+    metrics_.skinFit.store(!skin ? 0 : skinMatches ? 1 : 2, std::memory_order_relaxed);
     const double budget = budgetMs_.load(std::memory_order_relaxed);
     OverlayContext context;
     context.budgetMs = budget - static_cast<double>(clock_.nowNs() - t0) * 1e-6;

@@ -144,6 +144,8 @@ TEST(Daemon, RunsOnTheSimulatedRigReloadsAndStopsCleanly) {
         << statusJson;
     EXPECT_TRUE(std::regex_search(statusJson, std::regex("\"overlay_frames_2d_fallback\": [1-9]")))
         << statusJson;
+    // The hand never moved: the skin scan still fits it.
+    EXPECT_NE(statusJson.find("\"skin\": \"fits\""), std::string::npos) << statusJson;
     // The scan was kept as a capture directory of the spec's format.
     auto capture = io::openCapture(dir / "state" / "last-scan");
     ASSERT_TRUE(capture.ok()) << capture.error().message;
