@@ -166,6 +166,10 @@ void Runtime::recordScan(const ScanImages& images) const {
     if (!s || scans_->cancelled()) {
         if (!s)
             spdlog::warn("scan {}: not recorded: {}", images.scanId, s.error().message);
+        else if (scans_->superseded())
+            spdlog::info(
+                "scan {}: not recorded: a newer scan replaces it ({} keeps the one before)",
+                images.scanId, target.string());
         fs::remove_all(fresh, ec);
         return;
     }

@@ -45,6 +45,7 @@ bool ScanProcessor::submit(ScanImages& images) {
             return false;
         std::swap(job_, images);
         busy_ = true;
+        decoding_.store(true, std::memory_order_release);
     }
     cv_.notify_one();
     return true;
@@ -79,6 +80,7 @@ void ScanProcessor::run() {
             // must still not cross this thread's boundary.
             result = Error::failed(std::string("scan decoding threw: ") + e.what());
         }
+        decoding_.store(false, std::memory_order_release);
         const double ms =
             std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0)
                 .count();

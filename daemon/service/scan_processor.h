@@ -39,11 +39,16 @@ public:
     bool finish(std::chrono::milliseconds timeout);
     // A newer scan is waiting: the running job's long work should give up early.
     void supersede();
+    // Whether a submitted scan is still being decoded (its skin not yet published; the
+    // recording after it does not count). Read it before the skin: once it is false, the
+    // decoded skin is visible (release/acquire).
+    [[nodiscard]] bool decoding() const { return decoding_.load(std::memory_order_acquire); }
     // For long work (writing a recording): whether to give up early (stopping, or superseded).
     [[nodiscard]] bool cancelled() const {
-        return cancelled_.load(std::memory_order_relaxed) ||
-               superseded_.load(std::memory_order_relaxed);
+        return cancelled_.load(std::memory_order_relaxed) || superseded();
     }
+    // Whether the running job was superseded by a newer scan (for the log).
+    [[nodiscard]] bool superseded() const { return superseded_.load(std::memory_order_relaxed); }
     // Completed results: called on the processor's thread with the scan's images (valid during
     // the call), the result and the time it took.
     using Callback = std::function<void(const ScanImages&, const Expected<std::string>&, double)>;
@@ -61,6 +66,7 @@ private:
     bool exited_ = false;
     std::atomic<bool> cancelled_{false};
     std::atomic<bool> superseded_{false}; // reset when the job ends
+    std::atomic<bool> decoding_{false};   // from submit() until the work returns
     std::thread thread_;
 };
 

@@ -164,10 +164,14 @@ void Worker::handleNir(const hal::FrameSlot& left, const hal::FrameSlot& right) 
         return;
     }
     // The newest skin scan, and whether the hand is still where it was scanned; when it is
-    // not, the scheduler scans again once the hand rests.
+    // not, the scheduler scans again once the hand rests - unless a newer scan is already on
+    // its way to the decoder or in it (on a busy machine decoding takes longer than
+    // rescan_after_move_s, and scans must not pile up behind one another). Read before the
+    // skin, so that a skin published since is seen.
+    const bool scanInFlight = pendingScan_ != 0 || (scans_ && scans_->decoding());
     const std::shared_ptr<const SkinState> skin = skin_.load();
     const bool skinMatches = skinFit_.judge(skin ? skin->scanId : 0, left.image);
-    control_.skinStale.store(skin && !skinMatches, std::memory_order_relaxed);
+    control_.skinStale.store(skin && !skinMatches && !scanInFlight, std::memory_order_relaxed);
     metrics_.skinFit.store(!skin ? 0 : skinMatches ? 1 : 2, std::memory_order_relaxed);
     const double budget = budgetMs_.load(std::memory_order_relaxed);
     OverlayContext context;

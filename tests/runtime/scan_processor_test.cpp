@@ -89,5 +89,52 @@ TEST(ScanProcessor, SupersedeWhileIdleDoesNotCancelTheNextJob) {
     EXPECT_TRUE(p.finish(2s));
 }
 
+TEST(ScanProcessor, DecodingLastsFromSubmitUntilTheWorkReturnsNotThroughTheRecording) {
+    // The worker asks for no new scan while one is being decoded; the recording, written in
+    // the callback after the skin is published, must not hold that back.
+    std::atomic<bool> release{false};
+    std::atomic<bool> decodingInWork{false};
+    std::atomic<bool> decodingInCallback{true};
+    std::atomic<bool> releaseCallback{false};
+    std::atomic<int> done{0};
+    ScanProcessor* self = nullptr;
+    ScanProcessor p(
+        [&](const ScanImages&) -> Expected<std::string> {
+            decodingInWork = self->decoding();
+            while (!release)
+                std::this_thread::sleep_for(1ms);
+            return std::string("ok");
+        },
+        2, {16, 16});
+    self = &p;
+    p.onResult([&](const ScanImages&, const Expected<std::string>&, double) {
+        decodingInCallback = self->decoding();
+        while (!releaseCallback)
+            std::this_thread::sleep_for(1ms);
+        ++done;
+    });
+    EXPECT_FALSE(p.decoding()) << "idle";
+    ScanImages s = scanWithId(3);
+    ASSERT_TRUE(p.submit(s));
+    EXPECT_TRUE(p.decoding()) << "from the moment it is handed over";
+    std::this_thread::sleep_for(20ms);
+    EXPECT_TRUE(p.decoding());
+    release = true;
+    const auto until = std::chrono::steady_clock::now() + 5s;
+    while (p.decoding() && std::chrono::steady_clock::now() < until)
+        std::this_thread::sleep_for(1ms);
+    EXPECT_FALSE(p.decoding()) << "the skin is out; the recording runs on";
+    EXPECT_EQ(done.load(), 0) << "the callback (the recording) is still running";
+    ScanImages next = scanWithId(4);
+    EXPECT_FALSE(p.submit(next)) << "but the processor is still busy with it";
+    releaseCallback = true;
+    while (done < 1 && std::chrono::steady_clock::now() < until)
+        std::this_thread::sleep_for(1ms);
+    EXPECT_EQ(done.load(), 1);
+    EXPECT_TRUE(decodingInWork);
+    EXPECT_FALSE(decodingInCallback);
+    EXPECT_TRUE(p.finish(2s));
+}
+
 } // namespace
 } // namespace vl::service
