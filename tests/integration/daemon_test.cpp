@@ -51,7 +51,10 @@ TEST(Daemon, RunsOnTheSimulatedRigReloadsAndStopsCleanly) {
         // This test checks behaviour, not speed (the benchmarks and the metrics measure that):
         // generous limits keep it meaningful on a slow or busy machine.
         "--set", "schedule.scan_timeout_ms=30000", "--set", "display.max_overlay_age_ms=1500",
-        "--set", "sim.still_s=60"};
+        // One scan while the test looks: the hand stays still, no periodic rescan. Under load
+        // the low-priority recording of a scan can take longer than rescan_s, and a newer scan
+        // would replace it before it is written.
+        "--set", "sim.still_s=600", "--set", "schedule.rescan_s=600"};
     ChildProcess d(argv, dir,
                    {{"NOTIFY_SOCKET", notify.path().string()}, {"WATCHDOG_USEC", "2000000"}});
 
@@ -155,29 +158,15 @@ TEST(Daemon, RunsOnTheSimulatedRigReloadsAndStopsCleanly) {
 
 TEST(Daemon, RescansAHandThatMovedOffItsSkinScanOnceItIsStillAgain) {
     const fs::path dir = scratchDir("daemon_rescan");
-    const std::vector<std::string> argv = {(binaryDir() / "daemon" / "veinlightd").string(),
-                                           "--config",
-                                           (sourceDir() / "config" / "demo.toml").string(),
-                                           "--set",
-                                           "display.dir=" + (dir / "frames").string(),
-                                           "--set",
-                                           "log.dir=" + (dir / "log").string(),
-                                           "--set",
-                                           "metrics.state_dir=" + (dir / "state").string(),
-                                           "--set",
-                                           "schedule.still_ms=800",
-                                           "--set",
-                                           "schedule.rescan_s=3600",
-                                           "--set",
-                                           "schedule.rescan_after_move_s=1",
-                                           "--set",
-                                           "schedule.scan_timeout_ms=30000",
-                                           "--set",
-                                           "display.max_overlay_age_ms=1500",
-                                           "--set",
-                                           "sim.still_s=6",
-                                           "--set",
-                                           "sim.moving_s=1"};
+    const std::vector<std::string> argv = {
+        (binaryDir() / "daemon" / "veinlightd").string(), "--config",
+        (sourceDir() / "config" / "demo.toml").string(), "--set",
+        "display.dir=" + (dir / "frames").string(), "--set", "log.dir=" + (dir / "log").string(),
+        "--set", "metrics.state_dir=" + (dir / "state").string(), "--set", "schedule.still_ms=800",
+        "--set", "schedule.rescan_s=3600", "--set", "schedule.rescan_after_move_s=1", "--set",
+        "schedule.scan_timeout_ms=30000", "--set", "display.max_overlay_age_ms=1500", "--set",
+        // A rest long enough for a scan and its decoding on a busy machine (10-15 s loaded).
+        "sim.still_s=20", "--set", "sim.moving_s=1"};
     ChildProcess d(argv, dir, {});
     const fs::path log = dir / "log" / "veinlightd.log";
     // The first skin model, the hand moving off it, then a second skin model and the 3D veins
