@@ -14,6 +14,12 @@ target_compile_definitions(veinlight_test_support PRIVATE
     VEINLIGHT_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     VEINLIGHT_BINARY_DIR="${PROJECT_BINARY_DIR}")
 
+# Every test binary's main(): gtest's, plus a listener that makes a failed SetUpTestSuite fail
+# its tests instead of letting ctest count them as skipped (support/gtest_main.cpp).
+add_library(veinlight_gtest_main STATIC support/gtest_main.cpp)
+veinlight_target(veinlight_gtest_main)
+target_link_libraries(veinlight_gtest_main PUBLIC GTest::gtest)
+
 # veinlight_add_gtest(<name> SOURCES ... [LIBS ...] [LABELS ...] [TIMEOUT s])
 function(veinlight_add_gtest name)
     cmake_parse_arguments(T "" "TIMEOUT" "SOURCES;LIBS;LABELS" ${ARGN})
@@ -26,13 +32,20 @@ function(veinlight_add_gtest name)
     add_executable(${name} ${T_SOURCES})
     veinlight_target(${name})
     target_link_libraries(${name} PRIVATE veinlight_test_support ${T_LIBS}
-        GTest::gtest GTest::gmock GTest::gtest_main)
+        GTest::gtest GTest::gmock veinlight_gtest_main)
     # The label list is passed as one escaped argument: gtest_discover_tests would otherwise
     # read the second label as the name of another property.
     string(REPLACE ";" "\\;" labels "${T_LABELS}")
     gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60
         PROPERTIES LABELS "${labels}" TIMEOUT ${T_TIMEOUT})
 endfunction()
+
+# A test binary whose suite set-up fails, run by support/gtest_main_test.cpp (not a test itself).
+add_executable(gtest_main_probe support/gtest_main_probe.cpp)
+veinlight_target(gtest_main_probe)
+target_link_libraries(gtest_main_probe PRIVATE veinlight_gtest_main)
+veinlight_add_gtest(gtest_main_test SOURCES support/gtest_main_test.cpp)
+add_dependencies(gtest_main_test gtest_main_probe)
 
 file(GLOB test_dirs LIST_DIRECTORIES true ${CMAKE_CURRENT_SOURCE_DIR}/*)
 foreach(dir ${test_dirs})
