@@ -13,6 +13,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
+#include <unistd.h>
 
 #include <gtest/gtest.h>
 #include <opencv2/imgproc.hpp>
@@ -57,7 +58,9 @@ ViewScores plainIuwt(const eval::SimView& v) {
 class SimulatedHand : public ::testing::Test {
 protected:
     static void SetUpTestSuite() {
-        const fs::path root = test::scratchDir("sim_hand_test");
+        // One directory per process: ctest runs each test of the suite in its own, in parallel.
+        root_ = test::scratchDir("sim_hand_test_" + std::to_string(::getpid()));
+        const fs::path& root = root_;
         for (uint64_t seed : {101u, 102u, 103u}) {
             sim::CaptureSpec spec;
             spec.seed = seed;
@@ -98,8 +101,13 @@ protected:
                         k == 0 ? "left" : "right", ias_[k].dice, ias_[k].recall, base_[k].dice,
                         base_[k].recall);
     }
-    static void TearDownTestSuite() { views_.clear(); }
+    static void TearDownTestSuite() {
+        views_.clear();
+        std::error_code ec;
+        fs::remove_all(root_, ec); // named after this process: no later run would remove it
+    }
 
+    static inline fs::path root_;
     static std::vector<eval::SimView> views_;
     static ViewScores ias_[2], base_[2];
 };

@@ -3,6 +3,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <string>
+#include <unistd.h>
 
 #include <gtest/gtest.h>
 #include <opencv2/imgproc.hpp>
@@ -33,9 +35,17 @@ fs::path cachedCapture(const std::string& name, const CaptureSpec& spec) {
         vl::test::binaryDir() / "test-scratch" / "sim_cache" / (name + "-" + std::to_string(stamp));
     if (fs::is_directory(dir, ec))
         return dir;
-    const Status s = renderCapture(spec, dir);
-    // Another test process may have rendered it at the same time: its copy is as good.
-    EXPECT_TRUE(s.ok() || fs::is_directory(dir, ec)) << s.error().message;
+    // Rendered beside it and renamed into place: test processes run in parallel, and one must
+    // never read a capture another is still writing. If two render it, the first rename wins
+    // and the other copy is dropped (both are the same capture).
+    const fs::path fresh = dir.string() + ".rendering-" + std::to_string(::getpid());
+    fs::remove_all(fresh, ec);
+    const Status s = renderCapture(spec, fresh);
+    EXPECT_TRUE(s.ok()) << s.error().message;
+    fs::rename(fresh, dir, ec);
+    if (ec)
+        fs::remove_all(fresh, ec);
+    EXPECT_TRUE(fs::is_directory(dir, ec)) << dir;
     return dir;
 }
 
