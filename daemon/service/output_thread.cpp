@@ -389,7 +389,15 @@ void OutputThread::run() {
         in.motionAtNs = control_.motionAtNs.load(std::memory_order_acquire);
         in.motionPx = control_.motionPx.load(std::memory_order_relaxed);
         in.skinStale = control_.skinStale.load(std::memory_order_relaxed);
+        const uint64_t timedOutBefore = scheduler_.scansTimedOut();
         const Mode next = scheduler_.update(in);
+        if (scheduler_.scansTimedOut() != timedOutBefore) {
+            // The worker never reported on this scan (its frames were lost on the way): said
+            // and counted like any other failed scan.
+            metrics_.scansFailed.fetch_add(1, std::memory_order_relaxed);
+            spdlog::warn("scan {}: not acquired within scan_timeout_ms ({} ms); given up", scanId_,
+                         settings_.schedule.scanTimeoutNs / 1'000'000);
+        }
         if (next != mode_ || scheduler_.blankReason() != metrics_.blankReason.load())
             enterMode(next, now);
 
