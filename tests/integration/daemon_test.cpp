@@ -205,6 +205,29 @@ TEST(Daemon, RescansAHandThatMovedOffItsSkinScanOnceItIsStillAgain) {
                     << readFile(log);
     ASSERT_TRUE(status.has_value());
     EXPECT_EQ(*status, 0);
+
+    // No scan starts while the one before it is still on its way to a skin model: the moved
+    // hand's skin stays stale until the new one is decoded, and rescan_after_move_s (1 s here)
+    // is shorter than a decoding; scans piled up behind one another before.
+    const std::string text = readFile(log);
+    const std::regex start("-> SCAN: skin scan ([0-9]+)");
+    int starts = 0;
+    for (auto it = std::sregex_iterator(text.begin(), text.end(), start);
+         it != std::sregex_iterator(); ++it) {
+        ++starts;
+        const int id = std::stoi((*it)[1].str());
+        if (id < 2)
+            continue;
+        const std::string before = text.substr(0, static_cast<size_t>(it->position(0)));
+        const std::string previous = "scan " + std::to_string(id - 1) + ": ";
+        EXPECT_TRUE(
+            std::regex_search(before, std::regex(previous + "(skin model|abandoned|decoding failed|"
+                                                            "acquired but|dropped|frames missing|"
+                                                            "not acquired)")))
+            << "scan " << id << " began before scan " << id - 1 << " was decoded; log:\n"
+            << text;
+    }
+    EXPECT_GE(starts, 2);
 }
 
 TEST(Daemon, CheckConfigReportsLineAndExitsNonZero) {
