@@ -13,6 +13,20 @@ namespace {
 
 using namespace std::chrono_literals;
 
+// Tries `condition` every millisecond until it holds, for at most 5 s; whether it did. It is
+// not called again once true (it may be an action, like a submit()).
+template <typename Condition>
+bool eventually(Condition condition) {
+    const auto until = std::chrono::steady_clock::now() + 5s;
+    for (;;) {
+        if (condition())
+            return true;
+        if (std::chrono::steady_clock::now() >= until)
+            return false;
+        std::this_thread::sleep_for(1ms);
+    }
+}
+
 ScanImages scanWithId(uint32_t id) {
     ScanImages s;
     s.left.resize(2);
@@ -51,17 +65,9 @@ TEST(ScanProcessor, ANewerScanSupersedesTheRunningRecordingAndIsDecodedNext) {
     ScanImages second = scanWithId(2);
     EXPECT_FALSE(p.submit(second)) << "busy with the first";
     p.supersede();
-    const auto until = std::chrono::steady_clock::now() + 5s;
-    bool handed = false;
-    while (!handed && std::chrono::steady_clock::now() < until) {
-        handed = p.submit(second);
-        std::this_thread::sleep_for(1ms);
-    }
-    ASSERT_TRUE(handed) << "the first job gave way";
+    ASSERT_TRUE(eventually([&] { return p.submit(second); })) << "the first job gave way";
     EXPECT_TRUE(firstGaveUp);
-    while (done < 2 && std::chrono::steady_clock::now() < until)
-        std::this_thread::sleep_for(1ms);
-    EXPECT_EQ(done.load(), 2);
+    EXPECT_TRUE(eventually([&] { return done == 2; }));
     EXPECT_EQ(lastId.load(), 2u);
     EXPECT_TRUE(p.finish(2s));
 }
@@ -81,10 +87,7 @@ TEST(ScanProcessor, SupersedeWhileIdleDoesNotCancelTheNextJob) {
     p.supersede();
     ScanImages s = scanWithId(5);
     ASSERT_TRUE(p.submit(s));
-    const auto until = std::chrono::steady_clock::now() + 5s;
-    while (done < 1 && std::chrono::steady_clock::now() < until)
-        std::this_thread::sleep_for(1ms);
-    EXPECT_EQ(done.load(), 1);
+    EXPECT_TRUE(eventually([&] { return done == 1; }));
     EXPECT_FALSE(cancelledSeen);
     EXPECT_TRUE(p.finish(2s));
 }
@@ -120,17 +123,13 @@ TEST(ScanProcessor, DecodingLastsFromSubmitUntilTheWorkReturnsNotThroughTheRecor
     std::this_thread::sleep_for(20ms);
     EXPECT_TRUE(p.decoding());
     release = true;
-    const auto until = std::chrono::steady_clock::now() + 5s;
-    while (p.decoding() && std::chrono::steady_clock::now() < until)
-        std::this_thread::sleep_for(1ms);
-    EXPECT_FALSE(p.decoding()) << "the skin is out; the recording runs on";
+    EXPECT_TRUE(eventually([&] { return !p.decoding(); }))
+        << "the skin is out; the recording runs on";
     EXPECT_EQ(done.load(), 0) << "the callback (the recording) is still running";
     ScanImages next = scanWithId(4);
     EXPECT_FALSE(p.submit(next)) << "but the processor is still busy with it";
     releaseCallback = true;
-    while (done < 1 && std::chrono::steady_clock::now() < until)
-        std::this_thread::sleep_for(1ms);
-    EXPECT_EQ(done.load(), 1);
+    EXPECT_TRUE(eventually([&] { return done == 1; }));
     EXPECT_TRUE(decodingInWork);
     EXPECT_FALSE(decodingInCallback);
     EXPECT_TRUE(p.finish(2s));
