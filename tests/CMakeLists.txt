@@ -3,6 +3,7 @@
 #   integration  runs veinlightd / veinlight as processes on the simulated rig
 #   data         reads ../shared/data (skips, saying why, where it is absent)
 #   slow         longer accuracy suites (still run by .ci/run)
+#   render       the simulator's renders (with unit; left out of the emulated aarch64 run)
 #   sanitize     the runtime tests rebuilt under ASan/UBSan or TSan (toolchain/test.sh)
 #   hil          real kernel drivers in a VM (tests/hil)
 add_library(veinlight_test_support STATIC support/test_support.cpp support/process.cpp support/notify_socket.cpp)
@@ -33,11 +34,18 @@ function(veinlight_add_gtest name)
     veinlight_target(${name})
     target_link_libraries(${name} PRIVATE veinlight_test_support ${T_LIBS}
         GTest::gtest GTest::gmock veinlight_gtest_main)
-    # The label list is passed as one escaped argument: gtest_discover_tests would otherwise
-    # read the second label as the name of another property.
-    string(REPLACE ";" "\\;" labels "${T_LABELS}")
     gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60
-        PROPERTIES LABELS "${labels}" TIMEOUT ${T_TIMEOUT})
+        TEST_LIST ${name}_TESTS PROPERTIES TIMEOUT ${T_TIMEOUT})
+    # The labels come from a file of our own that ctest includes after the discovered tests
+    # (which leave their names in ${name}_TESTS). Passed through gtest_discover_tests (CMake
+    # 3.25), a list value loses its escaping on the way into the tests file: a second label
+    # became a property name ("LABELS data slow TIMEOUT 900": no `slow`, no 900 s timeout).
+    set(label_file ${CMAKE_CURRENT_BINARY_DIR}/${name}_labels.cmake)
+    file(WRITE ${label_file}
+        "if(DEFINED ${name}_TESTS)\n"
+        "  set_tests_properties(\${${name}_TESTS} PROPERTIES LABELS \"${T_LABELS}\")\n"
+        "endif()\n")
+    set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${label_file})
 endfunction()
 
 # A test binary whose suite set-up fails, run by support/gtest_main_test.cpp (not a test itself).
