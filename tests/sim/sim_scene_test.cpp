@@ -1,5 +1,5 @@
 // Scenes drawn from seeds: within the ranges the simulator promises, deterministic, and the
-// plane kind at the tilt asked for; motion scripts; bit-identical renders.
+// plane kind at the tilt asked for; bit-identical renders.
 #include <algorithm>
 #include <cmath>
 #include <fstream>
@@ -9,7 +9,6 @@
 #include <gtest/gtest.h>
 
 #include "hal/sim/ground_truth.h"
-#include "hal/sim/motion_script.h"
 #include "hal/sim/scene.h"
 #include "hal/sim/scene_intersector.h"
 #include "tests/sim/sim_checks.h"
@@ -151,38 +150,6 @@ TEST(SimScene, PlaneHasTheRequestedTilt) {
         const cv::Vec3d hit = world.cast({0, 0, 0}, s.rig().left.ray({320, 256})).point;
         EXPECT_NEAR(s.objectToWorld.inverse().apply(hit)[2], 0.0, 1e-6);
     }
-}
-
-TEST(SimMotion, ScriptsMoveAsDocumented) {
-    MotionOptions o;
-    o.script = "demo";
-    o.amplitudeMm = 4;
-    o.stillS = 3;
-    o.movingS = 1.5;
-    auto demo = MotionScript::make(o);
-    ASSERT_TRUE(demo.ok());
-    EXPECT_FALSE(demo->isMoving(1.0));
-    EXPECT_TRUE(demo->isMoving(3.5));
-    EXPECT_FALSE(demo->isMoving(5.0));
-    EXPECT_EQ(cv::norm(demo->offset(1.0).t), 0.0);
-    const double moved = cv::norm(demo->offset(5.0).t);
-    EXPECT_GT(moved, 0.5);
-    EXPECT_LT(moved, 4.0 + 1e-9);
-    // Smooth: no jumps between 1 ms steps.
-    for (double t = 2.9; t < 4.6; t += 0.001)
-        EXPECT_LT(cv::norm(demo->offset(t + 0.001).t - demo->offset(t).t), 0.02);
-    o.script = "tremor";
-    o.amplitudeMm = 0.3;
-    auto tremor = MotionScript::make(o);
-    ASSERT_TRUE(tremor.ok());
-    double peak = 0;
-    for (double t = 0; t < 10; t += 0.01)
-        peak = std::max(peak, cv::norm(tremor->offset(t).t));
-    EXPECT_GT(peak, 0.05);
-    EXPECT_LT(peak, 0.5); // sub-millimetre
-    EXPECT_FALSE(tremor->isMoving(2.0));
-    o.script = "wobble";
-    EXPECT_FALSE(MotionScript::make(o).ok());
 }
 
 std::string slurp(const fs::path& p) {

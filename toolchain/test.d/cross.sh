@@ -5,9 +5,13 @@
 # toolchain/aarch64-sysroot.cmake).
 #
 # Which tests: all but the labels `data` and `slow` (real images, 50-100x slower emulated; the
-# native run has them), `hil` and `sanitize`, less the tests named below. The
-# point is what differs on aarch64: char signedness, NEON paths of OpenCV's universal
-# intrinsics, alignment, long double. Measured times: docs/deployment.md.
+# native run has them), `render` (the simulator's scenes and renders: SmallHandCapture renders
+# its capture again in every test, 200-225 s each emulated, SimScene up to 150 s,
+# LiveRigVsCapture 70 s; the renderer is plain C++ and OpenCV that the native run tests, while
+# the pipeline code that consumes renders is tested here through its own unit tests), `hil`
+# and `sanitize`, less the tests named below. The point is what differs on aarch64: char
+# signedness, NEON paths of OpenCV's universal intrinsics, alignment, long double. Measured
+# times: docs/deployment.md.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 
@@ -18,20 +22,15 @@ VEINLIGHT_SYSROOT=$(./toolchain/make-sysroot.sh)
 # the dynamic loader's root from this variable; CTest's own runs get -L from the emulator.
 export QEMU_LD_PREFIX="$VEINLIGHT_SYSROOT"
 
-labels_out='^(data|slow|hil|sanitize)$'
-# Left out by name, each for a measured reason (a test added here needs one):
-# - real-time speed: frames through the threads, a scan, or veinlightd reaching READY within
-#   fixed wall-clock windows; under qemu they fail for slowness, not for aarch64 (FreeRunning
-#   and the daemon even run alone; ThreadsTest's scan at load 15, 0 of 1 scans in its 3 s;
-#   FreeRunning also fails natively on this loaded machine now and then);
-# - the simulator's scenes and renders: SmallHandCapture renders its capture again in every
-#   test (200-225 s each emulated), SimScene up to 150 s, LiveRigVsCapture 70 s; the renderer
-#   is plain C++ and OpenCV that the native run tests, while the pipeline code that consumes
-#   renders is tested here through its own unit tests.
-# Better, such tests get a label of their own (e.g. `realtime`, `render`) and this list goes.
+labels_out='^(data|slow|render|hil|sanitize)$'
+# Left out by name, for a measured reason (a test added here needs one): real-time speed -
+# frames through the threads, a scan, or veinlightd reaching READY within fixed wall-clock
+# windows; under qemu they fail for slowness, not for aarch64 (FreeRunning and the daemon even
+# run alone; ThreadsTest's scan at load 15, 0 of 1 scans in its 3 s; FreeRunning also failed
+# natively on a loaded machine now and then). They share their binaries with tests that do
+# run here, hence names rather than a label.
 too_slow_emulated='^(FreeRunning\.ProjectorStaysDark|Daemon\.RunsOnTheSimulatedRig'
-too_slow_emulated+='|ThreadsTest\.StillHandIsScanned|Daemon\.RescansAHandThatMoved'
-too_slow_emulated+='|SmallHandCapture|SimScene|SimCapture|SimCalibCapture|SimRigRender|LiveRig[A-Za-z]*|SimulateCommand)'
+too_slow_emulated+='|ThreadsTest\.StillHandIsScanned|Daemon\.RescansAHandThatMoved)'
 start=$(date +%s)
 ctest --test-dir build-aarch64 --output-on-failure -j "$(nproc)" \
   --label-exclude "$labels_out" --exclude-regex "$too_slow_emulated" --timeout 600
