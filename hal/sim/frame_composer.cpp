@@ -324,15 +324,18 @@ bool FrameComposer::projectorLight(const ProjectorOptics& p, const Illumination&
     uniformProjector_ = dark;
     if (!any)
         return false;
-    double lo = 0, hi = 0;
-    cv::minMaxLoc(projector_, &lo, &hi);
-    projectorFlat_ = hi - lo < 1e-6;
+    // The black level on top, and in the same pass whether the image is one level everywhere.
     const auto d = static_cast<float>(dark);
+    float lo = projector_.at<float>(0, 0), hi = lo;
     for (int y = 0; y < proj_.height; ++y) {
         float* o = projector_.ptr<float>(y);
-        for (int x = 0; x < proj_.width; ++x)
+        for (int x = 0; x < proj_.width; ++x) {
+            lo = std::min(lo, o[x]);
+            hi = std::max(hi, o[x]);
             o[x] += d;
+        }
     }
+    projectorFlat_ = hi - lo < 1e-6f;
     blur(projector_, projTmp_, defocus_);
     // The light scattered under the skin: a wide blur, done at half resolution (it has no fine
     // detail left to lose).

@@ -1,6 +1,7 @@
 // The live SimRig: the projector's light reaches the NIR frames when it shows something during
 // an exposure; renders are safe for the two views at once; the live frame is the capture's frame.
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <thread>
 
@@ -101,6 +102,18 @@ TEST_F(LiveRig, BothViewsRenderConcurrentlyAsTheyDoAlone) {
             << i;
 }
 
+// How far the left image's centre moved at time t by the rig's motion warp (which maps this
+// frame's pixel to the rest pixel: the image moved by minus that); NaN if not a LiveSimRig.
+cv::Point2d imageShiftAt(SimRig& rig, double t) {
+    auto* live = dynamic_cast<LiveSimRig*>(&rig);
+    if (!live) {
+        ADD_FAILURE() << "not a LiveSimRig";
+        return {std::nan(""), std::nan("")};
+    }
+    const cv::Vec3d c = live->motionWarp(io::View::Left, t) * cv::Vec3d(160, 128, 1);
+    return {160 - c[0] / c[2], 128 - c[1] / c[2]};
+}
+
 TEST_F(LiveRig, MovingHandMovesInTheImage) {
     EXPECT_FALSE(rig_->isMoving(1.0));
     EXPECT_TRUE(rig_->isMoving(3.5));
@@ -112,12 +125,7 @@ TEST_F(LiveRig, MovingHandMovesInTheImage) {
     a.convertTo(fa, CV_32F);
     b.convertTo(fb, CV_32F);
     const cv::Point2d shift = cv::phaseCorrelate(fa, fb);
-    auto* live = dynamic_cast<LiveSimRig*>(rig_);
-    ASSERT_NE(live, nullptr);
-    const cv::Matx33d H = live->motionWarp(io::View::Left, 5.0 + 0.004);
-    // The warp maps this frame's pixel to the rest pixel: the image moved by minus that.
-    const cv::Vec3d c = H * cv::Vec3d(160, 128, 1);
-    const cv::Point2d expected(160 - c[0] / c[2], 128 - c[1] / c[2]);
+    const cv::Point2d expected = imageShiftAt(*rig_, 5.0 + 0.004);
     EXPECT_GT(cv::norm(expected), 1.0);
     EXPECT_LT(cv::norm(shift - expected), 1.0) << shift << " vs " << expected;
 }
@@ -134,10 +142,7 @@ TEST_F(LiveRig, MovingHandCarriesTheProjectorsLightWithIt) {
     render(*rig_, io::View::Left, 0.5, lit).convertTo(fa, CV_32F);
     render(*rig_, io::View::Left, 5.0, lit).convertTo(fb, CV_32F);
     const cv::Point2d shift = cv::phaseCorrelate(fa, fb);
-    auto* live = dynamic_cast<LiveSimRig*>(rig_);
-    ASSERT_NE(live, nullptr);
-    const cv::Vec3d c = live->motionWarp(io::View::Left, 5.0 + 0.004) * cv::Vec3d(160, 128, 1);
-    const cv::Point2d expected(160 - c[0] / c[2], 128 - c[1] / c[2]);
+    const cv::Point2d expected = imageShiftAt(*rig_, 5.0 + 0.004);
     ASSERT_GT(cv::norm(expected), 1.0);
     EXPECT_LT(cv::norm(shift - expected), 1.0) << shift << " vs " << expected;
 }
