@@ -65,38 +65,18 @@ Expected<std::unique_ptr<LiveSimRig>> LiveSimRig::make(const SimRigOptions& opti
     so.projectorSize = options.projectorSize;
     rig->scene_ = makeHandScene(static_cast<uint64_t>(options.seed), so);
     const Scene& s = rig->scene_;
-    const Viewpoint pv = projectorViewpoint(s);
-    ViewMapsRequest preq;
-    preq.shading = false;
-    const ViewMaps pmaps = computeViewMaps(s, pv, ViewRays(pv.model), s.objectToWorld, preq);
+    rig->rays_ = makeRigRays(s);
+    rig->restMaps_ = computeRestMaps(s, rig->rays_, 0, {});
     for (io::View view : {io::View::Left, io::View::Right}) {
         PerView& v = rig->views_[view == io::View::Left ? 0 : 1];
         const Viewpoint vp = cameraViewpoint(s, view);
-        const ViewRays rays(vp.model);
-        ViewMapsRequest req;
-        req.groundTruth = true; // the hand mask and range, for the motion plane
-        req.projectorRange = &pmaps.range;
-        v.maps = computeViewMaps(s, vp, rays, s.objectToWorld, req);
-        // Anchors for the motion homography: skin pixels on a coarse grid.
-        const int step = std::max(8, s.options.cameraSize.width / 40);
-        for (int y = step / 2; y < v.maps.size.height; y += step)
-            for (int x = step / 2; x < v.maps.size.width; x += step) {
-                if (v.maps.handMask.at<uint8_t>(y, x) == 0)
-                    continue;
-                const cv::Vec2d n = rays.at(x, y);
-                const cv::Vec3d dir = cv::normalize(cv::Vec3d(n[0], n[1], 1.0));
-                const cv::Vec3d inCamera = static_cast<double>(v.maps.range.at<float>(y, x)) * dir;
-                v.anchors.push_back(vp.worldToView.inverse().apply(inCamera));
-                v.anchorPixels.emplace_back(x, y);
-            }
-        // Ground-truth maps are not needed while rendering.
-        for (cv::Mat* m : {&v.maps.handMask, &v.maps.veinMask, &v.maps.veinTubeMask,
-                           &v.maps.transmission, &v.maps.projLit, &v.maps.range})
-            m->release();
         v.composer = std::make_unique<FrameComposer>(s.options.cameraSize, s.options.projectorSize);
         v.model = vp.model;
         v.worldToCamera = vp.worldToView;
     }
+    if (options.restRenders && rig->motion_.hasRests() && options.motionAmplitudeMm > 0)
+        rig->prefetcher_ = std::make_unique<RestMapsPrefetcher>(
+            rig->scene_, rig->rays_, rig->motion_, std::move(rig->restMaps_));
     return rig;
 }
 
@@ -104,17 +84,32 @@ RigidTransform LiveSimRig::handPose(double t) const {
     return scene_.objectToWorld.after(motion_.offset(t));
 }
 
-cv::Matx33d LiveSimRig::motionWarp(io::View view, double t) const {
+std::shared_ptr<const RestMaps> LiveSimRig::mapsFor(double t) {
+    return prefetcher_ ? prefetcher_->mapsFor(t) : restMaps_;
+}
+
+long LiveSimRig::mapsRest(double t) {
+    return mapsFor(t)->rest;
+}
+
+cv::Matx33d LiveSimRig::motionWarp(io::View view, double t) {
+    return warpFrom(*mapsFor(t), view, t);
+}
+
+cv::Matx33d LiveSimRig::warpFrom(const RestMaps& maps, io::View view, double t) const {
     const PerView& v = views_[view == io::View::Left ? 0 : 1];
-    const RigidTransform motion = handPose(t).after(scene_.objectToWorld.inverse());
+    const RestView& rv = maps.views[view == io::View::Left ? 0 : 1];
+    // The hand's motion from the maps' pose to its pose at t (world frame).
+    const RigidTransform motion =
+        handPose(t).after(scene_.objectToWorld.after(maps.offset).inverse());
     // Least-squares homography from where the anchors are now to where they were (pixels,
     // centred and scaled for conditioning): h33 = 1, two equations per anchor.
     const double c = 0.5 * v.model.size.width, k = 2.0 / v.model.size.width;
     double A[8][8] = {}, b[8] = {};
-    for (size_t i = 0; i < v.anchors.size(); ++i) {
-        const cv::Point2d now = v.model.project(v.worldToCamera.apply(motion.apply(v.anchors[i])));
+    for (size_t i = 0; i < rv.anchors.size(); ++i) {
+        const cv::Point2d now = v.model.project(v.worldToCamera.apply(motion.apply(rv.anchors[i])));
         const double x = (now.x - c) * k, y = (now.y - c) * k;
-        const double u = (v.anchorPixels[i].x - c) * k, w = (v.anchorPixels[i].y - c) * k;
+        const double u = (rv.anchorPixels[i].x - c) * k, w = (rv.anchorPixels[i].y - c) * k;
         const double rows[2][9] = {{x, y, 1, 0, 0, 0, -x * u, -y * u, u},
                                    {0, 0, 0, x, y, 1, -x * w, -y * w, w}};
         for (const auto& r : rows)
@@ -124,7 +119,7 @@ cv::Matx33d LiveSimRig::motionWarp(io::View view, double t) const {
                 b[a] += r[a] * r[8];
             }
     }
-    if (v.anchors.size() < 8 || !solve8(A, b))
+    if (rv.anchors.size() < 8 || !solve8(A, b))
         return cv::Matx33d::eye();
     const cv::Matx33d Hn(b[0], b[1], b[2], b[3], b[4], b[5], b[6], b[7], 1);
     // Undo the normalisation: pixel -> normalised -> homography -> pixel.
@@ -133,27 +128,35 @@ cv::Matx33d LiveSimRig::motionWarp(io::View view, double t) const {
     return Ninv * Hn * N;
 }
 
+uint64_t LiveSimRig::exposureNoiseSeed(uint64_t sceneSeed, io::View view, double tSeconds,
+                                       double exposureS, double gain) {
+    return deriveSeed(sceneSeed ^ (view == io::View::Left ? 0x11u : 0x22u),
+                      std::bit_cast<uint64_t>(tSeconds) ^ (std::bit_cast<uint64_t>(exposureS) * 3) ^
+                          (std::bit_cast<uint64_t>(gain) * 7));
+}
+
 void LiveSimRig::render(io::View view, double tSeconds, double exposureS, double gain,
                         const Illumination& light, cv::Mat& out) {
     PerView& v = views_[view == io::View::Left ? 0 : 1];
     const double tMid = tSeconds + 0.5 * exposureS;
+    // Held for the whole render: the prefetcher frees replaced maps only once nobody holds them.
+    const std::shared_ptr<const RestMaps> maps = mapsFor(tMid);
     const RigidTransform offset = motion_.offset(tMid);
-    const bool moved = cv::norm(offset.t) > 1e-6 || cv::norm(offset.R - cv::Matx33d::eye()) > 1e-9;
+    const bool moved =
+        cv::norm(offset.t - maps->offset.t) > 1e-6 || cv::norm(offset.R - maps->offset.R) > 1e-9;
     cv::Matx33d warp;
     ExposureRequest req;
     req.exposureS = exposureS;
     req.gain = gain;
     if (moved) {
-        warp = motionWarp(view, tMid);
+        warp = warpFrom(*maps, view, tMid);
         req.warp = &warp;
     }
     // The same exposure renders the same noise; a different time or view, different noise.
-    req.noiseSeed =
-        deriveSeed(scene_.seed ^ (view == io::View::Left ? 0x11u : 0x22u),
-                   std::bit_cast<uint64_t>(tSeconds) ^ (std::bit_cast<uint64_t>(exposureS) * 3) ^
-                       (std::bit_cast<uint64_t>(gain) * 7));
-    v.composer->compose(v.maps, scene_.sensors[view == io::View::Left ? 0 : 1], scene_.projector,
-                        light, req, out);
+    req.noiseSeed = exposureNoiseSeed(scene_.seed, view, tSeconds, exposureS, gain);
+    v.composer->compose(maps->views[view == io::View::Left ? 0 : 1].maps,
+                        scene_.sensors[view == io::View::Left ? 0 : 1], scene_.projector, light,
+                        req, out);
 }
 
 } // namespace vl::sim

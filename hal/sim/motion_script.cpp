@@ -114,6 +114,26 @@ geometry::RigidTransform MotionScript::offset(double t) const {
     return {};
 }
 
+long MotionScript::demoCycle(double t) const {
+    if (kind_ != Kind::Demo || !(t > 0))
+        return 0;
+    return static_cast<long>(std::floor(t / (options_.stillS + options_.movingS)));
+}
+
+long MotionScript::restAt(double t) const {
+    if (kind_ != Kind::Demo)
+        return -1;
+    if (t < 0)
+        return 0;
+    const long cycle = demoCycle(t);
+    const double local = t - static_cast<double>(cycle) * (options_.stillS + options_.movingS);
+    return local < options_.stillS ? cycle : -1;
+}
+
+geometry::RigidTransform MotionScript::restOffset(long cycle) const {
+    return kind_ == Kind::Demo ? toTransform(demoTarget(cycle)) : geometry::RigidTransform{};
+}
+
 bool MotionScript::isMoving(double t) const {
     switch (kind_) {
     case Kind::Still:

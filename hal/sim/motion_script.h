@@ -34,6 +34,16 @@ public:
     // Displacement of the hand at time t (s): hand-frame point at rest -> where it is now.
     [[nodiscard]] geometry::RigidTransform offset(double tSeconds) const;
     [[nodiscard]] bool isMoving(double tSeconds) const;
+
+    // The demo script's rests: cycle c is the still phase at rest c (rest 0 = no displacement)
+    // followed by the move to rest c + 1. Only the demo script has rests.
+    [[nodiscard]] bool hasRests() const { return kind_ == Kind::Demo; }
+    // The cycle time t lies in (0 before the script starts and for the other scripts).
+    [[nodiscard]] long demoCycle(double tSeconds) const;
+    // The rest whose still phase t lies in, -1 while the hand moves (or without rests).
+    [[nodiscard]] long restAt(double tSeconds) const;
+    // Where rest `cycle` has the hand: offset() anywhere in that rest's still phase.
+    [[nodiscard]] geometry::RigidTransform restOffset(long cycle) const;
     [[nodiscard]] const MotionOptions& options() const { return options_; }
 
 private:

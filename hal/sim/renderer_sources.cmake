@@ -13,6 +13,8 @@ list(APPEND VL_HAL_SOURCES
     ${CMAKE_CURRENT_LIST_DIR}/live_sim_rig.cpp
     ${CMAKE_CURRENT_LIST_DIR}/materials.cpp
     ${CMAKE_CURRENT_LIST_DIR}/motion_script.cpp
+    ${CMAKE_CURRENT_LIST_DIR}/rest_maps.cpp
+    ${CMAKE_CURRENT_LIST_DIR}/rest_maps_prefetcher.cpp
     ${CMAKE_CURRENT_LIST_DIR}/rig_generator.cpp
     ${CMAKE_CURRENT_LIST_DIR}/scene.cpp
     ${CMAKE_CURRENT_LIST_DIR}/scene_intersector.cpp

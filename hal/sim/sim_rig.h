@@ -23,6 +23,10 @@ struct SimRigOptions {
     double motionAmplitudeMm = 4.0; // peak displacement of the hand while moving
     double stillS = 3.0;            // demo script: seconds still
     double movingS = 1.5;           // demo script: seconds moving
+    // Demo script: compute the light maps of each next rest in a background thread, so that a
+    // resting hand is rendered exactly (live_sim_rig.h). Off: every displaced pose is warped
+    // from the start pose, and a render depends on nothing but its arguments.
+    bool restRenders = true;
     cv::Size cameraSize{1280, 1024};
     cv::Size projectorSize{1280, 720};
 };

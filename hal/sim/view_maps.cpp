@@ -115,9 +115,11 @@ ViewMaps computeViewMaps(const Scene& scene, const Viewpoint& vp, const ViewRays
     const cv::Mat* prange = request.projectorRange;
     const int ss = std::max(1, request.boardSupersampling);
 
-    cv::parallel_for_(cv::Range(0, size.height), [&](const cv::Range& rowRange) {
+    const auto rows = [&](const cv::Range& rowRange) {
         std::vector<int> cache(veinCount);
         for (int y = rowRange.start; y < rowRange.end; ++y) {
+            if (request.stop.stop_requested())
+                return;
             std::fill(cache.begin(), cache.end(), -1);
             double hint = -1;
             const auto* nrow = rays.normalized().ptr<cv::Vec2d>(y);
@@ -268,7 +270,13 @@ ViewMaps computeViewMaps(const Scene& scene, const Viewpoint& vp, const ViewRays
                     sensor.dsnuDn * hashNormal(sensor.fixedPatternSeed ^ 0x5bd1e995u, x, y));
             }
         }
-    });
+    };
+    if (request.parallel)
+        cv::parallel_for_(cv::Range(0, size.height), rows);
+    else
+        rows(cv::Range(0, size.height));
+    if (request.stop.stop_requested())
+        return m;
     if (shading) {
         // Bilinear taps of every lit pixel, full and half projector size.
         m.projTap.create(size, CV_32S);

@@ -6,6 +6,8 @@
 // per-view ground truth (hand mask, vein mask, range to the surface).
 #pragma once
 
+#include <stop_token>
+
 #include <opencv2/core.hpp>
 
 #include "hal/io/capture_dir.h"
@@ -43,6 +45,12 @@ struct ViewMapsRequest {
     // nothing is in the projector's shadow.
     const cv::Mat* projectorRange = nullptr;
     int boardSupersampling = 4; // n x n samples per pixel of the chessboard's albedo
+    // Rows over OpenCV's thread pool; false: all in the calling thread (a background thread at
+    // low priority must not hand its work to the pool's normal-priority threads).
+    bool parallel = true;
+    // Once a stop is requested, the remaining rows are skipped: the maps are then incomplete
+    // and the caller throws them away.
+    std::stop_token stop;
 };
 
 struct ViewMaps {

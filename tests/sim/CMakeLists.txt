@@ -7,8 +7,8 @@ target_link_libraries(sim_checks PUBLIC veinlight_hal veinlight_test_support GTe
 # `render`: these render scenes (seconds each natively, minutes under qemu), so the emulated
 # aarch64 run leaves them out (toolchain/test.d/cross.sh); the renderer is plain C++ and OpenCV.
 veinlight_add_gtest(sim_test
-    SOURCES sim_capture_test.cpp sim_scene_test.cpp sim_live_test.cpp sim_cli_test.cpp
-            sim_calib_test.cpp
+    SOURCES sim_capture_test.cpp sim_scene_test.cpp sim_live_test.cpp sim_rest_maps_test.cpp
+            sim_cli_test.cpp sim_calib_test.cpp
     LIBS sim_checks veinlight_cli
     LABELS unit render)
 

@@ -28,7 +28,9 @@ SimRigOptions smallRig(const std::string& motion = "still") {
 class LiveRig : public ::testing::Test {
 protected:
     static void SetUpTestSuite() {
-        auto r = SimRig::tryCreate(smallRig("demo"));
+        SimRigOptions o = smallRig("demo");
+        o.restRenders = false; // the warp from the start pose, at every time
+        auto r = SimRig::tryCreate(o);
         ASSERT_TRUE(r.ok()) << r.error().message;
         rig_ = std::move(*r).release();
     }

@@ -1,0 +1,83 @@
+// rest_maps_prefetcher.cpp
+#include "hal/sim/rest_maps_prefetcher.h"
+
+#include <chrono>
+#include <exception>
+#include <sys/resource.h>
+#include <unistd.h>
+#include <utility>
+
+namespace vl::sim {
+
+RestMapsPrefetcher::RestMapsPrefetcher(const Scene& scene, const RigRays& rays,
+                                       const MotionScript& motion,
+                                       std::shared_ptr<const RestMaps> initial)
+    : scene_(scene)
+    , rays_(rays)
+    , motion_(motion)
+    , current_(std::move(initial))
+    , thread_([this](const std::stop_token& stop) { run(stop); }) {}
+
+std::shared_ptr<const RestMaps> RestMapsPrefetcher::mapsFor(double t) {
+    const std::lock_guard lock(mutex_);
+    latestCycle_ = std::max(latestCycle_, motion_.demoCycle(t));
+    const long rest = motion_.restAt(t);
+    if (rest > decidedRest_) {
+        // The first render of this rest's still phase: the one moment its maps may be adopted.
+        // run() publishes pending_ only while retired_ is empty, so nothing is dropped here.
+        decidedRest_ = rest;
+        if (pending_ && pending_->rest == rest) {
+            retired_ = std::move(current_);
+            current_ = std::move(pending_);
+        } else if (pending_ && pending_->rest < rest) {
+            retired_ = std::move(pending_); // too late for its rest
+        }
+    }
+    return current_;
+}
+
+void RestMapsPrefetcher::run(const std::stop_token& stop) {
+    // Nice is per thread on Linux: the daemon's frame threads come first.
+    ::setpriority(PRIO_PROCESS, static_cast<id_t>(::gettid()), 19);
+    RestMapsRequest request;
+    request.parallel = false;
+    request.stop = stop;
+    while (!stop.stop_requested()) {
+        std::shared_ptr<const RestMaps> unused; // freed outside the lock
+        long next = 0;
+        {
+            std::unique_lock lock(mutex_);
+            // use_count() is exact here: once retired, nobody can take a new reference.
+            if (retired_ && retired_.use_count() == 1)
+                unused = std::move(retired_);
+            next = latestCycle_ + 1;
+            const bool ready = (pending_ && pending_->rest >= next) || current_->rest >= next;
+            if (ready || retired_) {
+                lock.unlock();
+                unused.reset();
+                lock.lock();
+                wake_.wait_for(lock, stop, std::chrono::milliseconds(50), [] { return false; });
+                continue;
+            }
+        }
+        unused.reset();
+        std::shared_ptr<const RestMaps> maps;
+        try {
+            maps = computeRestMaps(scene_, rays_, next, motion_.restOffset(next), request);
+        } catch (const std::exception&) {
+            // Out of memory: the rig keeps warping from the maps it has.
+            return;
+        }
+        if (!maps)
+            return; // stopped
+        const std::lock_guard lock(mutex_);
+        if (next > decidedRest_) {
+            unused = std::exchange(pending_, std::move(maps)); // a rest the renders skipped
+            prepared_.store(next, std::memory_order_release);
+        } else {
+            unused = std::move(maps); // its still phase began without it
+        }
+    }
+}
+
+} // namespace vl::sim
