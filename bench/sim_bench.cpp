@@ -4,6 +4,7 @@
 // one core for 30 fps). The render itself is single-threaded; cv::setNumThreads(1) keeps the
 // one-off precompute from borrowing the second core while the timings run.
 // Capture: renderCapture of a full hand capture directory (<= 30 s on the 2-core dev machine).
+// RestMaps: the maps of one demo rest, as the live rig's background thread computes them.
 #include <algorithm>
 #include <filesystem>
 #include <memory>
@@ -15,6 +16,8 @@
 #include <opencv2/imgproc.hpp>
 
 #include "hal/sim/capture_renderer.h"
+#include "hal/sim/motion_script.h"
+#include "hal/sim/rest_maps.h"
 #include "hal/sim/sim_rig.h"
 
 namespace {
@@ -104,11 +107,30 @@ void BM_SimRigPrecompute(benchmark::State& state) {
     for (auto _ : state) {
         SimRigOptions o;
         o.seed = 2;
+        o.restRenders = false; // the precompute alone
         auto r = SimRig::create(o);
         benchmark::DoNotOptimize(r.get());
     }
 }
 BENCHMARK(BM_SimRigPrecompute)->Unit(benchmark::kSecond)->Iterations(1);
+
+// The maps of one demo rest as the live rig's background thread computes them: serially, in
+// one thread (it has a rest and a move, 4.5 s by default, 10 s in config/demo.toml).
+void BM_RestMapsOneThread(benchmark::State& state) {
+    vl::sim::SceneOptions so;
+    const vl::sim::Scene scene = vl::sim::makeHandScene(2, so);
+    const vl::sim::RigRays rays = vl::sim::makeRigRays(scene);
+    vl::sim::MotionOptions mo;
+    mo.script = "demo";
+    const auto motion = vl::sim::MotionScript::make(mo);
+    vl::sim::RestMapsRequest request;
+    request.parallel = false;
+    for (auto _ : state) {
+        auto maps = vl::sim::computeRestMaps(scene, rays, 1, motion->restOffset(1), request);
+        benchmark::DoNotOptimize(maps.get());
+    }
+}
+BENCHMARK(BM_RestMapsOneThread)->Unit(benchmark::kSecond)->Iterations(1);
 
 // One full hand capture: calib.yaml, one NIR pair, 2 x 44 Gray-code images, ground truth.
 void BM_CaptureDirectory(benchmark::State& state) {

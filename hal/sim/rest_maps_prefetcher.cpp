@@ -37,8 +37,11 @@ std::shared_ptr<const RestMaps> RestMapsPrefetcher::mapsFor(double t) {
 }
 
 void RestMapsPrefetcher::run(const std::stop_token& stop) {
-    // Nice is per thread on Linux: the daemon's frame threads come first.
-    ::setpriority(PRIO_PROCESS, static_cast<id_t>(::gettid()), 19);
+    // Nice is per thread on Linux: the daemon's frame threads come first. 10, as the scan
+    // recording: at 19 the demo daemon starved it (a rest's maps, 4.4 s of one core, took
+    // 10-20 s and came too late for every rest), at 10 they are ready for the next rest and
+    // the frame rate is the same.
+    ::setpriority(PRIO_PROCESS, static_cast<id_t>(::gettid()), 10);
     RestMapsRequest request;
     request.parallel = false;
     request.stop = stop;

@@ -4,7 +4,7 @@
 // homography, exact only for a plane) and keeps the stripes of a scan in that pose. Without
 // new maps, a hand that moved to a new rest would be rendered approximately for ever, and a
 // scan there would decode the old pose. So while the hand rests at rest c and moves on, a
-// background thread (nice 19, one core, no OpenCV pool) computes the maps of rest c + 1; the
+// background thread (nice 10, one core, no OpenCV pool) computes the maps of rest c + 1; the
 // first render in rest c + 1's still phase adopts them if they are ready. They are adopted
 // only then, never later in a still phase: the scheduler scans a hand that is still, so no
 // scan sees its stripes change mapping half-way; maps that come too late are dropped (that
