@@ -1,6 +1,6 @@
 // The live SimRig's rest maps under threads (this binary also runs under TSan and ASan): both
-// views render in their own threads, paced like the daemon's cameras, while the background
-// thread computes each next rest's maps and the renders adopt them and retire the old ones.
+// views render in their own threads while the background thread computes each next rest's
+// maps and the renders adopt them and retire the old ones.
 #include <atomic>
 #include <chrono>
 #include <thread>
@@ -19,7 +19,7 @@ TEST(SimRigRestThreads, BothViewsRenderThroughRestChangesWhileMapsAreReplaced) {
     sim::SimRigOptions o;
     o.seed = 2;
     o.motion = "demo";
-    o.stillS = 2.0; // each next rest has 2.5 s to be computed (emulated aarch64 too)
+    o.stillS = 1.0;
     o.movingS = 0.5;
     o.cameraSize = {160, 128};
     o.projectorSize = {160, 90};
@@ -33,33 +33,47 @@ TEST(SimRigRestThreads, BothViewsRenderThroughRestChangesWhileMapsAreReplaced) {
     ASSERT_TRUE(made.ok()) << made.error().message;
     sim::LiveSimRig& rig = **made;
 
-    // Script time follows the clock (as in the daemon) until the left view has rendered from
-    // two rests' background maps, or for a minute on a slow (sanitized, emulated, busy) machine.
-    const auto start = Clock::now();
-    const auto scriptTime = [&] {
-        return std::chrono::duration<double>(Clock::now() - start).count();
-    };
+    // The script's time is driven here, not by the clock: it enters each next rest only once
+    // that rest's maps are ready (a busy or sanitized machine may take long for them; what is
+    // tested is the hand-over, not the speed). The right view renders all along at that time.
+    std::atomic<double> scriptTime{0.1};
     std::atomic<bool> done{false};
     std::atomic<long> rightFrames{0};
     std::thread right([&] {
         cv::Mat frame(rig.cameraSize(), CV_8UC1);
         while (!done.load()) {
-            rig.render(io::View::Right, scriptTime(), 0.004, 2.0, sim::Illumination{}, frame);
+            rig.render(io::View::Right, scriptTime.load(), 0.004, 2.0, sim::Illumination{}, frame);
             rightFrames.fetch_add(1);
-            std::this_thread::sleep_for(std::chrono::milliseconds(5));
+            std::this_thread::sleep_for(std::chrono::milliseconds(2));
         }
     });
     cv::Mat frame(rig.cameraSize(), CV_8UC1);
+    const auto renderLeftFor = [&](double t, std::chrono::milliseconds wall) {
+        scriptTime = t;
+        const auto until = Clock::now() + wall;
+        do {
+            rig.render(io::View::Left, t, 0.004, 2.0, sim::Illumination{}, frame);
+            std::this_thread::sleep_for(std::chrono::milliseconds(2));
+        } while (Clock::now() < until);
+    };
+    const double period = o.stillS + o.movingS;
+    const auto deadline = Clock::now() + std::chrono::minutes(3);
     long adopted = 0;
-    while (adopted < 2 && scriptTime() < 60.0) {
-        const double t = scriptTime();
-        rig.render(io::View::Left, t, 0.004, 2.0, sim::Illumination{}, frame);
-        adopted = std::max(adopted, rig.mapsRest(t + 0.002));
-        std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    for (long rest = 1; rest <= 3; ++rest) {
+        const double restStart = static_cast<double>(rest) * period;
+        // Mid-move towards this rest until its maps are ready, then into its still phase.
+        while (rig.preparedRest() < rest && Clock::now() < deadline)
+            renderLeftFor(restStart - 0.25, std::chrono::milliseconds(20));
+        if (rig.preparedRest() < rest)
+            break;
+        renderLeftFor(restStart + 0.1, std::chrono::milliseconds(50));
+        const long used = rig.mapsRest(restStart + 0.1);
+        EXPECT_EQ(used, rest);
+        adopted = std::max(adopted, used);
     }
     done = true;
     right.join();
-    EXPECT_GE(adopted, 2) << "rest maps prepared up to " << rig.preparedRest();
+    EXPECT_EQ(adopted, 3) << "rest maps prepared up to " << rig.preparedRest();
     EXPECT_GT(rightFrames.load(), 10);
 }
 

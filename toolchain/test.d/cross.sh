@@ -27,10 +27,13 @@ labels_out='^(data|slow|render|hil|sanitize)$'
 # frames through the threads, a scan, or veinlightd reaching READY within fixed wall-clock
 # windows; under qemu they fail for slowness, not for aarch64 (FreeRunning and the daemon even
 # run alone; ThreadsTest's scan at load 15, 0 of 1 scans in its 3 s; FreeRunning also failed
-# natively on a loaded machine now and then). They share their binaries with tests that do
-# run here, hence names rather than a label.
+# natively on a loaded machine now and then). SimRigRestThreads waits for the live rig's
+# background rest maps, a nice-10 thread that beside the other emulated tests got none of them
+# in 60 s (2026-12-21; natively < 3 s; it runs under TSan and ASan instead). They share their
+# binaries with tests that do run here, hence names rather than a label.
 too_slow_emulated='^(FreeRunning\.ProjectorStaysDark|Daemon\.RunsOnTheSimulatedRig'
-too_slow_emulated+='|ThreadsTest\.StillHandIsScanned|Daemon\.RescansAHandThatMoved)'
+too_slow_emulated+='|ThreadsTest\.StillHandIsScanned|Daemon\.RescansAHandThatMoved'
+too_slow_emulated+='|SimRigRestThreads\.)'
 start=$(date +%s)
 ctest --test-dir build-aarch64 --output-on-failure -j "$(nproc)" \
   --label-exclude "$labels_out" --exclude-regex "$too_slow_emulated" --timeout 600
