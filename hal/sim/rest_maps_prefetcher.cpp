@@ -24,7 +24,9 @@ std::shared_ptr<const RestMaps> RestMapsPrefetcher::mapsFor(double t) {
     const long rest = motion_.restAt(t);
     if (rest > decidedRest_) {
         // The first render of this rest's still phase: the one moment its maps may be adopted.
-        // run() publishes pending_ only while retired_ is empty, so nothing is dropped here.
+        // run() computes a set only once retired_ is freed, and each published set retires at
+        // most one, so retired_ is empty here (unless time ran backwards over a whole rest;
+        // the set it held is then freed by this render, which is harmless, only slower).
         decidedRest_ = rest;
         if (pending_ && pending_->rest == rest) {
             retired_ = std::move(current_);
