@@ -48,6 +48,8 @@ public:
     [[nodiscard]] cv::Matx33d motionWarp(io::View view, double tSeconds);
     // The motion script's rest whose maps render() uses at time t (0 = the scene's own pose).
     [[nodiscard]] long mapsRest(double tSeconds);
+    // Whether the rests are re-rendered in the background (the demo script, restRenders on).
+    [[nodiscard]] bool rendersRests() const { return prefetcher_ != nullptr; }
     // The newest rest whose maps are ready (0 without the background re-render).
     [[nodiscard]] long preparedRest() const {
         return prefetcher_ ? prefetcher_->preparedRest() : 0;

@@ -107,14 +107,20 @@ TEST(LiveRigRests, DestroyingTheRigStopsTheBackgroundWorkPromptly) {
     EXPECT_LT(ms, 500.0) << "the daemon has 2 s for SIGTERM";
 }
 
-TEST(LiveRigRests, WithoutRestRendersEveryPoseIsWarpedFromTheStart) {
+TEST(LiveRigRests, OnlyTheDemoScriptWithRestRendersOnHasTheBackgroundThread) {
+    EXPECT_TRUE(makeLive(demoRig())->rendersRests());
     SimRigOptions o = demoRig();
     o.restRenders = false;
     auto rig = makeLive(o);
     ASSERT_NE(rig, nullptr);
-    std::this_thread::sleep_for(std::chrono::milliseconds(300));
+    EXPECT_FALSE(rig->rendersRests());
     EXPECT_EQ(rig->preparedRest(), 0);
-    EXPECT_EQ(rig->mapsRest(5.0), 0);
+    EXPECT_EQ(rig->mapsRest(5.0), 0) << "without rest renders rest 1 is warped from the start";
+    for (const char* script : {"still", "tremor", "moving"}) {
+        SimRigOptions other = demoRig();
+        other.motion = script;
+        EXPECT_FALSE(makeLive(other)->rendersRests()) << script << " has no rests";
+    }
 }
 
 } // namespace
