@@ -93,15 +93,12 @@ geometry::RigidTransform MotionScript::offset(double t) const {
         return toTransform(d);
     }
     case Kind::Demo: {
-        const double period = options_.stillS + options_.movingS;
-        const double cyclesF = std::floor(t / period);
-        const auto cycle = static_cast<long>(cyclesF);
-        const double local = t - cyclesF * period;
-        const Displacement from = demoTarget(cycle);
-        if (local < options_.stillS || t < 0)
+        const DemoPhase p = demoPhase(t);
+        const Displacement from = demoTarget(p.cycle);
+        if (p.still)
             return toTransform(from);
-        const Displacement to = demoTarget(cycle + 1);
-        const double s = ease((local - options_.stillS) / options_.movingS);
+        const Displacement to = demoTarget(p.cycle + 1);
+        const double s = ease((p.local - options_.stillS) / options_.movingS);
         Displacement d;
         d.du = from.du + s * (to.du - from.du);
         d.dv = from.dv + s * (to.dv - from.dv);
@@ -114,20 +111,24 @@ geometry::RigidTransform MotionScript::offset(double t) const {
     return {};
 }
 
+MotionScript::DemoPhase MotionScript::demoPhase(double t) const {
+    if (!(t > 0))
+        return {}; // before the script starts: resting at rest 0
+    const double period = options_.stillS + options_.movingS;
+    const double cycles = std::floor(t / period);
+    const double local = t - cycles * period;
+    return {static_cast<long>(cycles), local, local < options_.stillS};
+}
+
 long MotionScript::demoCycle(double t) const {
-    if (kind_ != Kind::Demo || !(t > 0))
-        return 0;
-    return static_cast<long>(std::floor(t / (options_.stillS + options_.movingS)));
+    return kind_ == Kind::Demo ? demoPhase(t).cycle : 0;
 }
 
 long MotionScript::restAt(double t) const {
     if (kind_ != Kind::Demo)
         return -1;
-    if (t < 0)
-        return 0;
-    const long cycle = demoCycle(t);
-    const double local = t - static_cast<double>(cycle) * (options_.stillS + options_.movingS);
-    return local < options_.stillS ? cycle : -1;
+    const DemoPhase p = demoPhase(t);
+    return p.still ? p.cycle : -1;
 }
 
 geometry::RigidTransform MotionScript::restOffset(long cycle) const {
@@ -141,12 +142,8 @@ bool MotionScript::isMoving(double t) const {
         return false;
     case Kind::Moving:
         return options_.amplitudeMm > 0;
-    case Kind::Demo: {
-        if (t < 0)
-            return false;
-        const double period = options_.stillS + options_.movingS;
-        return t - std::floor(t / period) * period >= options_.stillS && options_.amplitudeMm > 0;
-    }
+    case Kind::Demo:
+        return !demoPhase(t).still && options_.amplitudeMm > 0;
     }
     return false;
 }

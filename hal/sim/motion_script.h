@@ -52,6 +52,14 @@ private:
         double du = 0, dv = 0, dz = 0; // mm
         double yaw = 0, roll = 0;      // rad
     };
+    // Where t lies in the demo script: its cycle, the time into it, and whether that is the
+    // still phase. The one place the cycle arithmetic lives (offset(), isMoving(), restAt()).
+    struct DemoPhase {
+        long cycle = 0;
+        double local = 0;
+        bool still = true;
+    };
+    [[nodiscard]] DemoPhase demoPhase(double tSeconds) const;
     [[nodiscard]] Displacement demoTarget(long cycle) const;
     static geometry::RigidTransform toTransform(const Displacement& d);
 
