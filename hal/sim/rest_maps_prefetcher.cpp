@@ -50,22 +50,23 @@ void RestMapsPrefetcher::run(const std::stop_token& stop) {
     while (!stop.stop_requested()) {
         std::shared_ptr<const RestMaps> unused; // freed outside the lock
         long next = 0;
+        bool due = false;
         {
-            std::unique_lock lock(mutex_);
+            const std::lock_guard lock(mutex_);
             // use_count() is exact here: once retired, nobody can take a new reference.
             if (retired_ && retired_.use_count() == 1)
                 unused = std::move(retired_);
             next = latestCycle_ + 1;
-            const bool ready = (pending_ && pending_->rest >= next) || current_->rest >= next;
-            if (ready || retired_) {
-                lock.unlock();
-                unused.reset();
-                lock.lock();
-                wake_.wait_for(lock, stop, std::chrono::milliseconds(50), [] { return false; });
-                continue;
-            }
+            // The next rest's maps, unless they are there already or a retired set still
+            // waits to be freed (see mapsFor()).
+            due = !retired_ && !(pending_ && pending_->rest >= next) && current_->rest < next;
         }
         unused.reset();
+        if (!due) {
+            std::unique_lock lock(mutex_);
+            wake_.wait_for(lock, stop, std::chrono::milliseconds(50), [] { return false; });
+            continue;
+        }
         std::shared_ptr<const RestMaps> maps;
         try {
             maps = computeRestMaps(scene_, rays_, next, motion_.restOffset(next), request);

@@ -48,7 +48,7 @@ private:
     const MotionScript& motion_;
 
     std::mutex mutex_;
-    std::condition_variable_any wake_;
+    std::condition_variable_any wake_;        // never notified: run()'s 50 ms poll, ended by a stop
     std::shared_ptr<const RestMaps> current_; // what renders use
     std::shared_ptr<const RestMaps> pending_; // the next rest's maps, before its still phase
     std::shared_ptr<const RestMaps> retired_; // replaced; freed by run() once nobody holds it
