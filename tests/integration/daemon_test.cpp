@@ -21,14 +21,9 @@ namespace {
 namespace fs = std::filesystem;
 using namespace std::chrono_literals;
 
+// The daemon's log and notify socket, read every 50 ms.
 bool waitFor(const std::function<bool()>& cond, std::chrono::milliseconds timeout) {
-    const auto end = std::chrono::steady_clock::now() + timeout;
-    while (std::chrono::steady_clock::now() < end) {
-        if (cond())
-            return true;
-        std::this_thread::sleep_for(50ms);
-    }
-    return cond();
+    return eventually(cond, timeout, 50ms);
 }
 
 int countMatches(const std::string& text, const std::string& re) {

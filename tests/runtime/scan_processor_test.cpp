@@ -7,25 +7,13 @@
 #include <gtest/gtest.h>
 
 #include "daemon/service/scan_processor.h"
+#include "tests/support/test_support.h"
 
 namespace vl::service {
 namespace {
 
 using namespace std::chrono_literals;
-
-// Tries `condition` every millisecond until it holds, for at most 5 s; whether it did. It is
-// not called again once true (it may be an action, like a submit()).
-template <typename Condition>
-bool eventually(Condition condition) {
-    const auto until = std::chrono::steady_clock::now() + 5s;
-    for (;;) {
-        if (condition())
-            return true;
-        if (std::chrono::steady_clock::now() >= until)
-            return false;
-        std::this_thread::sleep_for(1ms);
-    }
-}
+using vl::test::eventually;
 
 ScanImages scanWithId(uint32_t id) {
     ScanImages s;
@@ -65,9 +53,9 @@ TEST(ScanProcessor, ANewerScanSupersedesTheRunningRecordingAndIsDecodedNext) {
     ScanImages second = scanWithId(2);
     EXPECT_FALSE(p.submit(second)) << "busy with the first";
     p.supersede();
-    ASSERT_TRUE(eventually([&] { return p.submit(second); })) << "the first job gave way";
+    ASSERT_TRUE(eventually([&] { return p.submit(second); }, 5s)) << "the first job gave way";
     EXPECT_TRUE(firstGaveUp);
-    EXPECT_TRUE(eventually([&] { return done == 2; }));
+    EXPECT_TRUE(eventually([&] { return done == 2; }, 5s));
     EXPECT_EQ(lastId.load(), 2u);
     EXPECT_TRUE(p.finish(2s));
 }
@@ -87,7 +75,7 @@ TEST(ScanProcessor, SupersedeWhileIdleDoesNotCancelTheNextJob) {
     p.supersede();
     ScanImages s = scanWithId(5);
     ASSERT_TRUE(p.submit(s));
-    EXPECT_TRUE(eventually([&] { return done == 1; }));
+    EXPECT_TRUE(eventually([&] { return done == 1; }, 5s));
     EXPECT_FALSE(cancelledSeen);
     EXPECT_TRUE(p.finish(2s));
 }
@@ -123,13 +111,13 @@ TEST(ScanProcessor, DecodingLastsFromSubmitUntilTheWorkReturnsNotThroughTheRecor
     std::this_thread::sleep_for(20ms);
     EXPECT_TRUE(p.decoding());
     release = true;
-    EXPECT_TRUE(eventually([&] { return !p.decoding(); }))
+    EXPECT_TRUE(eventually([&] { return !p.decoding(); }, 5s))
         << "the skin is out; the recording runs on";
     EXPECT_EQ(done.load(), 0) << "the callback (the recording) is still running";
     ScanImages next = scanWithId(4);
     EXPECT_FALSE(p.submit(next)) << "but the processor is still busy with it";
     releaseCallback = true;
-    EXPECT_TRUE(eventually([&] { return done == 1; }));
+    EXPECT_TRUE(eventually([&] { return done == 1; }, 5s));
     EXPECT_TRUE(decodingInWork);
     EXPECT_FALSE(decodingInCallback);
     EXPECT_TRUE(p.finish(2s));

@@ -2,13 +2,13 @@
 // that pose (computed in the background), exactly as if the scene had been drawn there; a move
 // is warped from the last rest's maps; destroying the rig stops the background work at once.
 #include <chrono>
-#include <thread>
 
 #include <gtest/gtest.h>
 
 #include "hal/sim/frame_composer.h"
 #include "hal/sim/live_sim_rig.h"
 #include "hal/sim/rest_maps.h"
+#include "tests/support/test_support.h"
 
 namespace vl::sim {
 namespace {
@@ -32,10 +32,8 @@ std::unique_ptr<LiveSimRig> makeLive(const SimRigOptions& o) {
 
 // Waits (up to a minute: the machine may be busy) for the maps of `rest` to be ready.
 bool waitForRest(const LiveSimRig& rig, long rest) {
-    const auto deadline = Clock::now() + std::chrono::seconds(60);
-    while (rig.preparedRest() < rest && Clock::now() < deadline)
-        std::this_thread::sleep_for(std::chrono::milliseconds(20));
-    return rig.preparedRest() >= rest;
+    return vl::test::eventually([&] { return rig.preparedRest() >= rest; },
+                                std::chrono::seconds(60), std::chrono::milliseconds(20));
 }
 
 TEST(LiveRigRests, AHandRestingAtANewPlaceIsRenderedFromMapsOfThatPose) {

@@ -1,9 +1,11 @@
 // test_support.h - where tests find the shared real data, the source tree and the built
-// binaries, and a scratch directory per test.
+// binaries, a scratch directory per test, and waiting for something another thread does.
 #pragma once
 
+#include <chrono>
 #include <filesystem>
 #include <string>
+#include <thread>
 
 #include <gtest/gtest.h>
 
@@ -17,6 +19,21 @@ std::filesystem::path sourceDir();
 std::filesystem::path binaryDir();
 // A fresh empty directory for this test under the build tree, removed at the next run.
 std::filesystem::path scratchDir(const std::string& name);
+
+// Calls `condition` every `poll` until it holds or `timeout` has passed; whether it held. It is
+// not called again once true (it may be an action, like a submit()).
+template <typename Condition>
+bool eventually(Condition&& condition, std::chrono::milliseconds timeout,
+                std::chrono::milliseconds poll = std::chrono::milliseconds(1)) {
+    const auto until = std::chrono::steady_clock::now() + timeout;
+    for (;;) {
+        if (condition())
+            return true;
+        if (std::chrono::steady_clock::now() >= until)
+            return false;
+        std::this_thread::sleep_for(poll);
+    }
+}
 
 } // namespace vl::test
 
