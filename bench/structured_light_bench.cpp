@@ -13,6 +13,7 @@
 
 #include "hal/io/capture_dir.h"
 #include "hal/sim/capture_renderer.h"
+#include "pipeline/calibration/calibration_check.h"
 #include "pipeline/structured_light/skin_scanner.h"
 #include "tests/structured_light/kamino410.h"
 
@@ -57,6 +58,41 @@ const SimScan* simScan() {
     }();
     return scan ? &*scan : nullptr;
 }
+
+// The calibration check on the scan's decoded views: `veinlight calibrate check`'s settings
+// (arg 0) and the daemon's on every scan (arg 1: medians, grid step 16, every 2nd pixel).
+void BM_CalibrationCheck(benchmark::State& state) {
+    const SimScan* s = simScan();
+    if (!s) {
+        state.SkipWithError("no simulated capture");
+        return;
+    }
+    sl::SkinScanner scanner(s->rig, s->layout, sl::StructuredLightParams{});
+    if (!scanner.decode(sl::ScanView::Left, s->left) ||
+        !scanner.decode(sl::ScanView::Right, s->right)) {
+        state.SkipWithError("decode failed");
+        return;
+    }
+    const vl::calibration::CalibrationCheckParams params =
+        state.range(0) == 1 ? vl::calibration::perScanCheckParams()
+                            : vl::calibration::CalibrationCheckParams{};
+    int stereo = 0;
+    double epipolar = 0;
+    for (auto _ : state) {
+        auto check =
+            vl::calibration::checkCalibration(s->rig, scanner.decoded(sl::ScanView::Left),
+                                              scanner.decoded(sl::ScanView::Right), params);
+        if (!check) {
+            state.SkipWithError(check.error().message.c_str());
+            return;
+        }
+        stereo = check->stereoMatches;
+        epipolar = check->measures.front().value();
+    }
+    state.counters["stereo_points"] = stereo;
+    state.counters["epipolar_px"] = epipolar;
+}
+BENCHMARK(BM_CalibrationCheck)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 
 // Decode both views and triangulate, one thread: the <= 100 ms target.
 void BM_ScanStereo(benchmark::State& state) {

@@ -53,6 +53,10 @@ std::string fixed(double v, int decimals) {
     return buf;
 }
 
+const char* statisticName(CheckStatistic s) {
+    return s == CheckStatistic::Median ? "median" : "rms";
+}
+
 // Linear triangulation from normalised coordinates of two views, a -> b pose.
 cv::Vec3d triangulate(const cv::Point2d& na, const cv::Point2d& nb,
                       const geometry::RigidTransform& aToB) {
@@ -147,12 +151,13 @@ std::vector<std::optional<cv::Point2f>> locateProjectorGrid(const DecodedView& v
     std::vector<std::optional<cv::Point2f>> out(gridPoints.size());
     if (view.empty())
         return out;
+    const int stride = std::max(1, params.pixelStride);
     // Sub-stripe precise pixels only, unless the scan has few of them.
     int decoded = 0, precise = 0;
     const uint8_t bothPrecise = DecodedView::kUPrecise | DecodedView::kVPrecise;
-    for (int y = 0; y < view.u.rows; ++y) {
+    for (int y = 0; y < view.u.rows; y += stride) {
         const uint8_t* f = view.flags.ptr<uint8_t>(y);
-        for (int x = 0; x < view.u.cols; ++x) {
+        for (int x = 0; x < view.u.cols; x += stride) {
             decoded += (f[x] & DecodedView::kDecoded) ? 1 : 0;
             precise += (f[x] & DecodedView::kDecoded) && (f[x] & bothPrecise) == bothPrecise;
         }
@@ -178,8 +183,8 @@ std::vector<std::optional<cv::Point2f>> locateProjectorGrid(const DecodedView& v
     std::vector<uint8_t> ok(gridPoints.size(), 0);
     for (int pass = 0; pass < 2; ++pass) {
         std::vector<Bucket> buckets(gridPoints.size());
-        for (int y = 0; y < view.u.rows; ++y)
-            for (int x = 0; x < view.u.cols; ++x) {
+        for (int y = 0; y < view.u.rows; y += stride)
+            for (int x = 0; x < view.u.cols; x += stride) {
                 int i = 0;
                 double du = 0, dv = 0;
                 if (!sampleAt(x, y, i, du, dv))
@@ -241,10 +246,12 @@ Expected<CalibrationCheck> checkCalibration(const geometry::Rig& rig, const Deco
 
     const auto addMeasure = [&](std::string name, const std::vector<double>& e, double limit,
                                 std::string unit) {
-        CheckMeasure m{std::move(name), ErrorStats::of(e), limit, std::move(unit)};
+        CheckMeasure m{std::move(name), ErrorStats::of(e), limit, std::move(unit),
+                       params.statistic};
         if (!m.holds())
-            out.reasons.push_back(m.name + ": rms " + fixed(m.stats.rms, 3) + " " + m.unit + " > " +
-                                  fixed(m.limit, 3) + " " + m.unit);
+            out.reasons.push_back(m.name + ": " + statisticName(m.statistic) + " " +
+                                  fixed(m.value(), 3) + " " + m.unit + " > " + fixed(m.limit, 3) +
+                                  " " + m.unit);
         out.measures.push_back(std::move(m));
     };
 
@@ -297,6 +304,25 @@ Expected<CalibrationCheck> checkCalibration(const geometry::Rig& rig, const Deco
     }
     out.holds = out.reasons.empty();
     return out;
+}
+
+CalibrationCheckParams perScanCheckParams(double maxEpipolarPx, double maxProjectorPx) {
+    CalibrationCheckParams p;
+    p.statistic = CheckStatistic::Median;
+    p.gridStepPx = 16;
+    p.pixelStride = 2;
+    p.maxEpipolarPx = maxEpipolarPx;
+    p.maxProjectorEpipolarPx = maxProjectorPx;
+    p.maxProjectorReprojectionPx = maxProjectorPx;
+    return p;
+}
+
+std::string CalibrationCheck::summary() const {
+    std::string line;
+    for (const CheckMeasure& m : measures)
+        line += (line.empty() ? "" : ", ") + m.name + " " + statisticName(m.statistic) + " " +
+                fixed(m.value(), 3) + " " + m.unit + " (limit " + fixed(m.limit, 3) + ")";
+    return line;
 }
 
 } // namespace vl::calibration

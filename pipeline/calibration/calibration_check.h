@@ -27,11 +27,19 @@
 
 namespace vl::calibration {
 
+// Which statistic of a measure's per-point errors its limit applies to. The RMS is the
+// calibration's own figure, right for a flat target; a hand's silhouette, hairs and knuckles
+// give a few wild points on every scan, which the median ignores while a moved camera or
+// projector, which shifts every point alike, still shows in it in full.
+enum class CheckStatistic { Rms, Median };
+
 struct CalibrationCheckParams {
     int gridStepPx = 8;        // spacing of the projector grid points
+    int pixelStride = 1;       // camera pixels read: every n-th of every n-th row (speed)
     int minSamples = 12;       // decoded camera pixels needed around a grid point
     double fitOutlierPx = 1.5; // camera pixels: samples off the local fit by more are dropped
-    // Limits (RMS) beyond which the calibration does not hold.
+    // Limits (on `statistic`) beyond which the calibration does not hold.
+    CheckStatistic statistic = CheckStatistic::Rms;
     double maxEpipolarPx = 0.5;              // left <-> right, camera pixels
     double maxProjectorEpipolarPx = 1.0;     // left <-> projector, mean of camera/projector pixels
     double maxProjectorReprojectionPx = 1.0; // stereo points into the projector, projector px
@@ -44,9 +52,13 @@ struct CalibrationCheckParams {
 struct CheckMeasure {
     std::string name; // "epipolar left-right", ...
     ErrorStats stats;
-    double limit = 0; // on stats.rms
+    double limit = 0; // on value()
     std::string unit; // "px" or "mm"
-    [[nodiscard]] bool holds() const { return stats.rms <= limit; }
+    CheckStatistic statistic = CheckStatistic::Rms;
+    [[nodiscard]] double value() const {
+        return statistic == CheckStatistic::Median ? stats.median : stats.rms;
+    }
+    [[nodiscard]] bool holds() const { return value() <= limit; }
 };
 
 struct CalibrationCheck {
@@ -58,7 +70,16 @@ struct CalibrationCheck {
     double planeShare = 0; // share of the points within planeInlierMm of the best plane
     bool holds = false;
     std::vector<std::string> reasons; // why it does not hold
+    // One line for a log: the measures with their limits ("epipolar left-right median 0.012 px
+    // (limit 1.000), ...").
+    [[nodiscard]] std::string summary() const;
 };
+
+// The settings of the check made on every skin scan (the daemon, `veinlight process`): limits
+// on the medians, px (left-right epipolar; projector epipolar and reprojection), and a quarter
+// of the pixels into a quarter of the grid points (still ~80 samples a point; 4x faster): a
+// camera or projector that moved shifts every point alike, so the medians lose nothing.
+CalibrationCheckParams perScanCheckParams(double maxEpipolarPx = 1.0, double maxProjectorPx = 1.5);
 
 // `right` may be empty (no right Gray-code set). The rig must have the projector.
 Expected<CalibrationCheck> checkCalibration(const geometry::Rig& rig,

@@ -120,6 +120,40 @@ TEST(CalibrationCheck, AMovedProjectorOrCameraDoesNotHold) {
     EXPECT_NE(check->reasons[0].find("epipolar left-right"), std::string::npos);
 }
 
+// The daemon's check on every skin scan limits the medians: a few wild points (a hand's
+// silhouette, hairs) fail an RMS limit but not a median one; a moved camera fails both.
+TEST(CalibrationCheck, MedianLimitsIgnoreAFewWildPointsButNotAMovedCamera) {
+    const geometry::Rig rig = makeRig();
+    const DecodedView l = decode(rig, false, sphere());
+    DecodedView r = decode(rig, true, sphere());
+    // Patches of the right view decode 24 projector rows off (a wrong bit), a few % of it.
+    cv::Mat v = r.v;
+    for (int y = 40; y < r.v.rows - 80; y += 100)
+        for (const int x : {120, 360})
+            v(cv::Rect(x, y, 40, 40)) += 24.0f;
+    CalibrationCheckParams rms;
+    CalibrationCheckParams median;
+    median.statistic = CheckStatistic::Median;
+    auto byRms = checkCalibration(rig, l, r, rms);
+    auto byMedian = checkCalibration(rig, l, r, median);
+    ASSERT_TRUE(byRms.ok() && byMedian.ok());
+    EXPECT_FALSE(byRms->holds) << byRms->summary();
+    EXPECT_TRUE(byMedian->holds) << byMedian->summary();
+    EXPECT_NE(byMedian->summary().find("epipolar left-right median"), std::string::npos)
+        << byMedian->summary();
+
+    geometry::Rig moved = rig;
+    cv::Matx33d d;
+    cv::Rodrigues(cv::Vec3d(0.1 * CV_PI / 180.0, 0, 0), d); // the right camera turned 0.1 deg
+    moved.leftToRight = {d * rig.leftToRight.R, d * rig.leftToRight.t};
+    byMedian = checkCalibration(moved, l, r, median);
+    ASSERT_TRUE(byMedian.ok());
+    EXPECT_FALSE(byMedian->holds);
+    ASSERT_FALSE(byMedian->reasons.empty());
+    EXPECT_NE(byMedian->reasons[0].find("epipolar left-right: median"), std::string::npos)
+        << byMedian->reasons[0];
+}
+
 TEST(CalibrationCheck, ACurvedSceneSkipsTheFlatnessTest) {
     const geometry::Rig rig = makeRig();
     const DecodedView l = decode(rig, false, sphere()), r = decode(rig, true, sphere());
