@@ -27,6 +27,7 @@
 #include "hal/io/mesh_ply.h"
 #include "hal/io/ply_file.h"
 #include "hal/io/veins_json.h"
+#include "pipeline/calibration/calibration_check.h"
 #include "pipeline/render/depth_colours.h"
 #include "pipeline/render/vein_projection.h"
 #include "pipeline/segmentation/segmenter.h"
@@ -55,6 +56,7 @@ struct ProcessOptions {
     stereo::StereoParams stereo;
     int threads = config::PipelineConfig{}.threads; // pipeline.threads: >= 2 segments the
                                                     // right view on a second thread
+    config::PipelineConfig pipeline;                // check_calibration and its limits
     std::optional<int> frame;                       // --frame N
     bool all = false;                               // --all
 };
@@ -140,6 +142,23 @@ Status addSkinOutputs(const io::Capture& capture, const ProcessOptions& options,
         if (auto s = scanner.decode(which, *images); !s)
             return s.error().in((capture.root / "gray").string() + "/" + io::viewName(view) +
                                 "_*.png");
+    }
+    // The daemon's check on every scan: a calibration this scan contradicts makes every 3D
+    // output wrong, however plausible it looks.
+    if (options.pipeline.checkCalibration && rig->hasProjector()) {
+        auto check = calibration::checkCalibration(
+            *rig, scanner.decoded(sl::ScanView::Left), scanner.decoded(sl::ScanView::Right),
+            calibration::perScanCheckParams(options.pipeline.calibrationMaxEpipolarPx,
+                                            options.pipeline.calibrationMaxProjectorPx));
+        if (check && !check->holds) {
+            std::string reasons;
+            for (const std::string& r : check->reasons)
+                reasons += (reasons.empty() ? "" : "; ") + r;
+            summary.warnings.push_back(calibFile + " does not hold on this capture's scan (" +
+                                       reasons +
+                                       "): the 3D veins, their depth and projector.png rest on "
+                                       "it (see `veinlight calibrate check`)");
+        }
     }
     auto built = scanner.finish();
     if (!built)
@@ -281,6 +300,7 @@ Expected<ProcessOptions> parseOptions(const ParsedArgs& args) {
         o.segmentation = report.config.segmentation;
         o.stereo = report.config.stereo;
         o.threads = report.config.pipeline.threads;
+        o.pipeline = report.config.pipeline;
     }
     return o;
 }

@@ -80,6 +80,11 @@ struct PipelineConfig {
     int threads = 2;
     std::string overlay = "stereo"; // stereo (3D, the 2D overlay as fallback) | 2d
     int stereoMinPairs = 12;        // fewer measured matches: the 2D overlay
+    // Every skin scan checks the calibration (veinlight calibrate check's measures, limits on
+    // their medians); while the last one says it does not hold, no overlay that rests on it.
+    bool checkCalibration = true;
+    double calibrationMaxEpipolarPx = 1.0;
+    double calibrationMaxProjectorPx = 1.5;
 
     bool operator==(const PipelineConfig&) const = default;
 };

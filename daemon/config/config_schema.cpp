@@ -72,6 +72,15 @@ void bindPipeline(SectionSchema& s, PipelineConfig& c) {
     s.add("stereo_min_pairs", c.stereoMinPairs)
         .range(0, 100000)
         .doc("fewer measured matches: 2D overlay");
+    s.add("check_calibration", c.checkCalibration).doc("check the calibration on every scan");
+    s.add("calibration_max_epipolar_px", c.calibrationMaxEpipolarPx)
+        .range(0.01, 100.0)
+        .unit("px")
+        .doc("limit on the left-right epipolar median");
+    s.add("calibration_max_projector_px", c.calibrationMaxProjectorPx)
+        .range(0.01, 100.0)
+        .unit("px")
+        .doc("limit on the projector epipolar and reprojection medians");
 }
 
 void bindSchedule(SectionSchema& s, ScheduleConfig& c) {

@@ -1,4 +1,5 @@
-// control_state.h - what the worker and the output thread tell each other, beyond the rings.
+// control_state.h - what the worker, the output thread and the scan thread tell each other,
+// beyond the rings.
 //
 // Single writer per field (named in the comment); readers use the newest value each time
 // they look, so relaxed/acquire-release atomics are enough.
@@ -27,6 +28,9 @@ struct ControlState {
     std::atomic<uint32_t> scanId{0}; // the scan being shown (0 = none yet)
     // NIR frames exposed before this time saw the LEDs switching and are not used.
     std::atomic<int64_t> nirValidFromNs{0};
+    // scan thread -> worker: the verdict of the newest scan that checked the calibration
+    // (pipeline.check_calibration); false = it does not hold: no overlay that rests on it.
+    std::atomic<bool> calibrationHolds{true};
 };
 
 inline constexpr uint64_t kScanAcquired = 1;

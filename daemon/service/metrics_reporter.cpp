@@ -54,6 +54,7 @@ MetricsSnapshot MetricsReporter::sample(double intervalS) {
     s.stereoFull = m.stereoFull.load();
     s.stereoTracked = m.stereoTracked.load();
     s.fallback2d = m.fallbackPlane.load();
+    s.withheld = m.overlayWithheld.load();
     s.staleBlanks = m.staleBlanks.load();
     s.scansCompleted = m.scansCompleted.load();
     s.scansAbandoned = m.scansAbandoned.load();
@@ -66,6 +67,10 @@ MetricsSnapshot MetricsReporter::sample(double intervalS) {
     s.handPresent = m.handPresent.load();
     static constexpr const char* kSkin[] = {"none", "fits", "moved"};
     s.skin = kSkin[std::min<size_t>(m.skinFit.load(), 2)];
+    static constexpr const char* kCalibration[] = {"unchecked", "holds", "off"};
+    s.calibration = kCalibration[std::min<size_t>(m.calibration.load(), 2)];
+    s.calibrationEpipolarPx = m.calibrationEpipolarPx.load();
+    s.calibrationProjectorPx = m.calibrationProjectorPx.load();
     const uint64_t refreshes = m.refreshes.load();
     s.refreshHz = static_cast<double>(refreshes - refreshesBefore_) / dt;
     refreshesBefore_ = refreshes;
@@ -87,16 +92,17 @@ std::string MetricsReporter::logLine(const MetricsSnapshot& s) {
         "metrics: mode={}{} captured={}/{} processed={} shown={} fps cap={:.1f}/{:.1f} "
         "proc={:.1f} shown={:.1f} worker_ms p50={:.1f} p95={:.1f} p99={:.1f} latency_ms "
         "p50={:.1f} p99={:.1f} drops={} overruns={} stale={} restarts={} overlay "
-        "3d={} tracked={} fallback_2d={} scans "
-        "ok={} abandoned={} failed={} skin={} motion_px={:.2f} hand={} display_hz={:.1f} "
-        "display_errors={} leds={} led_switches={} led_switch_us_max={:.0f}",
+        "3d={} tracked={} fallback_2d={} withheld={} scans "
+        "ok={} abandoned={} failed={} skin={} calibration={} motion_px={:.2f} hand={} "
+        "display_hz={:.1f} display_errors={} leds={} led_switches={} led_switch_us_max={:.0f}",
         s.mode, s.blankReason.empty() ? "" : "(" + s.blankReason + ")", s.captured[0],
         s.captured[1], s.processed, s.shown, s.captureFps[0], s.captureFps[1], s.processedFps,
         s.shownFps, orZero(s.workerP50Ms), orZero(s.workerP95Ms), orZero(s.workerP99Ms),
         orZero(s.latencyP50Ms), orZero(s.latencyP99Ms), s.drops, s.budgetOverruns, s.staleBlanks,
-        s.restarts, s.stereoFull, s.stereoTracked, s.fallback2d, s.scansCompleted, s.scansAbandoned,
-        s.scansFailed, s.skin, s.motionPx, s.handPresent ? "yes" : "no", s.refreshHz,
-        s.displayErrors, s.ledsOn ? "on" : "off", s.ledSwitches, s.ledMaxSwitchUs);
+        s.restarts, s.stereoFull, s.stereoTracked, s.fallback2d, s.withheld, s.scansCompleted,
+        s.scansAbandoned, s.scansFailed, s.skin, s.calibration, s.motionPx,
+        s.handPresent ? "yes" : "no", s.refreshHz, s.displayErrors, s.ledsOn ? "on" : "off",
+        s.ledSwitches, s.ledMaxSwitchUs);
 }
 
 std::string MetricsReporter::statusLine(const MetricsSnapshot& s) {
@@ -131,6 +137,7 @@ std::string MetricsReporter::statusJson(const MetricsSnapshot& s, const std::str
     j["overlay_frames_3d"] = s.stereoFull;
     j["overlay_frames_tracked"] = s.stereoTracked;
     j["overlay_frames_2d_fallback"] = s.fallback2d;
+    j["overlay_frames_withheld"] = s.withheld;
     j["camera_restarts"] = s.restarts;
     j["scans_completed"] = s.scansCompleted;
     j["scans_abandoned"] = s.scansAbandoned;
@@ -140,6 +147,9 @@ std::string MetricsReporter::statusJson(const MetricsSnapshot& s, const std::str
     j["motion_px"] = s.motionPx;
     j["hand_present"] = s.handPresent;
     j["skin"] = s.skin;
+    j["calibration"] = s.calibration;
+    j["calibration_epipolar_px"] = s.calibrationEpipolarPx;
+    j["calibration_projector_px"] = s.calibrationProjectorPx;
     j["display_refresh_hz"] = s.refreshHz;
     j["display_errors"] = s.displayErrors;
     j["leds_on"] = s.ledsOn;

@@ -21,6 +21,7 @@ struct MetricsSnapshot {
     uint64_t drops = 0;          // ring-full + superseded pairs + unpaired + overlay ring full
     uint64_t budgetOverruns = 0; // since start
     uint64_t stereoFull = 0, stereoTracked = 0, fallback2d = 0; // frames by overlay, since start
+    uint64_t withheld = 0; // black frames: nothing could be drawn safely (calibration off)
     uint64_t staleBlanks = 0;
     uint64_t restarts = 0;
     uint64_t scansCompleted = 0, scansAbandoned = 0, scansFailed = 0;
@@ -29,7 +30,9 @@ struct MetricsSnapshot {
     std::string blankReason;
     double motionPx = 0;
     bool handPresent = false;
-    std::string skin;           // "none", "fits", "moved": the newest skin scan against the hand
+    std::string skin;        // "none", "fits", "moved": the newest skin scan against the hand
+    std::string calibration; // "unchecked", "holds", "off": the newest scan's calibration check
+    double calibrationEpipolarPx = 0, calibrationProjectorPx = 0; // its medians
     double refreshHz = 0;       // projector refreshes (flips) per second
     uint64_t displayErrors = 0; // since start
     bool ledsOn = false;

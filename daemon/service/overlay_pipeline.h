@@ -21,6 +21,9 @@ struct OverlayContext {
     int64_t captureNs = 0;           // exposure start of the pair (left camera)
     const SkinState* skin = nullptr; // the newest skin scan, or null
     bool skinMatchesHand = false;    // the hand has not moved since that scan
+    // The newest skin scan found the calibration holding (or did not check it). When it does
+    // not, only what rests on a scan's own camera-projector correspondences may be drawn.
+    bool calibrationHolds = true;
 };
 
 struct OverlayResult {
@@ -28,7 +31,8 @@ struct OverlayResult {
     bool fallback = false;           // drawn by a lower degradation level than the pipeline's best
     bool stereo = false;             // drawn from 3D veins (a full reconstruction, or tracked)
     bool tracked = false;            // ... moved by the tracker from the last full reconstruction
-    const char* fallbackReason = ""; // why, when `fallback` (a string literal)
+    bool withheld = false;           // nothing may be drawn (the frame is black; veinsFound false)
+    const char* fallbackReason = ""; // why, when `fallback` or `withheld` (a string literal)
     double elapsedMs = 0.0;
 };
 

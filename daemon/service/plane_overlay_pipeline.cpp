@@ -18,6 +18,8 @@ Expected<OverlayResult> PlaneOverlayPipeline::process(const cv::Mat& left, const
                                                       const OverlayContext& context,
                                                       cv::Mat& projectorFrame) {
     const auto t0 = std::chrono::steady_clock::now();
+    if (!warpFor(context))
+        return withheld(projectorFrame); // not worth segmenting
     try {
         if (auto s = segmenter_.run(left, cv::Mat(), result_); !s)
             return s.error();
@@ -36,15 +38,11 @@ Expected<OverlayResult> PlaneOverlayPipeline::draw(const segmentation::Segmentat
                                                    const OverlayContext& context,
                                                    cv::Mat& projectorFrame) {
     const auto t0 = std::chrono::steady_clock::now();
+    const render::PlaneWarp* warp = warpFor(context);
+    if (!warp)
+        return withheld(projectorFrame);
     OverlayResult r;
     try {
-        const render::PlaneWarp* warp = &warp_;
-        if (context.skin) {
-            if (context.skinMatchesHand && context.skin->surfaceWarp)
-                warp = context.skin->surfaceWarp.get();
-            else if (context.skin->planeWarp)
-                warp = context.skin->planeWarp.get();
-        }
         render::drawWarped(*warp, left.mask, cv::Scalar(0, 255, 0), scratch_, projectorFrame);
         r.veinsFound = !left.graph.branches.empty();
     } catch (const cv::Exception& e) {
@@ -52,6 +50,24 @@ Expected<OverlayResult> PlaneOverlayPipeline::draw(const segmentation::Segmentat
     }
     r.elapsedMs =
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    return r;
+}
+
+const render::PlaneWarp* PlaneOverlayPipeline::warpFor(const OverlayContext& context) const {
+    if (context.skin && context.skinMatchesHand && context.skin->surfaceWarp)
+        return context.skin->surfaceWarp.get();
+    if (!context.calibrationHolds)
+        return nullptr;
+    if (context.skin && context.skin->planeWarp)
+        return context.skin->planeWarp.get();
+    return &warp_;
+}
+
+OverlayResult PlaneOverlayPipeline::withheld(cv::Mat& projectorFrame) {
+    projectorFrame.setTo(cv::Scalar::all(0));
+    OverlayResult r;
+    r.withheld = true;
+    r.fallbackReason = "the calibration does not hold and the hand is not on a scanned skin";
     return r;
 }
 

@@ -3,6 +3,10 @@
 //  - through the scanned skin, while the hand is where it was scanned (exact on the skin);
 //  - else through the plane at the scanned skin's median depth;
 //  - else (no scan yet) through the plane at the configured working distance.
+// When the newest scan found the calibration off, only the first: the skin's warp maps each
+// projector pixel to the left pixel that decoded it in the scan (both rays and the skin come
+// from the same calibration, so its errors cancel), while the planes rest on the calibration
+// alone. With the hand off the scanned skin the frame is then black (`withheld`).
 // The worker's first pipeline, and the fallback when stereo fails.
 #pragma once
 
@@ -26,6 +30,10 @@ public:
                                  const OverlayContext& context, cv::Mat& projectorFrame);
 
 private:
+    // The warp to draw through, or null when none may be used.
+    [[nodiscard]] const render::PlaneWarp* warpFor(const OverlayContext& context) const;
+    static OverlayResult withheld(cv::Mat& projectorFrame);
+
     segmentation::Segmenter segmenter_;
     segmentation::SegmentationResult result_;
     render::PlaneWarp warp_;

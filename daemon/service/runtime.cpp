@@ -92,9 +92,14 @@ Runtime::Runtime(Backends backends, std::unique_ptr<OverlayPipeline> pipeline,
     scanThreads_ = std::clamp(config.pipeline.threads, 1, 2);
     if (config.metrics.recordScans)
         recordDir_ = (std::filesystem::path(config.metrics.stateDir) / "last-scan").string();
-    if (backends_.calibrated)
+    if (backends_.calibrated) {
         scanner_ = std::make_unique<structured_light::SkinScanner>(backends_.rig, plan_.layout(),
                                                                    config.structuredLight);
+        if (config.pipeline.checkCalibration)
+            calibrationMonitor_ = std::make_unique<CalibrationMonitor>(
+                backends_.rig, config.pipeline.calibrationMaxEpipolarPx,
+                config.pipeline.calibrationMaxProjectorPx, control_, metrics_);
+    }
     scans_ = std::make_unique<ScanProcessor>(
         [this](const ScanImages& images) { return decodeScan(images); },
         static_cast<size_t>(plan_.patternCount()), frameSize);
@@ -188,8 +193,18 @@ Expected<std::string> Runtime::decodeScan(const ScanImages& images) {
     if (!scanner_)
         return Error::failed("no calibration: the scan cannot be decoded");
     auto model = scanner_->scan(images.left, images.right, scanThreads_);
-    if (!model)
-        return model.error();
+    // Before the skin is published (see calibration_monitor.h); a scan whose model failed still
+    // shows whether the calibration holds, when its stripes decoded.
+    std::string calibration;
+    if (calibrationMonitor_ && !scanner_->decoded(structured_light::ScanView::Left).empty())
+        calibration = "; " + calibrationMonitor_->check(
+                                 images.scanId, scanner_->decoded(structured_light::ScanView::Left),
+                                 scanner_->decoded(structured_light::ScanView::Right));
+    if (!model) {
+        Error e = model.error();
+        e.message += calibration;
+        return e;
+    }
     auto state = std::make_shared<SkinState>();
     state->scanId = images.scanId;
     state->model = *model;
@@ -205,10 +220,10 @@ Expected<std::string> Runtime::decodeScan(const ScanImages& images) {
     const structured_light::ScanReport& rep = scanner_->report();
     return fmt::format("skin model of {} nodes from {} points (left decoded {}), skin under "
                        "{:.0f} % of the projector, median depth {:.1f} mm; decode {:.0f} ms, "
-                       "reconstruct {:.0f} ms",
+                       "reconstruct {:.0f} ms{}",
                        rep.modelNodes, scanner_->cloud().points.size(),
                        rep.reconstruction.leftDecoded, st.skinShare * 100.0, state->medianDepthMm,
-                       rep.decodeMs, rep.reconstructMs);
+                       rep.decodeMs, rep.reconstructMs, calibration);
 }
 
 void Runtime::start() {

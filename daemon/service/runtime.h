@@ -13,6 +13,7 @@
 
 #include "daemon/config/config.h"
 #include "daemon/service/backends.h"
+#include "daemon/service/calibration_monitor.h"
 #include "daemon/service/capture_thread.h"
 #include "daemon/service/control_state.h"
 #include "daemon/service/output_thread.h"
@@ -71,6 +72,7 @@ private:
     SkinStore skin_;
     // Decodes completed scans (on the scan processor's thread); null without a calibration.
     std::unique_ptr<structured_light::SkinScanner> scanner_;
+    std::unique_ptr<CalibrationMonitor> calibrationMonitor_; // null: pipeline.check_calibration off
     double workingDistanceMm_ = 350.0;
     int scanThreads_ = 1;   // a skin scan's threads: pipeline.threads, at most 2
     std::string recordDir_; // where the last scan is kept as a capture; empty = not kept

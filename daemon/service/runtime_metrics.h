@@ -37,9 +37,10 @@ struct RuntimeMetrics {
     std::atomic<uint64_t> processed{0};
     std::atomic<uint64_t> budgetOverruns{0};
     std::atomic<uint64_t> overlayRingFull{0};
-    std::atomic<uint64_t> fallbackPlane{0}; // frames shown with the 2D plane overlay
-    std::atomic<uint64_t> stereoFull{0};    // ... with 3D veins from a full reconstruction
-    std::atomic<uint64_t> stereoTracked{0}; // ... with 3D veins moved by the tracker
+    std::atomic<uint64_t> fallbackPlane{0};   // frames shown with the 2D plane overlay
+    std::atomic<uint64_t> stereoFull{0};      // ... with 3D veins from a full reconstruction
+    std::atomic<uint64_t> stereoTracked{0};   // ... with 3D veins moved by the tracker
+    std::atomic<uint64_t> overlayWithheld{0}; // black: nothing may be drawn (calibration off)
     std::atomic<uint64_t> pipelineErrors{0};
     std::atomic<uint64_t> nirFramesLitByProjector{0}; // free-running: dropped, overlay in them
     std::atomic<uint64_t> scansAcquired{0};           // every pattern of both views in (worker)
@@ -53,6 +54,11 @@ struct RuntimeMetrics {
     // The newest skin scan against the hand: 0 none yet, 1 fits it, 2 the hand has moved off
     // it (the 2D overlay until the next scan).
     std::atomic<uint8_t> skinFit{0};
+    // The newest calibration check (scan thread): 0 none yet, 1 holds, 2 does not hold; the
+    // medians of its left-right epipolar distance and of the worse projector measure, px.
+    std::atomic<uint8_t> calibration{0};
+    std::atomic<double> calibrationEpipolarPx{0.0};
+    std::atomic<double> calibrationProjectorPx{0.0};
     LatencyHistogram workerUs;
 
     // output thread

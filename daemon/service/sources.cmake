@@ -1,4 +1,5 @@
 list(APPEND VL_CORE_SOURCES
+    ${CMAKE_CURRENT_LIST_DIR}/calibration_monitor.cpp
     ${CMAKE_CURRENT_LIST_DIR}/capture_thread.cpp
     ${CMAKE_CURRENT_LIST_DIR}/mode_scheduler.cpp
     ${CMAKE_CURRENT_LIST_DIR}/notifier.cpp

@@ -55,7 +55,7 @@ Expected<OverlayResult> StereoOverlayPipeline::fallBack(const char* reason, bool
             return s.error().in("left view");
     auto r = leftSegmented ? fallback_->draw(segLeft_, context, projectorFrame)
                            : fallback_->process(left, right, context, projectorFrame);
-    if (r) {
+    if (r && !r->withheld) { // a withheld frame keeps its own reason
         r->fallback = true;
         r->fallbackReason = reason;
     }
@@ -71,6 +71,9 @@ Expected<OverlayResult> StereoOverlayPipeline::process(const cv::Mat& left, cons
     if (!context.skinMatchesHand)
         return fallBack("the hand has moved since the skin scan", false, left, right, context,
                         projectorFrame);
+    if (!context.calibrationHolds)
+        return fallBack("the calibration does not hold (see the skin scan's log line)", false, left,
+                        right, context, projectorFrame);
     OverlayResult r;
     bool leftSegmented = false;
     try {

@@ -179,6 +179,7 @@ void Worker::handleNir(const hal::FrameSlot& left, const hal::FrameSlot& right) 
     context.captureNs = left.meta.timestampNs;
     context.skin = skin.get();
     context.skinMatchesHand = skin && skinMatches;
+    context.calibrationHolds = control_.calibrationHolds.load(std::memory_order_relaxed);
     auto r = pipeline_->process(left.image, right.image, context, out->image);
     const int64_t t1 = clock_.nowNs();
     metrics_.workerUs.record(static_cast<double>(t1 - t0) * 1e-3);
@@ -190,7 +191,9 @@ void Worker::handleNir(const hal::FrameSlot& left, const hal::FrameSlot& right) 
         spdlog::warn("worker: {}: {}", pipeline_->name(), r.error().message);
         return; // the slot is not committed: the last good overlay ages out and blanks
     }
-    if (r->fallback)
+    if (r->withheld)
+        metrics_.overlayWithheld.fetch_add(1, std::memory_order_relaxed);
+    else if (r->fallback)
         metrics_.fallbackPlane.fetch_add(1, std::memory_order_relaxed);
     else if (r->tracked)
         metrics_.stereoTracked.fetch_add(1, std::memory_order_relaxed);
@@ -199,10 +202,12 @@ void Worker::handleNir(const hal::FrameSlot& left, const hal::FrameSlot& right) 
     // Say when the overlay changes how it is drawn, not on every frame, and at most once a
     // second: a borderline frame stream that flips between 3D and 2D must not flood the log
     // (the counters have every frame; the log catches up with the state within a second).
-    const char* reason = r->fallback ? r->fallbackReason : "";
+    const char* reason = r->fallback || r->withheld ? r->fallbackReason : "";
     if (std::string_view(reason) != fallbackReason_ && t1 - overlayLogNs_ >= 1'000'000'000) {
         overlayLogNs_ = t1;
-        if (*reason)
+        if (r->withheld)
+            spdlog::warn("worker: {}: nothing is shown: {}", pipeline_->name(), reason);
+        else if (*reason)
             spdlog::warn("worker: {}: the 2D overlay is shown: {}", pipeline_->name(), reason);
         else if (r->stereo)
             spdlog::info("worker: {}: the 3D veins are shown", pipeline_->name());

@@ -8,8 +8,10 @@
 #include <thread>
 
 #include <gtest/gtest.h>
+#include <opencv2/calib3d.hpp>
 #include <opencv2/imgcodecs.hpp>
 
+#include "hal/io/calib_file.h"
 #include "hal/io/capture_dir.h"
 #include "tests/support/notify_socket.h"
 #include "tests/support/process.h"
@@ -144,6 +146,9 @@ TEST(Daemon, RunsOnTheSimulatedRigReloadsAndStopsCleanly) {
         << statusJson;
     // The hand never moved: the skin scan still fits it.
     EXPECT_NE(statusJson.find("\"skin\": \"fits\""), std::string::npos) << statusJson;
+    // Every scan checks the calibration; the simulator's is the truth.
+    EXPECT_NE(statusJson.find("\"calibration\": \"holds\""), std::string::npos) << statusJson;
+    EXPECT_TRUE(logHas("scan [0-9]+: skin model.*; calibration holds")) << readFile(log);
     // The scan was kept as a capture directory of the spec's format.
     auto capture = io::openCapture(dir / "state" / "last-scan");
     ASSERT_TRUE(capture.ok()) << capture.error().message;
@@ -223,6 +228,86 @@ TEST(Daemon, RescansAHandThatMovedOffItsSkinScanOnceItIsStillAgain) {
             << text;
     }
     EXPECT_GE(starts, 2);
+}
+
+// A knocked device: the daemon is given the simulated rig's calibration with the right camera
+// turned by 0.2 degree (about 8 px on its epipolar lines). The first skin scan finds it off; no
+// 3D veins are shown after it, the 2D overlay through the scanned skin is, and the status says
+// why.
+TEST(Daemon, ACalibrationTheSkinScanFindsOffShowsNoVeinsIn3d) {
+    const fs::path dir = scratchDir("daemon_calibration_off");
+    // The true calibration of the demo's seed (calib.yaml and one NIR pair: a few seconds).
+    auto sim =
+        runProcess({(binaryDir() / "daemon" / "veinlight").string(), "simulate", "--kind", "hand",
+                    "--seed", "1", "--no-gray", "--no-gt", "--out", (dir / "truth").string()},
+                   dir);
+    ASSERT_EQ(sim.status, 0) << sim.err;
+    io::CalibFile calib;
+    {
+        auto truth = io::readCalibFile(dir / "truth" / "calib.yaml");
+        ASSERT_TRUE(truth.ok()) << truth.error().message;
+        calib = *truth;
+    }
+    ASSERT_TRUE(calib.leftToRight.has_value());
+    cv::Matx33d turn;
+    cv::Rodrigues(cv::Vec3d(0.2 * CV_PI / 180.0, 0, 0), turn); // about the right camera's centre
+    calib.leftToRight =
+        geometry::RigidTransform{turn * calib.leftToRight->R, turn * calib.leftToRight->t};
+    const fs::path knocked = dir / "knocked.yaml";
+    ASSERT_TRUE(io::writeCalibFile(knocked, calib).ok());
+
+    const std::vector<std::string> argv = {(binaryDir() / "daemon" / "veinlightd").string(),
+                                           "--config",
+                                           (sourceDir() / "config" / "demo.toml").string(),
+                                           "--set",
+                                           "pipeline.calibration=" + knocked.string(),
+                                           "--set",
+                                           "display.dir=" + (dir / "frames").string(),
+                                           "--set",
+                                           "log.dir=" + (dir / "log").string(),
+                                           "--set",
+                                           "metrics.state_dir=" + (dir / "state").string(),
+                                           "--set",
+                                           "metrics.interval_s=1",
+                                           "--set",
+                                           "schedule.still_ms=800",
+                                           "--set",
+                                           "schedule.scan_timeout_ms=30000",
+                                           "--set",
+                                           "display.max_overlay_age_ms=1500",
+                                           "--set",
+                                           "sim.still_s=600",
+                                           "--set",
+                                           "schedule.rescan_s=600",
+                                           "--set",
+                                           "metrics.record_scans=false"};
+    ChildProcess d(argv, dir, {});
+    const fs::path log = dir / "log" / "veinlightd.log";
+    const auto logHas = [&](const char* pattern) {
+        return std::regex_search(readFile(log), std::regex(pattern));
+    };
+    const bool found = waitFor(
+        [&] {
+            return logHas("scan [0-9]+: the calibration does not hold: epipolar left-right: "
+                          "median [0-9.]+ px > 1.000 px") &&
+                   logHas("the 2D overlay is shown: the calibration does not hold");
+        },
+        90s);
+    // A status file written after the verdict.
+    std::this_thread::sleep_for(1500ms);
+    d.signal(SIGTERM);
+    const auto status = d.wait(5s);
+    ASSERT_TRUE(found) << readFile(log);
+    ASSERT_TRUE(status.has_value());
+    EXPECT_EQ(*status, 0);
+    EXPECT_TRUE(logHas("scan [0-9]+: skin model.*; calibration DOES NOT HOLD")) << readFile(log);
+    EXPECT_FALSE(logHas("the 3D veins are shown")) << readFile(log);
+    const std::string statusJson = readFile(dir / "state" / "status.json");
+    EXPECT_NE(statusJson.find("\"calibration\": \"off\""), std::string::npos) << statusJson;
+    EXPECT_NE(statusJson.find("\"overlay_frames_3d\": 0,"), std::string::npos) << statusJson;
+    EXPECT_NE(statusJson.find("\"overlay_frames_tracked\": 0,"), std::string::npos) << statusJson;
+    EXPECT_TRUE(std::regex_search(statusJson, std::regex("\"calibration_epipolar_px\": [2-9]")))
+        << statusJson;
 }
 
 TEST(Daemon, CheckConfigReportsLineAndExitsNonZero) {

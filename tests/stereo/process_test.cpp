@@ -12,6 +12,7 @@
 #include <vector>
 
 #include <gtest/gtest.h>
+#include <opencv2/calib3d.hpp>
 #include <opencv2/imgcodecs.hpp>
 
 #include "daemon/cli/commands.h"
@@ -203,6 +204,31 @@ TEST_F(ProcessVeins, WithoutProjectorNodesWarnsAndSkipsProjectorPng) {
     auto veins = io::readVeinsJson(out_ / "veins.json");
     ASSERT_TRUE(veins.ok());
     EXPECT_TRUE(veins->veins.hasDepth);
+}
+
+// A knocked device's capture: its own scan contradicts calib.yaml, and the run says so.
+TEST_F(ProcessVeins, ACalibrationTheScanContradictsIsNamedInAWarning) {
+    auto calib = io::readCalibFile(capture_ / "calib.yaml");
+    ASSERT_TRUE(calib.ok() && calib->leftToRight);
+    cv::Matx33d turn; // the right camera turned 0.2 degree about its centre: ~4 px here
+    cv::Rodrigues(cv::Vec3d(0.2 * CV_PI / 180.0, 0, 0), turn);
+    calib->leftToRight =
+        geometry::RigidTransform{turn * calib->leftToRight->R, turn * calib->leftToRight->t};
+    ASSERT_TRUE(io::writeCalibFile(capture_ / "calib.yaml", *calib).ok());
+    CliRun r = process({capture_.string(), "--out", out_.string()});
+    ASSERT_EQ(r.status, 0) << r.err;
+    EXPECT_NE(r.err.find("calib.yaml does not hold on this capture's scan (epipolar left-right: "
+                         "median"),
+              std::string::npos)
+        << r.err;
+    EXPECT_EQ(lines(r.err), 1) << r.err;
+    // pipeline.check_calibration = false: no check, no warning.
+    const fs::path config = dir_ / "no_check.toml";
+    std::ofstream(config) << "[pipeline]\ncheck_calibration = false\n";
+    fs::remove_all(out_);
+    r = process({capture_.string(), "--out", out_.string(), "--config", config.string()});
+    ASSERT_EQ(r.status, 0) << r.err;
+    EXPECT_EQ(r.err.find("does not hold"), std::string::npos) << r.err;
 }
 
 TEST_F(ProcessVeins, ImageWhoseSizeDisagreesWithCalib) {

@@ -2,13 +2,14 @@
 // true centrelines drawn as dark, blurred lines into both views of a lit hand. Checks the
 // paths the daemon's integration test meets only by chance: the 2D fallback after both views
 // were segmented (too few matched points), which draws the left mask rendered from the 3D
-// path's graph-only run.
+// path's graph-only run; and what is drawn when the newest scan found the calibration off.
 #include <gtest/gtest.h>
 #include <opencv2/imgproc.hpp>
 
 #include "daemon/service/skin_state.h"
 #include "daemon/service/stereo_overlay_pipeline.h"
 #include "pipeline/render/plane_warp.h"
+#include "pipeline/render/surface_warp.h"
 #include "tests/stereo/synthetic_hand.h"
 
 namespace vl::service {
@@ -82,6 +83,70 @@ TEST(StereoOverlay, WithTheSkinAndEnoughMatchesTheVeinsAreDrawnFrom3d) {
     EXPECT_TRUE(r->stereo);
     EXPECT_TRUE(r->veinsFound);
     EXPECT_GT(cv::countNonZero(frame.reshape(1)), 500);
+}
+
+// With the calibration off, only the warp through the scanned skin may be used: it maps each
+// projector pixel to the left pixel that decoded it, whatever the calibration's error.
+TEST(StereoOverlay, ACalibrationFoundOffShowsOnlyThe2dOverlayThroughTheScannedSkin) {
+    Fixture f;
+    auto surface = render::buildSurfaceWarp(f.hand.rig, *f.hand.skin, 350.0, 8);
+    ASSERT_TRUE(surface.ok()) << surface.error().message;
+    f.skin.surfaceWarp = std::make_shared<const render::PlaneWarp>(std::move(*surface));
+    auto pipeline = f.pipeline(/*minPairs=*/12, 1);
+    OverlayContext ctx;
+    ctx.skin = &f.skin;
+    ctx.skinMatchesHand = true;
+    ctx.calibrationHolds = false;
+    ctx.budgetMs = 1000;
+    cv::Mat frame;
+    auto r = pipeline->process(f.left, f.right, ctx, frame);
+    ASSERT_TRUE(r.ok()) << r.error().message;
+    EXPECT_FALSE(r->stereo) << "no 3D veins on a calibration found off";
+    EXPECT_TRUE(r->fallback);
+    EXPECT_FALSE(r->withheld);
+    EXPECT_STREQ(r->fallbackReason, "the calibration does not hold (see the skin scan's log line)");
+    EXPECT_TRUE(r->veinsFound);
+    EXPECT_GT(cv::countNonZero(frame.reshape(1)), 500);
+}
+
+TEST(StereoOverlay, ACalibrationFoundOffShowsNothingOnceTheHandIsOffTheScannedSkin) {
+    Fixture f;
+    auto surface = render::buildSurfaceWarp(f.hand.rig, *f.hand.skin, 350.0, 8);
+    ASSERT_TRUE(surface.ok());
+    f.skin.surfaceWarp = std::make_shared<const render::PlaneWarp>(std::move(*surface));
+    auto plane = render::buildPlaneWarp(f.hand.rig, 350.0, 1.0);
+    ASSERT_TRUE(plane.ok());
+    f.skin.planeWarp = std::make_shared<const render::PlaneWarp>(std::move(*plane));
+    auto pipeline = f.pipeline(/*minPairs=*/12, 1);
+    auto planeOnly = std::make_unique<PlaneOverlayPipeline>(
+        segmentation::SegmentationParams{},
+        std::move(*render::buildPlaneWarp(f.hand.rig, 350.0, 1.0)));
+    OverlayContext moved; // the hand has moved off the scan: only the planes are left
+    moved.skin = &f.skin;
+    moved.skinMatchesHand = false;
+    moved.calibrationHolds = false;
+    OverlayContext noSkin; // a scan that found the calibration off but built no skin
+    noSkin.calibrationHolds = false;
+    for (const OverlayContext* ctx : {&moved, &noSkin})
+        for (OverlayPipeline* p : {static_cast<OverlayPipeline*>(pipeline.get()),
+                                   static_cast<OverlayPipeline*>(planeOnly.get())}) {
+            cv::Mat frame(f.hand.rig.projector->size, CV_8UC3, cv::Scalar::all(255));
+            auto r = p->process(f.left, f.right, *ctx, frame);
+            ASSERT_TRUE(r.ok()) << r.error().message;
+            EXPECT_TRUE(r->withheld) << p->name();
+            EXPECT_FALSE(r->veinsFound);
+            EXPECT_FALSE(r->stereo);
+            EXPECT_STREQ(r->fallbackReason,
+                         "the calibration does not hold and the hand is not on a scanned skin");
+            EXPECT_EQ(cv::countNonZero(frame.reshape(1)), 0) << "the frame is black";
+        }
+    // The same hand with the calibration holding: the plane overlay is drawn.
+    moved.calibrationHolds = true;
+    cv::Mat frame;
+    auto r = planeOnly->process(f.left, f.right, moved, frame);
+    ASSERT_TRUE(r.ok());
+    EXPECT_FALSE(r->withheld);
+    EXPECT_TRUE(r->veinsFound);
 }
 
 } // namespace

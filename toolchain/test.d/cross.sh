@@ -24,8 +24,8 @@ export QEMU_LD_PREFIX="$VEINLIGHT_SYSROOT"
 
 labels_out='^(data|slow|render|hil|sanitize)$'
 # Left out by name, for a measured reason (a test added here needs one): real-time speed -
-# frames through the threads, a scan, or veinlightd reaching READY within fixed wall-clock
-# windows; under qemu they fail for slowness, not for aarch64 (FreeRunning and the daemon even
+# frames through the threads, a scan (the three Daemon tests: veinlightd's first skin scan), or
+# veinlightd reaching READY within fixed wall-clock windows; under qemu they fail for slowness, not for aarch64 (FreeRunning and the daemon even
 # run alone; ThreadsTest's scan at load 15, 0 of 1 scans in its 3 s; FreeRunning also failed
 # natively on a loaded machine now and then). SimRigRestThreads waits for the live rig's
 # background rest maps, a nice-10 thread that beside the other emulated tests got none of them
@@ -33,7 +33,7 @@ labels_out='^(data|slow|render|hil|sanitize)$'
 # binaries with tests that do run here, hence names rather than a label.
 too_slow_emulated='^(FreeRunning\.ProjectorStaysDark|Daemon\.RunsOnTheSimulatedRig'
 too_slow_emulated+='|ThreadsTest\.StillHandIsScanned|Daemon\.RescansAHandThatMoved'
-too_slow_emulated+='|SimRigRestThreads\.)'
+too_slow_emulated+='|Daemon\.ACalibrationTheSkinScanFindsOff|SimRigRestThreads\.)'
 start=$(date +%s)
 ctest --test-dir build-aarch64 --output-on-failure -j "$(nproc)" \
   --label-exclude "$labels_out" --exclude-regex "$too_slow_emulated" --timeout 600
