@@ -33,7 +33,7 @@ const char* jsonKey(const std::string& name) {
 
 int runCalibrateCheck(int argc, char** argv) {
     ArgParser parser(
-        "veinlight calibrate check CAPTURE [--calib FILE] [--max-epipolar PX] "
+        "veinlight calibrate check CAPTURE [--calib FILE] [--per-scan] [--max-epipolar PX] "
         "[--max-projector PX] [--max-plane MM] [--json]",
         "Checks a calibration against a fresh Gray-code scan (CAPTURE/gray/, the left view and\n"
         "preferably the right; a flat target under the device adds the flatness test). Prints\n"
@@ -42,9 +42,15 @@ int runCalibrateCheck(int argc, char** argv) {
         "holds. Exit status 0: it holds; 1: it does not (recalibrate); 2: bad input.");
     parser.positional("CAPTURE", "capture folder with gray/ (and calib.yaml)")
         .option("calib", "calibration to check (default CAPTURE/calib.yaml)")
-        .option("max-epipolar", "limit on the left-right epipolar RMS, px (default 0.5)")
-        .option("max-projector",
-                "limit on the projector epipolar and reprojection RMS, px (default 1.0)")
+        .flag("per-scan",
+              "the daemon's check on every skin scan: limits on the medians (defaults 1.0 and "
+              "1.5 px, as pipeline.calibration_max_*), every 2nd pixel, grid step 16 - its "
+              "verdict on a hand's scan (e.g. state_dir/last-scan)")
+        .option("max-epipolar", "limit on the left-right epipolar RMS (median with --per-scan), "
+                                "px (default 0.5; 1.0)")
+        .option(
+            "max-projector",
+            "limit on the projector epipolar and reprojection RMS (medians), px (default 1.0; 1.5)")
         .option("max-plane", "limit on the plane's flatness RMS, mm (default 0.3)")
         .flag("json", "end the output with one JSON line of the figures");
     auto args = parser.parse(argc, argv);
@@ -54,7 +60,9 @@ int runCalibrateCheck(int argc, char** argv) {
         std::fputs(parser.help().c_str(), stdout);
         return 0;
     }
-    calibration::CalibrationCheckParams params;
+    calibration::CalibrationCheckParams params = args->has("per-scan")
+                                                     ? calibration::perScanCheckParams()
+                                                     : calibration::CalibrationCheckParams{};
     auto epi = args->getDouble("max-epipolar", params.maxEpipolarPx, 1e-6, 1e3);
     auto proj = args->getDouble("max-projector", params.maxProjectorReprojectionPx, 1e-6, 1e3);
     auto plane = args->getDouble("max-plane", params.maxPlaneRmsMm, 1e-6, 1e3);
@@ -112,10 +120,11 @@ int runCalibrateCheck(int argc, char** argv) {
                 "%d in both\n",
                 calibPath.string().c_str(), root.string().c_str(), check->leftMatches,
                 check->gridPoints, check->stereoMatches);
+    const char* on = params.statistic == calibration::CheckStatistic::Median ? "median" : "rms";
     for (const auto& m : check->measures)
-        std::printf("  %-44s rms %8.4f  median %8.4f  max %8.4f %s  (limit %.3f)  %s\n",
+        std::printf("  %-44s rms %8.4f  median %8.4f  max %8.4f %s  (limit %.3f on the %s)  %s\n",
                     m.name.c_str(), m.stats.rms, m.stats.median, m.stats.max, m.unit.c_str(),
-                    m.limit, m.holds() ? "ok" : "TOO HIGH");
+                    m.limit, on, m.holds() ? "ok" : "TOO HIGH");
     if (!check->sceneIsPlane)
         std::printf("  (the scene is not a plane: %.0f %% of the points within %.1f mm of the "
                     "best one; flatness not tested)\n",
@@ -130,7 +139,7 @@ int runCalibrateCheck(int argc, char** argv) {
                                     {"matches", check->leftMatches},
                                     {"stereo_matches", check->stereoMatches}};
         for (const auto& m : check->measures)
-            j[jsonKey(m.name)] = m.stats.rms;
+            j[jsonKey(m.name)] = m.value(); // the statistic the limit is on
         std::printf("%s\n", j.dump().c_str());
     }
     if (!check->holds) {

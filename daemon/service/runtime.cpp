@@ -195,11 +195,15 @@ Expected<std::string> Runtime::decodeScan(const ScanImages& images) {
     auto model = scanner_->scan(images.left, images.right, scanThreads_);
     // Before the skin is published (see calibration_monitor.h); a scan whose model failed still
     // shows whether the calibration holds, when its stripes decoded.
+    using structured_light::ScanView;
     std::string calibration;
-    if (calibrationMonitor_ && !scanner_->decoded(structured_light::ScanView::Left).empty())
-        calibration = "; " + calibrationMonitor_->check(
-                                 images.scanId, scanner_->decoded(structured_light::ScanView::Left),
-                                 scanner_->decoded(structured_light::ScanView::Right));
+    if (calibrationMonitor_ && scanner_->viewDecoded(ScanView::Left)) {
+        static const structured_light::DecodedView kNone;
+        const bool right = scanner_->viewDecoded(ScanView::Right);
+        calibration =
+            "; " + calibrationMonitor_->check(images.scanId, scanner_->decoded(ScanView::Left),
+                                              right ? scanner_->decoded(ScanView::Right) : kNone);
+    }
     if (!model) {
         Error e = model.error();
         e.message += calibration;

@@ -44,7 +44,8 @@ SkinScanner::SkinScanner(const geometry::Rig& rig, const GrayCodeLayout& layout,
 Status SkinScanner::decode(ScanView view, std::span<const cv::Mat> images) {
     const bool isLeft = view == ScanView::Left;
     bool& have = isLeft ? haveLeft_ : haveRight_;
-    have = false;
+    bool& decoded = isLeft ? leftDecoded_ : rightDecoded_;
+    have = decoded = false;
     if (images.empty())
         return {};
     const Clock::time_point start = Clock::now();
@@ -70,7 +71,7 @@ Status SkinScanner::decode(ScanView view, std::span<const cv::Mat> images) {
                                " of the lit pixels decode: the images do not show this layout's "
                                "patterns (or the scene moved during the scan)");
     (isLeft ? leftMs_ : rightMs_) = msSince(start);
-    have = true;
+    have = decoded = true;
     return {};
 }
 

@@ -66,6 +66,11 @@ public:
     [[nodiscard]] const DecodedView& decoded(ScanView view) const {
         return view == ScanView::Left ? left_ : right_;
     }
+    // Whether the last decode() of `view` succeeded, i.e. decoded(view) is that scan's (after a
+    // failed one it may still hold an older scan's).
+    [[nodiscard]] bool viewDecoded(ScanView view) const {
+        return view == ScanView::Left ? leftDecoded_ : rightDecoded_;
+    }
     [[nodiscard]] const GrayCodeLayout& layout() const { return layout_; }
 
 private:
@@ -76,7 +81,8 @@ private:
     SkinReconstructor reconstructor_;
     SkinModelBuilder modelBuilder_;
     DecodedView left_, right_;
-    bool haveLeft_ = false, haveRight_ = false;
+    bool haveLeft_ = false, haveRight_ = false;       // decoded, not yet reconstructed
+    bool leftDecoded_ = false, rightDecoded_ = false; // the last decode() of the view succeeded
     double leftMs_ = 0, rightMs_ = 0;
     SkinCloud cloud_;
     ScanReport report_;

@@ -164,8 +164,9 @@ fs::path renderPlane(const fs::path& dir, uint64_t seed, double tiltDeg) {
 }
 
 // `calibrate check` on a scan of a flat target: the true calibration holds, one that is off by
-// a tenth of a degree in the projector or a twentieth in the right camera does not, and the one
-// `calibrate projector` made from the calibration capture of the same rig holds.
+// a tenth of a degree in the projector or a twentieth in the right camera does not (also with
+// --per-scan, the daemon's settings), and the one `calibrate projector` made from the
+// calibration capture of the same rig holds.
 void checkOnAPlane(const fs::path& calib, uint64_t seed) {
     SCOPED_TRACE("calibrate check");
     const fs::path scan = renderPlane(calib.parent_path() / "SCAN", seed, 20.0);
@@ -194,7 +195,13 @@ void checkOnAPlane(const fs::path& calib, uint64_t seed) {
         EXPECT_EQ(r.exitStatus, 1) << what << ": " << r.err;
         EXPECT_FALSE(nlohmann::json::parse(lastLine(r.out))["holds"].get<bool>()) << what;
         EXPECT_NE(r.err.find("does not hold"), std::string::npos) << r.err;
+        // The daemon's check on every scan (medians, a quarter of the pixels) sees it too.
+        r = runVeinlight({"calibrate", "check", scan.string(), "--calib", file.string(),
+                          "--per-scan", "--json"});
+        EXPECT_EQ(r.exitStatus, 1) << what << " (--per-scan): " << r.out << r.err;
     }
+    r = runVeinlight({"calibrate", "check", scan.string(), "--per-scan", "--json"});
+    EXPECT_EQ(r.exitStatus, 0) << "the true calibration (--per-scan): " << r.out << r.err;
 
     auto calibTruth = io::readRig(calib / "gt" / "calib.yaml");
     ASSERT_TRUE(calibTruth.ok());

@@ -230,6 +230,14 @@ TEST(SkinScanner, TwoThreadsGiveTheScanOfOne) {
     ASSERT_FALSE(bad.ok());
     EXPECT_EQ(bad.error().kind, ErrorKind::BadInput);
     EXPECT_NE(bad.error().message.find("right view"), std::string::npos) << bad.error().message;
+    // Its decoded() still holds the last good scan's right view; viewDecoded() says so (the
+    // daemon's calibration check reads the views of the scan it has just decoded only).
+    EXPECT_TRUE(two.viewDecoded(ScanView::Left));
+    EXPECT_FALSE(two.viewDecoded(ScanView::Right));
+    EXPECT_FALSE(two.decoded(ScanView::Right).empty());
+    ASSERT_TRUE(two.scan(left, right, 2).ok());
+    EXPECT_TRUE(two.viewDecoded(ScanView::Left) && two.viewDecoded(ScanView::Right))
+        << "a successful scan leaves both views readable";
 }
 
 TEST(SkinReconstructor, NeedsTheProjectorOrBothViews) {
