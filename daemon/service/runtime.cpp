@@ -98,7 +98,11 @@ Runtime::Runtime(Backends backends, std::unique_ptr<OverlayPipeline> pipeline,
         if (config.pipeline.checkCalibration)
             calibrationMonitor_ = std::make_unique<CalibrationMonitor>(
                 backends_.rig, config.pipeline.calibrationMaxEpipolarPx,
-                config.pipeline.calibrationMaxProjectorPx, control_, metrics_);
+                config.pipeline.calibrationMaxProjectorPx, control_, metrics_,
+                std::filesystem::path(config.metrics.stateDir) / "calibration-check.json",
+                config.pipeline.calibration.empty()
+                    ? std::string() // the simulator's truth: nothing to keep
+                    : CalibrationMonitor::identityOf(config.pipeline.calibration));
     }
     scans_ = std::make_unique<ScanProcessor>(
         [this](const ScanImages& images) { return decodeScan(images); },

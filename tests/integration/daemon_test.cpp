@@ -308,6 +308,29 @@ TEST(Daemon, ACalibrationTheSkinScanFindsOffShowsNoVeinsIn3d) {
     EXPECT_NE(statusJson.find("\"overlay_frames_tracked\": 0,"), std::string::npos) << statusJson;
     EXPECT_TRUE(std::regex_search(statusJson, std::regex("\"calibration_epipolar_px\": [2-9]")))
         << statusJson;
+
+    // Restarted, it remembers (state_dir/calibration-check.json, for this calib.yaml): before
+    // its first scan it shows nothing, not the 2D overlay through the working-distance plane.
+    const std::string kept = readFile(dir / "state" / "calibration-check.json");
+    EXPECT_NE(kept.find("\"holds\": false"), std::string::npos) << kept;
+    fs::remove(log);
+    ChildProcess again(argv, dir, {});
+    const bool restored = waitFor(
+        [&] {
+            return logHas("the last skin scan found this calibration off") &&
+                   logHas("nothing is shown: the calibration does not hold");
+        },
+        60s);
+    again.signal(SIGTERM);
+    const auto status2 = again.wait(5s);
+    ASSERT_TRUE(restored) << readFile(log);
+    ASSERT_TRUE(status2.has_value());
+    EXPECT_EQ(*status2, 0);
+    const std::string text = readFile(log);
+    const size_t firstShown = text.find("worker: stereo: ");
+    ASSERT_NE(firstShown, std::string::npos) << text;
+    EXPECT_EQ(text.find("the 2D overlay is shown: no skin scan yet"), std::string::npos) << text;
+    EXPECT_EQ(text.find("nothing is shown", firstShown), firstShown + 16) << text;
 }
 
 TEST(Daemon, CheckConfigReportsLineAndExitsNonZero) {
