@@ -143,11 +143,8 @@ int runCalibrateCheck(int argc, char** argv) {
         std::printf("%s\n", j.dump().c_str());
     }
     if (!check->holds) {
-        std::string reasons;
-        for (const std::string& r : check->reasons)
-            reasons += (reasons.empty() ? "" : "; ") + r;
         std::fprintf(stderr, "veinlight %s: the calibration does not hold: %s\n", kName,
-                     reasons.c_str());
+                     check->reasonsLine().c_str());
         return 1;
     }
     return 0;

@@ -54,11 +54,11 @@ struct ProcessOptions {
     sl::StructuredLightParams skin;
     segmentation::SegmentationParams segmentation;
     stereo::StereoParams stereo;
-    int threads = config::PipelineConfig{}.threads; // pipeline.threads: >= 2 segments the
-                                                    // right view on a second thread
-    config::PipelineConfig pipeline;                // check_calibration and its limits
-    std::optional<int> frame;                       // --frame N
-    bool all = false;                               // --all
+    // threads (>= 2: the right view segmented on a second thread), check_calibration and its
+    // limits
+    config::PipelineConfig pipeline;
+    std::optional<int> frame; // --frame N
+    bool all = false;         // --all
 };
 
 // What the run did, for the one summary line per output.
@@ -151,11 +151,8 @@ Status addSkinOutputs(const io::Capture& capture, const ProcessOptions& options,
             calibration::perScanCheckParams(options.pipeline.calibrationMaxEpipolarPx,
                                             options.pipeline.calibrationMaxProjectorPx));
         if (check && !check->holds) {
-            std::string reasons;
-            for (const std::string& r : check->reasons)
-                reasons += (reasons.empty() ? "" : "; ") + r;
             summary.warnings.push_back(calibFile + " does not hold on this capture's scan (" +
-                                       reasons +
+                                       check->reasonsLine() +
                                        "): the 3D veins, their depth and projector.png rest on "
                                        "it (see `veinlight calibrate check`)");
         }
@@ -299,7 +296,6 @@ Expected<ProcessOptions> parseOptions(const ParsedArgs& args) {
         o.skin = report.config.structuredLight;
         o.segmentation = report.config.segmentation;
         o.stereo = report.config.stereo;
-        o.threads = report.config.pipeline.threads;
         o.pipeline = report.config.pipeline;
     }
     return o;
@@ -363,7 +359,7 @@ Status run(const ProcessOptions& options, Summary& summary) {
         if (auto s = addSkinOutputs(*capture, options, out, summary, skin); !s)
             return s;
     if (nir) {
-        VeinStage stage(options.segmentation, options.threads);
+        VeinStage stage(options.segmentation, options.pipeline.threads);
         stage.rig = rig;
         stage.reconstructor = std::make_unique<stereo::VeinReconstructor>(rig, options.stereo);
         stage.reconstructor->setSkin(skin);

@@ -105,14 +105,11 @@ std::string CalibrationMonitor::check(uint32_t scanId, const structured_light::D
     if (holds_ != was || !holds_)
         keep(epipolar, projector);
     if (!holds_) {
-        std::string reasons;
-        for (const std::string& r : result->reasons)
-            reasons += (reasons.empty() ? "" : "; ") + r;
         spdlog::error("scan {}: the calibration does not hold: {} ({} points in both views): no "
                       "3D veins, the 2D overlay only on the scanned skin, until a scan finds it "
                       "holding; check with `veinlight calibrate check` on the recorded scan and "
                       "recalibrate",
-                      scanId, reasons, result->stereoMatches);
+                      scanId, result->reasonsLine(), result->stereoMatches);
     } else if (!was) {
         spdlog::info("scan {}: the calibration holds again: {}", scanId, result->summary());
     }

@@ -50,8 +50,6 @@ public:
     std::string check(uint32_t scanId, const structured_light::DecodedView& left,
                       const structured_light::DecodedView& right);
 
-    [[nodiscard]] bool holds() const { return holds_; }
-
 private:
     void publish(double epipolarPx, double projectorPx);
     void restore();

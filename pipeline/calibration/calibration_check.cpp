@@ -317,6 +317,13 @@ CalibrationCheckParams perScanCheckParams(double maxEpipolarPx, double maxProjec
     return p;
 }
 
+std::string CalibrationCheck::reasonsLine() const {
+    std::string line;
+    for (const std::string& r : reasons)
+        line += (line.empty() ? "" : "; ") + r;
+    return line;
+}
+
 std::string CalibrationCheck::summary() const {
     std::string line;
     for (const CheckMeasure& m : measures)

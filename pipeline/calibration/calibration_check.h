@@ -73,6 +73,8 @@ struct CalibrationCheck {
     // One line for a log: the measures with their limits ("epipolar left-right median 0.012 px
     // (limit 1.000), ...").
     [[nodiscard]] std::string summary() const;
+    // The reasons in one line, "; " between them.
+    [[nodiscard]] std::string reasonsLine() const;
 };
 
 // The settings of the check made on every skin scan (the daemon, `veinlight process`): limits

@@ -256,31 +256,18 @@ TEST(Daemon, ACalibrationTheSkinScanFindsOffShowsNoVeinsIn3d) {
     const fs::path knocked = dir / "knocked.yaml";
     ASSERT_TRUE(io::writeCalibFile(knocked, calib).ok());
 
-    const std::vector<std::string> argv = {(binaryDir() / "daemon" / "veinlightd").string(),
-                                           "--config",
-                                           (sourceDir() / "config" / "demo.toml").string(),
-                                           "--set",
-                                           "pipeline.calibration=" + knocked.string(),
-                                           "--set",
-                                           "display.dir=" + (dir / "frames").string(),
-                                           "--set",
-                                           "log.dir=" + (dir / "log").string(),
-                                           "--set",
-                                           "metrics.state_dir=" + (dir / "state").string(),
-                                           "--set",
-                                           "metrics.interval_s=1",
-                                           "--set",
-                                           "schedule.still_ms=800",
-                                           "--set",
-                                           "schedule.scan_timeout_ms=30000",
-                                           "--set",
-                                           "display.max_overlay_age_ms=1500",
-                                           "--set",
-                                           "sim.still_s=600",
-                                           "--set",
-                                           "schedule.rescan_s=600",
-                                           "--set",
-                                           "metrics.record_scans=false"};
+    std::vector<std::string> argv = {(binaryDir() / "daemon" / "veinlightd").string(), "--config",
+                                     (sourceDir() / "config" / "demo.toml").string()};
+    for (const std::string& setting :
+         {"pipeline.calibration=" + knocked.string(), "display.dir=" + (dir / "frames").string(),
+          "log.dir=" + (dir / "log").string(), "metrics.state_dir=" + (dir / "state").string(),
+          std::string("metrics.interval_s=1"), std::string("schedule.still_ms=800"),
+          std::string("schedule.scan_timeout_ms=30000"),
+          std::string("display.max_overlay_age_ms=1500"), std::string("sim.still_s=600"),
+          std::string("schedule.rescan_s=600"), std::string("metrics.record_scans=false")}) {
+        argv.push_back("--set");
+        argv.push_back(setting);
+    }
     ChildProcess d(argv, dir, {});
     const fs::path log = dir / "log" / "veinlightd.log";
     const auto logHas = [&](const char* pattern) {
