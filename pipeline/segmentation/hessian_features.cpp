@@ -2,7 +2,9 @@
 #include "pipeline/segmentation/hessian_features.h"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
+#include <cstdint>
 
 #include "pipeline/segmentation/image_kernels.h"
 
@@ -16,6 +18,36 @@ inline float lambda2Of(float a, float b, float c) {
     const float half = 0.5f * (a - c);
     const float d = std::sqrt(half * half + b * b);
     return mean + (mean >= 0.f ? d : -d); // a select, not a branch: vectorises
+}
+
+// m ? a : b by bit masks: the same value as the ternary, in a form GCC 12 vectorises (it takes
+// ternaries that store to several arrays for control flow, and leaves such a loop branchy).
+inline float pick(bool m, float a, float b) {
+    const uint32_t k = 0u - static_cast<uint32_t>(m);
+    return std::bit_cast<float>((std::bit_cast<uint32_t>(a) & k) |
+                                (std::bit_cast<uint32_t>(b) & ~k));
+}
+
+// One row's best scale so far (x in 1 .. w-2; the caller does the two edge pixels): where the
+// response r beats bst, the scale index k and the Hessian by finite differences of the rows
+// up, c, dn. A function of its own so that the pointers are restrict parameters: as
+// block-scope restrict pointers inside the row loop GCC does not vectorise it.
+void keepBetterScale(int w, const float* __restrict up, const float* __restrict c,
+                     const float* __restrict dn, const float* __restrict r, float* __restrict bst,
+                     uint8_t* __restrict sc, uint8_t k, float* __restrict ha, float* __restrict hb,
+                     float* __restrict hc) {
+    for (int x = 1; x < w - 1; ++x) // the index first, while bst is still the old best
+        sc[x] = r[x] > bst[x] ? k : sc[x];
+    for (int x = 1; x < w - 1; ++x) {
+        const float a = c[x - 1] - 2.f * c[x] + c[x + 1];
+        const float cc = up[x] - 2.f * c[x] + dn[x];
+        const float b = 0.25f * (dn[x + 1] - dn[x - 1] - up[x + 1] + up[x - 1]);
+        const bool better = r[x] > bst[x];
+        bst[x] = pick(better, r[x], bst[x]);
+        ha[x] = pick(better, a, ha[x]);
+        hb[x] = pick(better, b, hb[x]);
+        hc[x] = pick(better, cc, hc[x]);
+    }
 }
 
 } // namespace
@@ -94,10 +126,8 @@ void HessianAnalyzer::analyze(const cv::Mat1f& src, const cv::Mat1b& mask, const
             float* __restrict ha = hxx.ptr<float>(y);
             float* __restrict hb = hxy.ptr<float>(y);
             float* __restrict hc = hyy.ptr<float>(y);
-            // Two passes: the response (the square root dominates; this loop vectorises), then
-            // the best scale so far with its Hessian, where the response beats it (GCC does not
-            // vectorise selects that store to five arrays, so these are plain branches, taken
-            // at a fraction of the pixels).
+            // Two passes, both vectorised: the response (the square root dominates), then the
+            // best scale so far with its Hessian where the response beats it.
             const auto hessianAt = [&](int x, int xl, int xr, float& a, float& b, float& cc) {
                 a = c[xl] - 2.f * c[x] + c[xr];
                 cc = up[x] - 2.f * c[x] + dn[x];
@@ -113,7 +143,8 @@ void HessianAnalyzer::analyze(const cv::Mat1f& src, const cv::Mat1b& mask, const
                 hessianAt(x, std::max(0, x - 1), std::min(w - 1, x + 1), a, b, cc);
                 r[x] = -norm * lambda2Of(a, b, cc);
             }
-            for (int x = 0; x < w; ++x) {
+            keepBetterScale(w, up, c, dn, r, bst, sc, kk, ha, hb, hc);
+            for (const int x : {0, w - 1}) {
                 if (!(r[x] > bst[x]))
                     continue;
                 bst[x] = r[x];
