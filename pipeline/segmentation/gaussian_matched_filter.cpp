@@ -68,12 +68,12 @@ Status GaussianMatchedFilter::run(const cv::Mat& image, const cv::Mat& fov,
         hand.compute(work, p.darkVessels, p.hand, 1.0 / f, mask);
     }
     // Continue the image smoothly outside the mask so its border is no vessel.
-    cv::Mat1b state;
-    std::vector<int> queue;
+    cv::Mat_<uint16_t> distance;
+    std::vector<int> order;
     const double sigma = p.gmf.sigmaPx / f;
     const double length = p.gmf.lengthPx / f;
-    kernels::fillOutsideMask(work, mask, static_cast<int>(std::ceil(3 * sigma + length)), state,
-                             queue);
+    kernels::fillOutsideMask(work, mask, static_cast<int>(std::ceil(3 * sigma + length)), distance,
+                             order);
     std::vector<cv::Mat1f> bank;
     makeKernels(sigma, length, std::max(1, p.gmf.angles), bank);
     cv::Mat1f best(work.size(), -1e30f), r;

@@ -295,20 +295,52 @@ void convolveSeparable(const cv::Mat1f& src, std::span<const float> taps, int di
     }
 }
 
-void fillOutsideMask(cv::Mat1f& image, const cv::Mat1b& mask, int margin, cv::Mat1b& state,
-                     std::vector<int>& queue) {
+namespace {
+// One row of a two-pass chessboard distance transform (distances below 32767): the three
+// neighbours in the row the pass came from (`prev`, none on the first row), a loop that
+// vectorises, then the neighbour before it along the row, a running minimum.
+void chessboardRow(uint16_t* __restrict d, const uint16_t* __restrict prev, int w, bool forward) {
+    const auto plusOne = [](uint16_t v) { return static_cast<uint16_t>(v + 1); };
+    if (prev) {
+        if (w == 1) {
+            d[0] = std::min(d[0], plusOne(prev[0]));
+        } else {
+            d[0] = std::min(d[0], plusOne(std::min(prev[0], prev[1])));
+            for (int x = 1; x + 1 < w; ++x)
+                d[x] =
+                    std::min(d[x], plusOne(std::min(std::min(prev[x - 1], prev[x]), prev[x + 1])));
+            d[w - 1] = std::min(d[w - 1], plusOne(std::min(prev[w - 2], prev[w - 1])));
+        }
+    }
+    if (forward)
+        for (int x = 1; x < w; ++x)
+            d[x] = std::min(d[x], plusOne(d[x - 1]));
+    else
+        for (int x = w - 2; x >= 0; --x)
+            d[x] = std::min(d[x], plusOne(d[x + 1]));
+}
+} // namespace
+
+void fillOutsideMask(cv::Mat1f& image, const cv::Mat1b& mask, int margin,
+                     cv::Mat_<uint16_t>& distance, std::vector<int>& order) {
     const int w = image.cols;
     const int h = image.rows;
-    state.create(h, w);
-    // state: 1 = has a value (inside or filled), 0 = not yet, 2 = in the current ring.
+    distance.create(h, w);
     double insideSum = 0;
     int64_t insideCount = 0;
+    // Ring k (k = 1..margin) is the set of outside pixels at chessboard distance k from the
+    // inside: the 8-connected rings an onion peeling would grow, found here by a two-pass
+    // distance transform (exact for the chessboard metric) instead of a queue whose every pixel
+    // tests its neighbours' state twice. Distances saturate at `far`; none inside the image
+    // exceeds its longer side, so `order` needs at most its area + max(w, h) + 2 entries.
+    const int far = std::clamp(margin, 0, std::min(32766, std::max(w, h))) + 1;
+    const auto farValue = static_cast<uint16_t>(far);
     for (int y = 0; y < h; ++y) {
         const uint8_t* m = mask.ptr<uint8_t>(y);
-        uint8_t* s = state.ptr<uint8_t>(y);
+        uint16_t* d = distance.ptr<uint16_t>(y);
         const float* v = image.ptr<float>(y);
         for (int x = 0; x < w; ++x) {
-            s[x] = m[x] ? 1 : 0;
+            d[x] = m[x] ? uint16_t{0} : farValue;
             if (m[x]) {
                 insideSum += v[x];
                 ++insideCount;
@@ -318,83 +350,61 @@ void fillOutsideMask(cv::Mat1f& image, const cv::Mat1b& mask, int margin, cv::Ma
     if (insideCount == 0 || insideCount == static_cast<int64_t>(w) * h)
         return;
     const float insideMean = static_cast<float>(insideSum / static_cast<double>(insideCount));
-    // The queue holds pixels packed as (y << 16) | x (both < 65536), ring after ring. The
-    // neighbourhoods are read through row pointers clipped at the image's edges: this runs
-    // over every pixel outside the hand within `margin`, where per-neighbour bounds checks
-    // and index divisions cost more than the arithmetic.
-    const auto pack = [](int y, int x) { return (y << 16) | x; };
-    const auto rowsAround = [&](int y, int& y0, int& y1) {
-        y0 = std::max(0, y - 1);
-        y1 = std::min(h - 1, y + 1);
-    };
-    // First ring: outside pixels with an inside 8-neighbour. The state is 0/1 here, so the
-    // 3x3 test is an OR of three column ORs, rolled along the row (three loads a pixel).
-    queue.clear();
+    for (int y = 0; y < h; ++y) // forward: the row above, then the left neighbour
+        chessboardRow(distance.ptr<uint16_t>(y), y > 0 ? distance.ptr<uint16_t>(y - 1) : nullptr, w,
+                      true);
+    for (int y = h - 1; y >= 0; --y) // backward: the row below, then the right neighbour
+        chessboardRow(distance.ptr<uint16_t>(y),
+                      y + 1 < h ? distance.ptr<uint16_t>(y + 1) : nullptr, w, false);
+    // The ring pixels in ring order (a counting sort on the distance), packed (y << 16) | x.
+    const size_t rings = static_cast<size_t>(far);
+    order.assign(rings + 1, 0); // ring starts first, then the pixels after them
     for (int y = 0; y < h; ++y) {
-        int y0, y1;
-        rowsAround(y, y0, y1);
-        const uint8_t* a = state.ptr<uint8_t>(y0);
-        const uint8_t* s = state.ptr<uint8_t>(y);
-        const uint8_t* b = state.ptr<uint8_t>(y1);
-        uint8_t left = 0, centre = a[0] | s[0] | b[0];
-        for (int x = 0; x < w; ++x) {
-            const uint8_t right = x + 1 < w ? a[x + 1] | s[x + 1] | b[x + 1] : uint8_t{0};
-            if (s[x] == 0 && (left | centre | right))
-                queue.push_back(pack(y, x));
-            left = centre;
-            centre = right;
-        }
+        const uint16_t* d = distance.ptr<uint16_t>(y);
+        for (int x = 0; x < w; ++x)
+            if (d[x] > 0 && d[x] < far)
+                ++order[d[x]];
     }
-    for (const int q : queue)
-        state(q >> 16, q & 0xffff) = 2;
-    // [begin, end) is the current ring. Values of a ring are computed from the previous rings
-    // only, then the ring is marked filled.
-    size_t begin = 0;
-    for (int ring = 0; ring < margin && begin < queue.size(); ++ring) {
-        const size_t end = queue.size();
-        for (size_t i = begin; i < end; ++i) {
-            const int y = queue[i] >> 16;
-            const int x = queue[i] & 0xffff;
-            int y0, y1;
-            rowsAround(y, y0, y1);
-            const int x0 = std::max(0, x - 1), x1 = std::min(w - 1, x + 1);
-            float sum = 0.f;
-            int n = 0;
-            for (int yy = y0; yy <= y1; ++yy) {
-                const uint8_t* r = state.ptr<uint8_t>(yy);
-                const float* v = image.ptr<float>(yy);
-                for (int xx = x0; xx <= x1; ++xx)
-                    if (r[xx] == 1) {
-                        sum += v[xx];
-                        ++n;
-                    }
-            }
-            image(y, x) = n ? sum / static_cast<float>(n) : insideMean;
-        }
-        for (size_t i = begin; i < end; ++i)
-            state(queue[i] >> 16, queue[i] & 0xffff) = 1;
-        for (size_t i = begin; i < end; ++i) {
-            const int y = queue[i] >> 16;
-            const int x = queue[i] & 0xffff;
-            int y0, y1;
-            rowsAround(y, y0, y1);
-            const int x0 = std::max(0, x - 1), x1 = std::min(w - 1, x + 1);
-            for (int yy = y0; yy <= y1; ++yy) {
-                uint8_t* r = state.ptr<uint8_t>(yy);
-                for (int xx = x0; xx <= x1; ++xx)
-                    if (r[xx] == 0) {
-                        r[xx] = 2;
-                        queue.push_back(pack(yy, xx));
-                    }
+    size_t total = 0;
+    for (size_t k = 1; k < rings; ++k) {
+        const size_t n = static_cast<size_t>(order[k]);
+        order[k] = static_cast<int>(total);
+        total += n;
+    }
+    const size_t base = rings + 1;
+    order.resize(base + total);
+    for (int y = 0; y < h; ++y) {
+        const uint16_t* d = distance.ptr<uint16_t>(y);
+        for (int x = 0; x < w; ++x)
+            if (d[x] > 0 && d[x] < far)
+                order[base + static_cast<size_t>(order[d[x]]++)] = (y << 16) | x;
+    }
+    // Each ring pixel is the mean of its neighbours one ring further in (the inside for the
+    // first ring), summed in raster order; they are filled by then.
+    for (size_t i = base; i < order.size(); ++i) {
+        const int y = order[i] >> 16;
+        const int x = order[i] & 0xffff;
+        const int y0 = std::max(0, y - 1), y1 = std::min(h - 1, y + 1);
+        const int x0 = std::max(0, x - 1), x1 = std::min(w - 1, x + 1);
+        const int inner = distance(y, x) - 1;
+        float sum = 0.f;
+        int n = 0;
+        for (int yy = y0; yy <= y1; ++yy) {
+            const uint16_t* d = distance.ptr<uint16_t>(yy);
+            const float* v = image.ptr<float>(yy);
+            for (int xx = x0; xx <= x1; ++xx) {
+                const bool take = d[xx] == inner;
+                sum += take ? v[xx] : 0.f;
+                n += take;
             }
         }
-        begin = end;
+        image(y, x) = sum / static_cast<float>(n);
     }
     for (int y = 0; y < h; ++y) {
-        const uint8_t* s = state.ptr<uint8_t>(y);
+        const uint16_t* d = distance.ptr<uint16_t>(y);
         float* v = image.ptr<float>(y);
         for (int x = 0; x < w; ++x)
-            if (s[x] != 1)
+            if (d[x] == far)
                 v[x] = insideMean;
     }
 }

@@ -75,9 +75,10 @@ void convolveSeparable(const cv::Mat1f& src, std::span<const float> taps, int di
 // Replaces the pixels outside `mask` (up to `margin` pixels from it) by a smooth continuation of
 // the inside values: each new ring is the mean of its already-filled 8-neighbours. Filters then
 // see no false edge at the border of the field of view. Pixels further away get the mean of the
-// inside.
-void fillOutsideMask(cv::Mat1f& image, const cv::Mat1b& mask, int margin, cv::Mat1b& state,
-                     std::vector<int>& queue);
+// inside. `distance` (each pixel's chessboard distance to the mask, saturated at margin + 1)
+// and `order` are scratch.
+void fillOutsideMask(cv::Mat1f& image, const cv::Mat1b& mask, int margin,
+                     cv::Mat_<uint16_t>& distance, std::vector<int>& order);
 
 // Binary morphology (masks of 0 and one non-zero value) with a (2r+1)^2 square, separable,
 // O(1) per pixel along rows. dst may alias src.

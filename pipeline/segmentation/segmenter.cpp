@@ -87,9 +87,10 @@ void Segmenter::reserve(cv::Size ws, cv::Size inputSize) {
          {&work_, &iuwt_, &soft_, &softFull_, &maskF_, &featureStore_.similarity,
           &featureStore_.dirX, &featureStore_.dirY, &featureStore_.ratio, &featureStore_.fine})
         kernels::viewOf(*m, ws);
-    for (cv::Mat1b* m : {&region_, &analysis_, &skel_, &refined_, &visited_, &state_,
-                         &featureStore_.rough, &featureStore_.scale})
+    for (cv::Mat1b* m : {&region_, &analysis_, &skel_, &refined_, &visited_, &featureStore_.rough,
+                         &featureStore_.scale})
         kernels::viewOf(*m, ws);
+    kernels::viewOf(distance_, ws);
     kernels::viewOf(label_, ws);
     wavelet_.reserve(ws);
     hessian_.reserve(ws);
@@ -112,8 +113,10 @@ void Segmenter::reserve(cv::Size ws, cv::Size inputSize) {
     shifts_.reserve(4 * n);
     branchPts_.reserve(n + 2);
     nodeMap_.reserve(n / 2);
-    for (auto* v : {&stack_, &members_, &queue_})
+    for (auto* v : {&stack_, &members_})
         v->reserve(n);
+    fillOrder_.reserve(n + static_cast<size_t>(std::max(ws.width, ws.height)) +
+                       2); // the outside fill
     scratch_.reserve(3 * static_cast<size_t>(inputSize.width) + 255 * 64 + 16);
     scaleWidth_.reserve(kMaxScales);
     reservedFor_ = ws;
@@ -313,8 +316,8 @@ Status Segmenter::run(const cv::Mat& image, const cv::Mat& fov, SegmentationResu
     // Veins are sought in `analysis` (the hand without its fingers); `region` (the whole hand
     // or FOV) serves for the statistics and the continuation outside it.
     cv::Mat1b analysis = separateAnalysis ? analysis_(roi_) : region;
-    cv::Mat1b state = kernels::viewOf(state_, rs);
-    kernels::fillOutsideMask(img, region, margin, state, queue_);
+    cv::Mat_<uint16_t> distance = kernels::viewOf(distance_, rs);
+    kernels::fillOutsideMask(img, region, margin, distance, fillOrder_);
     clock.lap(Stage::Prepare);
 
     // --- IUWT ------------------------------------------------------------------------------

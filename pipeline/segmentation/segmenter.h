@@ -132,13 +132,14 @@ private:
     HandMasker hand_;
 
     cv::Mat1f work_, iuwt_, contrast_, soft_, softFull_, maskF_;
-    cv::Mat1b region_, analysis_, skel_, refined_, visited_, state_;
+    cv::Mat1b region_, analysis_, skel_, refined_, visited_;
+    cv::Mat_<uint16_t> distance_; // the outside fill's distance map
     cv::Mat1i label_;
     HessianFeatures features_, featureStore_;
     SkeletonGraph skeleton_;
     CenterlineGraph workGraph_;
     std::vector<cv::Point2f> branchPts_;
-    std::vector<int> nodeMap_, stack_, members_, queue_;
+    std::vector<int> nodeMap_, stack_, members_, fillOrder_;
     std::vector<float> scratch_, scaleWidth_, shifts_;
     cv::Rect roi_;
     cv::Size reservedFor_;

@@ -547,9 +547,9 @@ TEST(Kernels, FillOutsideMaskContinuesTheInsideOutwards) {
         for (int x = 0; x < image.cols; ++x)
             image(y, x) = mask(y, x) ? 1.f + 0.01f * static_cast<float>(x) : -100.f;
     const cv::Mat1f before = image.clone();
-    cv::Mat1b state;
-    std::vector<int> queue;
-    kernels::fillOutsideMask(image, mask, 4, state, queue);
+    cv::Mat_<uint16_t> distance;
+    std::vector<int> order;
+    kernels::fillOutsideMask(image, mask, 4, distance, order);
     float insideMean = 0;
     int count = 0;
     for (int y = 0; y < image.rows; ++y)
@@ -567,6 +567,73 @@ TEST(Kernels, FillOutsideMaskContinuesTheInsideOutwards) {
     EXPECT_NEAR(image(25, 35 - 14), 1.23f, 0.03f);
     EXPECT_NEAR(image(2, 2), insideMean, 1e-4f);
     EXPECT_EQ(buffer(0, 0), 5.f); // outside the view: untouched
+}
+
+namespace {
+// The outside fill as its contract reads: an onion peeling, ring after ring, each new pixel the
+// mean of its 8-neighbours that have a value (summed in raster order), then the inside mean.
+void peelOutside(cv::Mat1f& image, const cv::Mat1b& mask, int margin) {
+    cv::Mat1b has = mask.clone();
+    double sum = 0;
+    int count = 0;
+    for (int y = 0; y < image.rows; ++y)
+        for (int x = 0; x < image.cols; ++x)
+            if (mask(y, x)) {
+                sum += image(y, x);
+                ++count;
+            }
+    for (int ring = 0; ring < margin; ++ring) {
+        cv::Mat1f next = image.clone();
+        cv::Mat1b grown = has.clone();
+        for (int y = 0; y < image.rows; ++y)
+            for (int x = 0; x < image.cols; ++x) {
+                if (has(y, x))
+                    continue;
+                float s = 0.f;
+                int n = 0;
+                for (int yy = std::max(0, y - 1); yy <= std::min(image.rows - 1, y + 1); ++yy)
+                    for (int xx = std::max(0, x - 1); xx <= std::min(image.cols - 1, x + 1); ++xx)
+                        if (has(yy, xx)) {
+                            s += image(yy, xx);
+                            ++n;
+                        }
+                if (n > 0) {
+                    next(y, x) = s / static_cast<float>(n);
+                    grown(y, x) = 1;
+                }
+            }
+        image = next;
+        has = grown;
+    }
+    for (int y = 0; y < image.rows; ++y)
+        for (int x = 0; x < image.cols; ++x)
+            if (!has(y, x))
+                image(y, x) = static_cast<float>(sum / count);
+}
+} // namespace
+
+TEST(Kernels, FillOutsideMaskIsTheRingByRingPeeling) {
+    cv::RNG rng(7);
+    for (int trial = 0; trial < 12; ++trial) {
+        const cv::Size size(23 + rng.uniform(0, 60), 17 + rng.uniform(0, 50));
+        cv::Mat1b mask(size, uint8_t{0});
+        for (int k = rng.uniform(1, 5); k > 0; --k) // blobs, some touching the edges
+            cv::ellipse(mask, {rng.uniform(0, size.width), rng.uniform(0, size.height)},
+                        {rng.uniform(1, 12), rng.uniform(1, 9)}, rng.uniform(0., 180.), 0, 360, 1,
+                        cv::FILLED);
+        cv::Mat1f image(size);
+        rng.fill(image, cv::RNG::UNIFORM, -3.f, 3.f);
+        cv::Mat1f expected = image.clone();
+        const int margin = rng.uniform(0, 30);
+        peelOutside(expected, mask, margin);
+        cv::Mat_<uint16_t> distance;
+        std::vector<int> order;
+        kernels::fillOutsideMask(image, mask, margin, distance, order);
+        for (int y = 0; y < size.height; ++y)
+            for (int x = 0; x < size.width; ++x)
+                ASSERT_EQ(image(y, x), expected(y, x))
+                    << "trial " << trial << " margin " << margin << " at " << x << "," << y;
+    }
 }
 
 // ---------------------------------------------------------------- line sharpness
