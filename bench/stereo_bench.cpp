@@ -19,6 +19,11 @@
 //   BM_Frame_TwoThreads        the same with the right view segmented on a second thread while
 //                              the left is segmented on this one (target <= 25 ms), through the
 //                              daemon's own SegmentationThread (daemon/service).
+//   BM_Fallback2d              the 2D overlay the worker draws while the hand moves (no 3D):
+//                              the left view segmented with its full-resolution mask, warped
+//                              into the projector through the working-distance plane
+//                              (PlaneOverlayPipeline::process); counters split it.
+//                              /tiled:0 remaps the whole projector frame, as before the tiles.
 // The segmentation is the daemon's: both views graph-only (the 2D fallback renders the left
 // mask when it draws).
 // All timings are wall clock (UseRealTime): the two-thread case has work off the main thread.
@@ -37,9 +42,11 @@
 #include <benchmark/benchmark.h>
 #include <opencv2/core.hpp>
 
+#include "daemon/service/plane_overlay_pipeline.h"
 #include "daemon/service/segmentation_thread.h"
 #include "hal/io/capture_dir.h"
 #include "hal/sim/capture_renderer.h"
+#include "pipeline/render/plane_warp.h"
 #include "pipeline/render/vein_projection.h"
 #include "pipeline/segmentation/segmenter.h"
 #include "pipeline/stereo/vein_reconstructor.h"
@@ -286,6 +293,56 @@ void BM_Render(benchmark::State& state) {
     state.counters["pixels"] = ps.pixels;
 }
 BENCHMARK(BM_Render)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+void BM_Fallback2d(benchmark::State& state) {
+    cv::setNumThreads(1);
+    const Scene* s = scene();
+    if (!s) {
+        state.SkipWithError("no simulated capture");
+        return;
+    }
+    auto warp = vl::render::buildPlaneWarp(s->rig, 350.0);
+    if (!warp) {
+        state.SkipWithError(warp.error().message.c_str());
+        return;
+    }
+    if (state.range(0) == 0)
+        warp->tileSources.clear();
+    // The same settings the overlay's own segmenter has, timed apart from it.
+    seg::Segmenter segmenter{seg::SegmentationParams{}};
+    seg::SegmentationResult segmented;
+    vl::service::PlaneOverlayPipeline pipeline(seg::SegmentationParams{}, *warp);
+    const vl::service::OverlayContext context; // no skin scan: the plane warp
+    cv::Mat projectorFrame(warp->projectorSize, CV_8UC3);
+    for (int i = 0; i < kWarmUp; ++i)
+        (void)pipeline.process(s->left, s->right, context, projectorFrame);
+    for (auto _ : state) {
+        auto r = pipeline.process(s->left, s->right, context, projectorFrame);
+        if (!r) {
+            state.SkipWithError(r.error().message.c_str());
+            return;
+        }
+        benchmark::DoNotOptimize(projectorFrame.data);
+    }
+    // The split, measured after the timed loop on the same objects' twins.
+    double segmentMs = 0, drawMs = 0;
+    constexpr int kSplit = 10;
+    for (int i = 0; i < kSplit; ++i) {
+        const auto t = Clock::now();
+        (void)segmenter.run(s->left, cv::Mat(), segmented);
+        segmentMs += msSince(t);
+        auto r = pipeline.draw(segmented, context, projectorFrame);
+        drawMs += r ? r->elapsedMs : 0.0;
+    }
+    state.counters["segmentation_ms"] = segmentMs / kSplit;
+    state.counters["draw_ms"] = drawMs / kSplit;
+}
+BENCHMARK(BM_Fallback2d)
+    ->ArgName("tiled")
+    ->Arg(0)
+    ->Arg(1)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 
 // The whole per-frame path: segment (one or two threads), reconstruct, render.
 void runFrame(benchmark::State& state, bool twoThreads) {

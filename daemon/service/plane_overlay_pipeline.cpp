@@ -10,9 +10,7 @@ namespace vl::service {
 PlaneOverlayPipeline::PlaneOverlayPipeline(const segmentation::SegmentationParams& params,
                                            render::PlaneWarp warp)
     : segmenter_(params)
-    , warp_(std::move(warp)) {
-    scratch_.create(warp_.projectorSize, CV_8UC1);
-}
+    , warp_(std::move(warp)) {}
 
 Expected<OverlayResult> PlaneOverlayPipeline::process(const cv::Mat& left, const cv::Mat&,
                                                       const OverlayContext& context,

@@ -37,7 +37,7 @@ private:
     segmentation::Segmenter segmenter_;
     segmentation::SegmentationResult result_;
     render::PlaneWarp warp_;
-    cv::Mat scratch_;
+    render::WarpScratch scratch_;
 };
 
 } // namespace vl::service

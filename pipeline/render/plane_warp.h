@@ -4,8 +4,12 @@
 // For each projector pixel the ray from the projector is cut with the plane z = d of the left
 // camera frame and the point projected into the left camera (both through their distortion).
 // The result is a remap table (projector pixel -> left pixel) built once per calibration;
-// each frame is then a single cv::remap of the vein mask.
+// each frame is then a remap of the vein mask - of the tiles of the projector frame whose
+// source holds some of it (veins cover a few percent of a frame; a whole-frame remap cost
+// 4-11 ms of the 2D fallback's frame on the build machine).
 #pragma once
+
+#include <vector>
 
 #include <opencv2/core.hpp>
 
@@ -18,16 +22,34 @@ struct PlaneWarp {
     cv::Mat map1, map2; // for cv::remap, projector size, into left-camera pixels / sourceScale
     cv::Size projectorSize;
     double sourceScale = 1.0; // the source image is the left view scaled by this
+    // The source pixels that each kWarpTilePx square of the projector frame reads (row-major
+    // tiles, the last ones clipped to the frame), clipped to a source of `sourceSize`; an empty
+    // rectangle reads nothing inside it. Filled by indexWarpTiles(); without it, or for a mask
+    // of another size, drawWarped() remaps the whole frame.
+    std::vector<cv::Rect> tileSources;
+    cv::Size sourceSize;
 };
+
+inline constexpr int kWarpTilePx = 32;
 
 // `sourceScale` lets the warp read a downscaled left image (0.5 = half resolution).
 Expected<PlaneWarp> buildPlaneWarp(const geometry::Rig& rig, double workingDistanceMm,
                                    double sourceScale = 1.0);
 
+// Fills warp.tileSources for masks of `sourceSize` from the warp's maps.
+void indexWarpTiles(PlaneWarp& warp, cv::Size sourceSize);
+
+// What drawWarped() keeps between calls (sized on the first; nothing allocated after).
+struct WarpScratch {
+    cv::Mat remapped;           // CV_8UC1, projector size
+    cv::Mat1i occupied;         // integral image of the mask's 16 px blocks that hold a vein
+    std::vector<uint8_t> rowOr; // one source row: the OR of a block row's rows
+};
+
 // Draws `mask` (CV_8UC1 in the warp's source resolution, 255 = vein) into the projector frame
 // `out` (CV_8UC3, projector size) in `colour`, black elsewhere; anti-aliased by the bilinear
-// remap. `scratch` is a CV_8UC1 projector-size buffer kept between calls.
+// remap. The same pixels as a remap of the whole frame, whichever tiles are skipped.
 void drawWarped(const PlaneWarp& warp, const cv::Mat& mask, const cv::Scalar& colour,
-                cv::Mat& scratch, cv::Mat& out);
+                WarpScratch& scratch, cv::Mat& out);
 
 } // namespace vl::render

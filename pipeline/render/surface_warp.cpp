@@ -70,6 +70,7 @@ Expected<PlaneWarp> buildSurfaceWarp(const geometry::Rig& rig,
     warp.projectorSize = size;
     warp.sourceScale = 1.0;
     cv::convertMaps(full, cv::noArray(), warp.map1, warp.map2, CV_16SC2);
+    indexWarpTiles(warp, rig.left.size);
     if (stats) {
         stats->skinShare = static_cast<double>(hits) / grid.area();
         if (!depths.empty()) {

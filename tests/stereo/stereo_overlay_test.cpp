@@ -149,5 +149,58 @@ TEST(StereoOverlay, ACalibrationFoundOffShowsNothingOnceTheHandIsOffTheScannedSk
     EXPECT_TRUE(r->veinsFound);
 }
 
+// The 2D overlay remaps only the projector tiles whose source holds some of the mask; the
+// frame must be the whole-frame remap's, pixel for pixel, through either warp and whatever
+// the mask: veins inside, across the image's edges, none, all.
+TEST(PlaneWarpDrawing, TheTilesWithVeinsGiveTheWholeFrameRemapsPixels) {
+    const stereo_test::SyntheticHand hand = stereo_test::makeSyntheticHand(1);
+    auto plane = render::buildPlaneWarp(hand.rig, 350.0, 1.0);
+    auto surface = render::buildSurfaceWarp(hand.rig, *hand.skin, 350.0, 8);
+    ASSERT_TRUE(plane.ok() && surface.ok());
+    const cv::Size size = hand.rig.left.size;
+    std::vector<cv::Mat1b> masks;
+    cv::RNG rng(3);
+    for (int k = 0; k < 4; ++k) {
+        cv::Mat1b m(size, uint8_t{0});
+        for (int n = rng.uniform(1, 6); n > 0; --n)
+            cv::line(m, {rng.uniform(-50, size.width + 50), rng.uniform(-50, size.height + 50)},
+                     {rng.uniform(-50, size.width + 50), rng.uniform(-50, size.height + 50)}, 255,
+                     rng.uniform(1, 25));
+        masks.push_back(m);
+    }
+    cv::Mat1b single(size, uint8_t{0});
+    single(size.height / 2, size.width / 3) = 255; // one pixel: found through its block
+    masks.push_back(single);
+    masks.emplace_back(size, uint8_t{0});
+    masks.emplace_back(size, uint8_t{255});
+    const cv::Scalar colour(0, 255, 40);
+    for (const render::PlaneWarp* warp : {&*plane, &*surface}) {
+        ASSERT_FALSE(warp->tileSources.empty());
+        render::WarpScratch scratch;
+        for (size_t k = 0; k < masks.size(); ++k) {
+            cv::Mat frame(warp->projectorSize, CV_8UC3, cv::Scalar::all(77)); // stale content
+            render::drawWarped(*warp, masks[k], colour, scratch, frame);
+            cv::Mat1b remapped;
+            cv::remap(masks[k], remapped, warp->map1, warp->map2, cv::INTER_LINEAR,
+                      cv::BORDER_CONSTANT, 0);
+            cv::Mat expected(warp->projectorSize, CV_8UC3);
+            for (int y = 0; y < expected.rows; ++y)
+                for (int x = 0; x < expected.cols; ++x) {
+                    const int a = remapped(y, x);
+                    expected.at<cv::Vec3b>(y, x) = {static_cast<uint8_t>(a * 0 / 255),
+                                                    static_cast<uint8_t>(a * 255 / 255),
+                                                    static_cast<uint8_t>(a * 40 / 255)};
+                }
+            cv::Mat diff;
+            cv::absdiff(frame, expected, diff);
+            EXPECT_EQ(cv::countNonZero(diff.reshape(1)), 0)
+                << "mask " << k << ", " << (warp == &*plane ? "plane" : "surface") << " warp";
+            if (k == 4) {
+                EXPECT_GT(cv::countNonZero(frame.reshape(1)), 0) << "the single pixel is drawn";
+            }
+        }
+    }
+}
+
 } // namespace
 } // namespace vl::service
