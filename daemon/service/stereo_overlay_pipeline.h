@@ -11,8 +11,9 @@
 //  - the reconstruction failed, or it rests on fewer than `minPairs` measured matches (a
 //    handful of matches is as likely a crease seen by both cameras as a vein).
 // The left view's segmentation is reused by the fallback, so it costs no second run. Both
-// views are segmented graph-only (the matcher needs no more); the left mask is rendered from
-// the same run only when the fallback draws it (Segmenter::renderMaps). With `threads` >= 2
+// views are segmented graph-only (the matcher needs no more; the refinement, which only the
+// maps need, is skipped); the left mask is refined and rendered from the same run only when
+// the fallback draws it (Segmenter::renderMaps). With `threads` >= 2
 // the right view is segmented on a thread of its own (segmentation_thread.h) while this one
 // segments the left.
 #pragma once

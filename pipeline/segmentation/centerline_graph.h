@@ -40,7 +40,8 @@ struct CenterlinePoint {
     cv::Point2f position; // px
     cv::Point2f tangent;  // unit vector, pointing towards the next point of the branch
     float width = 0.f;    // vein diameter across the tangent, px
-    float strength = 0.f; // vesselness here, 0..1 (the soft map): a confidence for matching
+    float strength = 0.f; // vesselness here, 0..1 (the soft map); 0 after a run without maps
+                          // until Segmenter::renderMaps()
     float contrast = 0.f; // how much darker the vein is than the skin beside it: the IUWT
                           // response at the centre (log-intensity units when log_intensity,
                           // i.e. about the fraction of light lost); deeper veins are fainter

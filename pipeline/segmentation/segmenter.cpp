@@ -292,10 +292,7 @@ Status Segmenter::run(const cv::Mat& image, const cv::Mat& fov, SegmentationResu
     } else {
         kernels::fill(region_, 1);
     }
-    maskF_.create(ws);
-    kernels::fill(maskF_, 0.f);
-    softFull_.create(ws);
-    kernels::fill(softFull_, 0.f);
+    refinePending_ = false;
     const cv::Rect box = kernels::nonZeroBounds(region_);
     if (box.empty()) {
         roi_ = {};
@@ -316,6 +313,7 @@ Status Segmenter::run(const cv::Mat& image, const cv::Mat& fov, SegmentationResu
     // Veins are sought in `analysis` (the hand without its fingers); `region` (the whole hand
     // or FOV) serves for the statistics and the continuation outside it.
     cv::Mat1b analysis = separateAnalysis ? analysis_(roi_) : region;
+    separateAnalysis_ = separateAnalysis;
     cv::Mat_<uint16_t> distance = kernels::viewOf(distance_, rs);
     kernels::fillOutsideMask(img, region, margin, distance, fillOrder_);
     clock.lap(Stage::Prepare);
@@ -432,6 +430,59 @@ Status Segmenter::run(const cv::Mat& image, const cv::Mat& fov, SegmentationResu
     clock.lap(Stage::Spline);
 
     // --- refinement ------------------------------------------------------------------------
+    // Only the maps need it (the graph is final): a graph-only run - both views of every 3D
+    // frame - leaves it to renderMaps(), should a 2D fallback draw that frame's mask after all.
+    if (what.mask || what.vesselness)
+        refineMaps();
+    else
+        refinePending_ = true;
+    clock.lap(Stage::Refine);
+
+    // --- outputs at the input resolution ---------------------------------------------------
+    const cv::Mat1f soft = kernels::viewOf(soft_, rs);
+    const float half = 0.5f * static_cast<float>(f - 1);
+    const float ff = static_cast<float>(f);
+    out.graph.clear();
+    out.graph.imageSize = image.size();
+    out.analysedBox = cv::Rect(box.x * f, box.y * f, box.width * f, box.height * f) &
+                      cv::Rect(0, 0, image.cols, image.rows);
+    for (const CenterlineNode& n : workGraph_.nodes) {
+        CenterlineNode m = n;
+        m.position = {(n.position.x + static_cast<float>(roi_.x)) * ff + half,
+                      (n.position.y + static_cast<float>(roi_.y)) * ff + half};
+        out.graph.nodes.push_back(m);
+    }
+    for (const CenterlineBranch& b : workGraph_.branches) {
+        CenterlineBranch c = b;
+        c.length *= ff;
+        c.meanWidth *= ff;
+        out.graph.branches.push_back(c);
+    }
+    for (const CenterlinePoint& q : workGraph_.points) {
+        CenterlinePoint c = q;
+        c.strength = refinePending_ ? 0.f : bilinear(soft, q.position.x, q.position.y);
+        c.position = {(q.position.x + static_cast<float>(roi_.x)) * ff + half,
+                      (q.position.y + static_cast<float>(roi_.y)) * ff + half};
+        c.width *= ff;
+        out.graph.points.push_back(c);
+    }
+    if (p.centerline.profileFitMaxShiftPx > 0)
+        fitCentres(image, out);
+    upsampleMaps(fov, what, out);
+    clock.lap(Stage::Output);
+    clock.finish();
+    return {};
+}
+
+void Segmenter::refineMaps() {
+    const SegmentationParams& p = params_;
+    const int f = lastFactor_;
+    const double toW = 1.0 / f;
+    const double area = 1.0 / (f * f);
+    const cv::Size rs = roi_.size();
+    HessianFeatures& hf = features_;
+    const cv::Mat1f enhanced = kernels::viewOf(iuwt_, rs);
+    const cv::Mat1b analysis = separateAnalysis_ ? analysis_(roi_) : region_(roi_);
     cv::Mat1b refined = kernels::viewOf(refined_, rs);
     cv::Mat1f soft = kernels::viewOf(soft_, rs);
     if (p.refine.enabled) {
@@ -457,6 +508,8 @@ Status Segmenter::run(const cv::Mat& image, const cv::Mat& fov, SegmentationResu
             for (int x = 0; x < rs.width; ++x)
                 soft(y, x) = analysis(y, x) ? std::clamp(hf.ratio(y, x) * scale, 0.f, 1.f) : 0.f;
     }
+    kernels::fill(maskF_, 0.f);
+    kernels::fill(softFull_, 0.f);
     for (int y = 0; y < rs.height; ++y) {
         const uint8_t* r = refined.ptr<uint8_t>(y);
         float* m = maskF_.ptr<float>(roi_.y + y) + roi_.x;
@@ -464,41 +517,7 @@ Status Segmenter::run(const cv::Mat& image, const cv::Mat& fov, SegmentationResu
             m[x] = r[x] ? 1.f : 0.f;
     }
     kernels::copy(soft, softFull_(roi_));
-    clock.lap(Stage::Refine);
-
-    // --- outputs at the input resolution ---------------------------------------------------
-    const float half = 0.5f * static_cast<float>(f - 1);
-    const float ff = static_cast<float>(f);
-    out.graph.clear();
-    out.graph.imageSize = image.size();
-    out.analysedBox = cv::Rect(box.x * f, box.y * f, box.width * f, box.height * f) &
-                      cv::Rect(0, 0, image.cols, image.rows);
-    for (const CenterlineNode& n : workGraph_.nodes) {
-        CenterlineNode m = n;
-        m.position = {(n.position.x + static_cast<float>(roi_.x)) * ff + half,
-                      (n.position.y + static_cast<float>(roi_.y)) * ff + half};
-        out.graph.nodes.push_back(m);
-    }
-    for (const CenterlineBranch& b : workGraph_.branches) {
-        CenterlineBranch c = b;
-        c.length *= ff;
-        c.meanWidth *= ff;
-        out.graph.branches.push_back(c);
-    }
-    for (const CenterlinePoint& q : workGraph_.points) {
-        CenterlinePoint c = q;
-        c.strength = bilinear(soft, q.position.x, q.position.y);
-        c.position = {(q.position.x + static_cast<float>(roi_.x)) * ff + half,
-                      (q.position.y + static_cast<float>(roi_.y)) * ff + half};
-        c.width *= ff;
-        out.graph.points.push_back(c);
-    }
-    if (p.centerline.profileFitMaxShiftPx > 0)
-        fitCentres(image, out);
-    upsampleMaps(fov, what, out);
-    clock.lap(Stage::Output);
-    clock.finish();
-    return {};
+    refinePending_ = false;
 }
 
 void Segmenter::upsampleMaps(const cv::Mat& fov, const SegmentationOutputs& what,
@@ -549,6 +568,16 @@ Status Segmenter::renderMaps(const cv::Mat& fov, const SegmentationOutputs& what
         return Error::badInput("segmenter: no segmented frame to render maps of");
     if (!fov.empty() && (fov.size() != lastInputSize_ || fov.type() != CV_8UC1))
         return Error::badInput("FOV mask: an 8-bit mask of the segmented frame's size expected");
+    if (refinePending_ && (what.mask || what.vesselness)) {
+        refineMaps();
+        // The points of that run's graph get the strength the run left at 0.
+        const cv::Mat1f soft = kernels::viewOf(soft_, roi_.size());
+        if (out.graph.points.size() == workGraph_.points.size())
+            for (size_t i = 0; i < out.graph.points.size(); ++i) {
+                const cv::Point2f q = workGraph_.points[i].position;
+                out.graph.points[i].strength = bilinear(soft, q.x, q.y);
+            }
+    }
     upsampleMaps(fov, what, out);
     return {};
 }

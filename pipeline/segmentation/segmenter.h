@@ -87,6 +87,10 @@ public:
     // caller that asked run() for less and needs a map after all (the daemon's 2D fallback
     // draws the mask of a frame it first segmented for the 3D overlay). `fov` as given to that
     // run. BadInput when there was no successful run or `fov` does not fit it.
+    // A run that rendered no map skipped the refinement stage (only the maps depend on it) and
+    // left the points' strength at 0; this refines then, and fills in the strengths of `out`'s
+    // graph when it is that run's. The clustering is then warm-started from the last refined
+    // frame (the full run's from the frame before).
     Status renderMaps(const cv::Mat& fov, const SegmentationOutputs& what, SegmentationResult& out);
 
     // Forgets what is carried between frames (the clustering's centroids).
@@ -120,6 +124,9 @@ private:
                       const SegmentationOutputs& what);
     // The mask / soft map of the last run at the input resolution (zero without a hand).
     void upsampleMaps(const cv::Mat& fov, const SegmentationOutputs& what, SegmentationResult& out);
+    // The refinement stage: the refined mask and the soft map of the last run (maskF_,
+    // softFull_) from its graph and feature images.
+    void refineMaps();
 
     SegmentationParams params_;
     Iuwt wavelet_;
@@ -143,8 +150,10 @@ private:
     std::vector<float> scratch_, scaleWidth_, shifts_;
     cv::Rect roi_;
     cv::Size reservedFor_;
-    cv::Size lastInputSize_; // of the last successful run (empty: none yet)
-    int lastFactor_ = 1;     // its downsampling factor
+    cv::Size lastInputSize_;        // of the last successful run (empty: none yet)
+    int lastFactor_ = 1;            // its downsampling factor
+    bool separateAnalysis_ = false; // its veins were sought in analysis_ (else in region_)
+    bool refinePending_ = false;    // its maps are not refined yet (a graph-only run)
 };
 
 } // namespace vl::segmentation

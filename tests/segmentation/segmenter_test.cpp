@@ -169,10 +169,19 @@ TEST(Segmenter, MapsRenderedAfterAGraphOnlyRunEqualTheFullRunsMaps) {
     ASSERT_TRUE(full.run(r.image, fov, want, {true, true}).ok());
     ASSERT_TRUE(lazy.run(r.image, fov, got, {false, false}).ok());
     EXPECT_TRUE(got.mask.empty());
+    ASSERT_EQ(got.graph.points.size(), want.graph.points.size());
+    ASSERT_FALSE(got.graph.points.empty());
+    for (size_t i = 0; i < got.graph.points.size(); ++i) {
+        EXPECT_EQ(got.graph.points[i].position, want.graph.points[i].position);
+        EXPECT_EQ(got.graph.points[i].strength, 0.f) << "refined later, on demand";
+    }
     ASSERT_TRUE(lazy.renderMaps(fov, {true, true}, got).ok());
     EXPECT_GT(cv::countNonZero(want.mask), 500);
     EXPECT_EQ(cv::norm(want.mask, got.mask, cv::NORM_INF), 0);
     EXPECT_EQ(cv::norm(want.vesselness, got.vesselness, cv::NORM_INF), 0);
+    for (size_t i = 0; i < got.graph.points.size(); ++i)
+        EXPECT_EQ(got.graph.points[i].strength, want.graph.points[i].strength) << i;
+    EXPECT_GT(want.graph.points.front().strength, 0.f);
     EXPECT_FALSE(lazy.renderMaps(cv::Mat1b(10, 10, uint8_t{1}), {true, false}, got).ok())
         << "a FOV of another size";
 }
