@@ -410,26 +410,47 @@ void fillOutsideMask(cv::Mat1f& image, const cv::Mat1b& mask, int margin,
 }
 
 namespace {
-// One row of a binary dilation (or erosion) with a window of 2r + 1, in O(1) per pixel: a
-// running count of the non-zero (zero) pixels in the window, which is clipped at the row's
-// ends (outside the image counts as background for the dilation, as foreground for the
-// erosion). The hand-mask opening needs radii of 10-20 px, where the direct max over the
-// window cost a millisecond per pass.
-void slidingRowMorphology(const uint8_t* s, int w, int r, bool dilate, uint8_t* o) {
-    uint8_t value = 0; // the mask's non-zero value
-    for (int x = 0; x < w; ++x)
-        value = std::max(value, s[x]);
-    // count = pixels in the window that decide: non-zero ones (dilation), zero ones (erosion)
-    const auto decides = [&](int x) { return (s[x] != 0) == dilate ? 1 : 0; };
-    int count = 0;
-    for (int x = 0; x <= std::min(r, w - 1); ++x)
-        count += decides(x);
-    for (int x = 0; x < w; ++x) {
-        o[x] = dilate ? (count > 0 ? value : 0) : (count == 0 ? s[x] : 0);
-        if (x + r + 1 < w)
-            count += decides(x + r + 1);
-        if (x - r >= 0)
-            count -= decides(x - r);
+// One row of a binary dilation (or erosion) with a window of 2r + 1: the max (min) of the
+// row shifted by -r..r, clipped at the row's ends (outside the image counts as background for
+// the dilation, as foreground for the erosion). For masks of 0 and one value that is the
+// binary operation. The interior is 2r + 1 passes of a loop that vectorises (32 pixels an
+// instruction), the ends running extremes. At the hand mask's radii (1-14 px on rows of
+// 160-320) that halved the square morphology's time against a running count of the window's
+// pixels (O(1) per pixel, but scalar and branchy).
+void rowMorphology(const uint8_t* __restrict s, int w, int r, bool dilate, uint8_t* __restrict o) {
+    const auto pick = [dilate](uint8_t a, uint8_t b) {
+        return dilate ? std::max(a, b) : std::min(a, b);
+    };
+    if (w <= 2 * r + 1) { // every window clipped (narrow rows): directly
+        for (int x = 0; x < w; ++x) {
+            uint8_t v = s[x];
+            for (int k = std::max(0, x - r); k <= std::min(w - 1, x + r); ++k)
+                v = pick(v, s[k]);
+            o[x] = v;
+        }
+        return;
+    }
+    // The ends: windows clipped at one side, each one pixel longer than its neighbour's.
+    uint8_t acc = s[0];
+    for (int k = 1; k < r; ++k)
+        acc = pick(acc, s[k]);
+    for (int x = 0; x < r; ++x) // [0, x + r]
+        o[x] = acc = pick(acc, s[x + r]);
+    acc = s[w - 1];
+    for (int k = w - r; k < w - 1; ++k)
+        acc = pick(acc, s[k]);
+    for (int x = w - 1; x >= w - r; --x) // [x - r, w - 1]
+        o[x] = acc = pick(acc, s[x - r]);
+    // The interior [r, w - r): whole windows.
+    std::copy(s, s + w - 2 * r, o + r);
+    for (int k = -r + 1; k <= r; ++k) {
+        const uint8_t* t = s + k;
+        if (dilate)
+            for (int x = r; x < w - r; ++x)
+                o[x] = std::max(o[x], t[x]);
+        else
+            for (int x = r; x < w - r; ++x)
+                o[x] = std::min(o[x], t[x]);
     }
 }
 } // namespace
@@ -445,7 +466,7 @@ void dilateSquare(const cv::Mat1b& src, int r, cv::Mat1b& tmp, cv::Mat1b& dst) {
         return;
     }
     for (int y = 0; y < h; ++y)
-        slidingRowMorphology(src.ptr<uint8_t>(y), w, r, true, tmp.ptr<uint8_t>(y));
+        rowMorphology(src.ptr<uint8_t>(y), w, r, true, tmp.ptr<uint8_t>(y));
     for (int y = 0; y < h; ++y) {
         uint8_t* __restrict o = dst.ptr<uint8_t>(y);
         std::fill(o, o + w, uint8_t{0});
@@ -470,7 +491,7 @@ void erodeSquare(const cv::Mat1b& src, int r, cv::Mat1b& tmp, cv::Mat1b& dst) {
         return;
     }
     for (int y = 0; y < h; ++y)
-        slidingRowMorphology(src.ptr<uint8_t>(y), w, r, false, tmp.ptr<uint8_t>(y));
+        rowMorphology(src.ptr<uint8_t>(y), w, r, false, tmp.ptr<uint8_t>(y));
     for (int y = 0; y < h; ++y) {
         uint8_t* __restrict o = dst.ptr<uint8_t>(y);
         std::fill(o, o + w, uint8_t{255});

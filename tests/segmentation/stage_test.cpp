@@ -423,11 +423,11 @@ TEST(HandMasker, FingerRootMarginKeepsTheSearchAwayFromTheFingers) {
 
 TEST(Kernels, SquareMorphologyMatchesOpenCv) {
     cv::RNG rng(7);
-    for (const int r : {1, 3, 14}) {
+    for (const int r : {1, 3, 14, 60}) { // 60: a window wider than the rows
         cv::Mat1b src(61, 97);
         rng.fill(src, cv::RNG::UNIFORM, 0, 100);
         src = (src > 80) / 255 * 255; // sparse 0/255 specks
-        if (r == 14)
+        if (r >= 14)
             src = 255 - src; // dense: erosion has something to do
         const cv::Mat k = cv::getStructuringElement(cv::MORPH_RECT, {2 * r + 1, 2 * r + 1});
         cv::Mat1b want, got, tmp;
