@@ -20,14 +20,18 @@ namespace {
 constexpr const char* kName = "calibrate check";
 
 // The JSON key of a measure.
-const char* jsonKey(const std::string& name) {
-    if (name == "epipolar left-right")
+const char* jsonKey(calibration::CheckMeasureKind kind) {
+    switch (kind) {
+    case calibration::CheckMeasureKind::EpipolarLeftRight:
         return "epipolar_px";
-    if (name == "epipolar left-projector")
+    case calibration::CheckMeasureKind::EpipolarLeftProjector:
         return "projector_epipolar_px";
-    if (name == "projector reprojection of the stereo points")
+    case calibration::CheckMeasureKind::ProjectorReprojection:
         return "projector_reprojection_px";
-    return "plane_rms_mm";
+    case calibration::CheckMeasureKind::PlaneFlatness:
+        return "plane_rms_mm";
+    }
+    return "?";
 }
 } // namespace
 
@@ -123,8 +127,8 @@ int runCalibrateCheck(int argc, char** argv) {
     const char* on = params.statistic == calibration::CheckStatistic::Median ? "median" : "rms";
     for (const auto& m : check->measures)
         std::printf("  %-44s rms %8.4f  median %8.4f  max %8.4f %s  (limit %.3f on the %s)  %s\n",
-                    m.name.c_str(), m.stats.rms, m.stats.median, m.stats.max, m.unit.c_str(),
-                    m.limit, on, m.holds() ? "ok" : "TOO HIGH");
+                    m.name(), m.stats.rms, m.stats.median, m.stats.max, m.unit(), m.limit, on,
+                    m.holds() ? "ok" : "TOO HIGH");
     if (!check->sceneIsPlane)
         std::printf("  (the scene is not a plane: %.0f %% of the points within %.1f mm of the "
                     "best one; flatness not tested)\n",
@@ -139,7 +143,7 @@ int runCalibrateCheck(int argc, char** argv) {
                                     {"matches", check->leftMatches},
                                     {"stereo_matches", check->stereoMatches}};
         for (const auto& m : check->measures)
-            j[jsonKey(m.name)] = m.value(); // the statistic the limit is on
+            j[jsonKey(m.kind)] = m.value(); // the statistic the limit is on
         std::printf("%s\n", j.dump().c_str());
     }
     if (!check->holds) {

@@ -94,10 +94,17 @@ std::string CalibrationMonitor::check(uint32_t scanId, const structured_light::D
                            result.error().message, holds_ ? "holds" : "does not hold");
     double epipolar = 0, projector = 0;
     for (const calibration::CheckMeasure& m : result->measures) {
-        if (m.name == "epipolar left-right")
+        switch (m.kind) {
+        case calibration::CheckMeasureKind::EpipolarLeftRight:
             epipolar = m.value();
-        else if (m.unit == "px")
+            break;
+        case calibration::CheckMeasureKind::EpipolarLeftProjector:
+        case calibration::CheckMeasureKind::ProjectorReprojection:
             projector = std::max(projector, m.value());
+            break;
+        case calibration::CheckMeasureKind::PlaneFlatness: // a hand is no plane
+            break;
+        }
     }
     const bool was = holds_;
     holds_ = result->holds;

@@ -244,24 +244,22 @@ Expected<CalibrationCheck> checkCalibration(const geometry::Rig& rig, const Deco
                                " projector points decoded in the left view (at least 50 "
                                "needed): is the projector lighting the scene?");
 
-    const auto addMeasure = [&](std::string name, const std::vector<double>& e, double limit,
-                                std::string unit) {
-        CheckMeasure m{std::move(name), ErrorStats::of(e), limit, std::move(unit),
-                       params.statistic};
+    const auto addMeasure = [&](CheckMeasureKind kind, const std::vector<double>& e, double limit) {
+        const CheckMeasure m{kind, ErrorStats::of(e), limit, params.statistic};
         if (!m.holds())
-            out.reasons.push_back(m.name + ": " + statisticName(m.statistic) + " " +
-                                  fixed(m.value(), 3) + " " + m.unit + " > " + fixed(m.limit, 3) +
-                                  " " + m.unit);
-        out.measures.push_back(std::move(m));
+            out.reasons.push_back(std::string(m.name()) + ": " + statisticName(m.statistic) + " " +
+                                  fixed(m.value(), 3) + " " + m.unit() + " > " + fixed(m.limit, 3) +
+                                  " " + m.unit());
+        out.measures.push_back(m);
     };
 
     // Points in 3D: from the two cameras where the right view has them, else left + projector.
     std::vector<cv::Vec3d> points;
     const bool stereo = out.stereoMatches >= 50;
     if (stereo) {
-        addMeasure("epipolar left-right",
+        addMeasure(CheckMeasureKind::EpipolarLeftRight,
                    epipolarDistances(rig.left, rig.right, rig.leftToRight, ls, rs),
-                   params.maxEpipolarPx, "px");
+                   params.maxEpipolarPx);
         std::vector<cv::Point2f> nl, nr;
         rig.left.undistort(ls, nl);
         rig.right.undistort(rs, nr);
@@ -274,12 +272,12 @@ Expected<CalibrationCheck> checkCalibration(const geometry::Rig& rig, const Deco
             const cv::Point2d q = P.project(rig.leftToProjector->apply(X));
             reprojection.push_back(std::hypot(q.x - ps[i].x, q.y - ps[i].y));
         }
-        addMeasure("projector reprojection of the stereo points", reprojection,
-                   params.maxProjectorReprojectionPx, "px");
+        addMeasure(CheckMeasureKind::ProjectorReprojection, reprojection,
+                   params.maxProjectorReprojectionPx);
     }
-    addMeasure("epipolar left-projector",
+    addMeasure(CheckMeasureKind::EpipolarLeftProjector,
                epipolarDistances(rig.left, P, *rig.leftToProjector, lp, pp),
-               params.maxProjectorEpipolarPx, "px");
+               params.maxProjectorEpipolarPx);
     if (!stereo) {
         std::vector<cv::Point2f> nl, np;
         rig.left.undistort(lp, nl);
@@ -300,7 +298,7 @@ Expected<CalibrationCheck> checkCalibration(const geometry::Rig& rig, const Deco
             if (dist <= params.planeInlierMm)
                 d.push_back(dist);
         }
-        addMeasure("flatness of the scanned plane", d, params.maxPlaneRmsMm, "mm");
+        addMeasure(CheckMeasureKind::PlaneFlatness, d, params.maxPlaneRmsMm);
     }
     out.holds = out.reasons.empty();
     return out;
@@ -324,11 +322,30 @@ std::string CalibrationCheck::reasonsLine() const {
     return line;
 }
 
+const char* measureName(CheckMeasureKind kind) {
+    switch (kind) {
+    case CheckMeasureKind::EpipolarLeftRight:
+        return "epipolar left-right";
+    case CheckMeasureKind::EpipolarLeftProjector:
+        return "epipolar left-projector";
+    case CheckMeasureKind::ProjectorReprojection:
+        return "projector reprojection of the stereo points";
+    case CheckMeasureKind::PlaneFlatness:
+        return "flatness of the scanned plane";
+    }
+    return "?";
+}
+
+const char* measureUnit(CheckMeasureKind kind) {
+    return kind == CheckMeasureKind::PlaneFlatness ? "mm" : "px";
+}
+
 std::string CalibrationCheck::summary() const {
     std::string line;
     for (const CheckMeasure& m : measures)
-        line += (line.empty() ? "" : ", ") + m.name + " " + statisticName(m.statistic) + " " +
-                fixed(m.value(), 3) + " " + m.unit + " (limit " + fixed(m.limit, 3) + ")";
+        line += (line.empty() ? "" : ", ") + std::string(m.name()) + " " +
+                statisticName(m.statistic) + " " + fixed(m.value(), 3) + " " + m.unit() +
+                " (limit " + fixed(m.limit, 3) + ")";
     return line;
 }
 

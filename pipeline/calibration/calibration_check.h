@@ -49,12 +49,23 @@ struct CalibrationCheckParams {
     double minPlaneShare = 0.9;
 };
 
+// What a measure measures; its name and unit follow from it.
+enum class CheckMeasureKind {
+    EpipolarLeftRight,     // camera pixels
+    EpipolarLeftProjector, // mean of camera and projector pixels
+    ProjectorReprojection, // the stereo points in the projector, projector pixels
+    PlaneFlatness,         // the scanned plane's RMS, mm
+};
+[[nodiscard]] const char* measureName(CheckMeasureKind kind); // "epipolar left-right", ...
+[[nodiscard]] const char* measureUnit(CheckMeasureKind kind); // "px" or "mm"
+
 struct CheckMeasure {
-    std::string name; // "epipolar left-right", ...
+    CheckMeasureKind kind = CheckMeasureKind::EpipolarLeftRight;
     ErrorStats stats;
     double limit = 0; // on value()
-    std::string unit; // "px" or "mm"
     CheckStatistic statistic = CheckStatistic::Rms;
+    [[nodiscard]] const char* name() const { return measureName(kind); }
+    [[nodiscard]] const char* unit() const { return measureUnit(kind); }
     [[nodiscard]] double value() const {
         return statistic == CheckStatistic::Median ? stats.median : stats.rms;
     }

@@ -93,7 +93,7 @@ TEST(CalibrationCheck, TrueCalibrationHoldsOnAPlane) {
     EXPECT_GT(check->stereoMatches, 1000);
     ASSERT_EQ(check->measures.size(), 4u);
     for (const CheckMeasure& m : check->measures)
-        EXPECT_LT(m.stats.rms, 0.05) << m.name;
+        EXPECT_LT(m.stats.rms, 0.05) << m.name();
 }
 
 TEST(CalibrationCheck, AMovedProjectorOrCameraDoesNotHold) {
