@@ -296,6 +296,10 @@ Status Segmenter::run(const cv::Mat& image, const cv::Mat& fov, SegmentationResu
     const cv::Rect box = kernels::nonZeroBounds(region_);
     if (box.empty()) {
         roi_ = {};
+        for (cv::Mat1f* m : {&maskF_, &softFull_}) {
+            m->create(ws);
+            kernels::fill(*m, 0.f);
+        }
         clearOutputs(image, out, what);
         clock.lap(Stage::Prepare);
         clock.finish();
@@ -508,8 +512,11 @@ void Segmenter::refineMaps() {
             for (int x = 0; x < rs.width; ++x)
                 soft(y, x) = analysis(y, x) ? std::clamp(hf.ratio(y, x) * scale, 0.f, 1.f) : 0.f;
     }
-    kernels::fill(maskF_, 0.f);
-    kernels::fill(softFull_, 0.f);
+    const cv::Size ws(lastInputSize_.width / f, lastInputSize_.height / f); // run()'s
+    for (cv::Mat1f* m : {&maskF_, &softFull_}) {
+        m->create(ws); // a no-op unless the input size changed
+        kernels::fill(*m, 0.f);
+    }
     for (int y = 0; y < rs.height; ++y) {
         const uint8_t* r = refined.ptr<uint8_t>(y);
         float* m = maskF_.ptr<float>(roi_.y + y) + roi_.x;

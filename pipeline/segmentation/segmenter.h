@@ -100,7 +100,9 @@ public:
     // run), for inspection and tests.
     [[nodiscard]] const cv::Mat1b& workRegion() const { return region_; }     // hand / FOV, 0/1
     [[nodiscard]] const cv::Mat1b& workAnalysis() const { return analysis_; } // without fingers
-    [[nodiscard]] const cv::Mat1f& workMask() const { return maskF_; }        // refined, 0/1
+    // The refined maps (0/1, and the soft map): of the last run that rendered maps, or of the
+    // last renderMaps() after a graph-only run.
+    [[nodiscard]] const cv::Mat1f& workMask() const { return maskF_; }
     [[nodiscard]] const cv::Mat1f& workVesselness() const { return softFull_; }
     [[nodiscard]] cv::Rect workRoi() const { return roi_; }
     // The Hessian feature images of the last run, as views of size workRoi().size().

@@ -186,6 +186,26 @@ TEST(Segmenter, MapsRenderedAfterAGraphOnlyRunEqualTheFullRunsMaps) {
         << "a FOV of another size";
 }
 
+// One segmenter, frames of several sizes: each frame's maps are those of a fresh segmenter
+// (the buffers kept between frames must not carry a bigger frame's pixels into a smaller one).
+TEST(Segmenter, AFrameOfAnotherSizeGetsTheMapsOfAFreshSegmenter) {
+    synthetic::Scene big, small;
+    big.size = {400, 300};
+    small.size = {320, 240};
+    const auto a = synthetic::render(big, {synthetic::straight({200, 150}, 30, 600, 8, 0.25f)});
+    const auto b = synthetic::render(small, {synthetic::straight({300, 120}, 80, 400, 8, 0.25f)});
+    Segmenter reused(syntheticParams()), fresh(syntheticParams());
+    SegmentationResult first, got, want;
+    ASSERT_TRUE(reused.run(a.image, cv::Mat(), first, {true, true}).ok());
+    ASSERT_TRUE(reused.run(b.image, cv::Mat(), got, {false, false}).ok());
+    ASSERT_TRUE(reused.renderMaps(cv::Mat(), {true, true}, got).ok());
+    ASSERT_TRUE(fresh.run(b.image, cv::Mat(), want, {true, true}).ok());
+    EXPECT_GT(cv::countNonZero(want.mask), 500);
+    EXPECT_EQ(cv::norm(want.mask, got.mask, cv::NORM_INF), 0);
+    EXPECT_EQ(cv::norm(want.vesselness, got.vesselness, cv::NORM_INF), 0);
+    EXPECT_EQ(reused.workMask().size(), fresh.workMask().size());
+}
+
 TEST(Segmenter, NoHandMeansNoVeins) {
     const cv::Mat1b dark(1024, 1280, uint8_t{6});
     Segmenter seg; // device defaults: the hand mask is on
