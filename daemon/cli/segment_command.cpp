@@ -106,6 +106,7 @@ nlohmann::json graphJson(const CenterlineGraph& g, const segmentation::StageTime
                             {"end_node", b.endNode},
                             {"length", round3(b.length)},
                             {"mean_width", round3(b.meanWidth)},
+                            {"faint", b.faint},
                             {"points", pts},
                             {"tangents", tan},
                             {"widths", width},

@@ -59,6 +59,9 @@ void bindSegmentation(SectionSchema& s, segmentation::SegmentationParams& p) {
         .range(0.0, 16.0)
         .unit("px")
         .doc("centreline to the fitted profile centre");
+    s.add("min_branch_contrast", c.minBranchContrast)
+        .range(0.0, 1.0)
+        .doc("branches fainter than this (mean IUWT response) dropped");
 
     auto& r = p.refine;
     s.add("refine", r.enabled).doc("cluster-based refinement of the mask");

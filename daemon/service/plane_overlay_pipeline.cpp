@@ -1,6 +1,7 @@
 // plane_overlay_pipeline.cpp
 #include "daemon/service/plane_overlay_pipeline.h"
 
+#include <algorithm>
 #include <chrono>
 
 #include "daemon/service/skin_state.h"
@@ -42,7 +43,8 @@ Expected<OverlayResult> PlaneOverlayPipeline::draw(const segmentation::Segmentat
     OverlayResult r;
     try {
         render::drawWarped(*warp, left.mask, cv::Scalar(0, 255, 0), scratch_, projectorFrame);
-        r.veinsFound = !left.graph.branches.empty();
+        r.veinsFound = std::any_of(left.graph.branches.begin(), left.graph.branches.end(),
+                                   [](const auto& b) { return !b.faint; });
     } catch (const cv::Exception& e) {
         return Error::failed(std::string("2d overlay: ") + e.what());
     }

@@ -60,6 +60,10 @@ struct CenterlineBranch {
     int32_t endNode = -1;    // node at the last point (== startNode for a closed loop)
     float length = 0.f;      // arc length, px
     float meanWidth = 0.f;   // px
+    // Too faint for one view to call it a vein (mean contrast below
+    // CenterlineParams::minBranchContrast): left out of the mask and the soft map, kept in
+    // the graph for the stereo matcher, whose second view can confirm it.
+    bool faint = false;
 };
 
 struct CenterlineGraph {

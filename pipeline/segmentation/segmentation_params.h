@@ -87,6 +87,13 @@ struct CenterlineParams {
     // The output centreline is moved to the centre of the line's profile in the input image,
     // fitted with a sloping background (line_profile.h), by at most this much, px; 0 = not.
     double profileFitMaxShiftPx = 6.0;
+    // A fitted branch whose mean contrast (CenterlinePoint::contrast, the IUWT response at its
+    // centre) is below this is marked faint (CenterlineBranch::faint): not in the refined
+    // mask, the soft map or the 2D overlay, which have one view only; the stereo matcher may
+    // still confirm it in the other view. Most false branches (the valleys between tendon
+    // ridges, faint shading lines) are shallower than the veins. Log-intensity units when
+    // log_intensity (about the fraction of the light lost); 0 = no test.
+    double minBranchContrast = 0.04;
 
     bool operator==(const CenterlineParams&) const = default;
 };

@@ -53,6 +53,29 @@ float bilinear(const cv::Mat1f& img, float x, float y) {
     return a + fy * (b - a);
 }
 
+float meanContrast(const CenterlineGraph& g, const CenterlineBranch& b) {
+    double sum = 0.0;
+    for (uint32_t i = 0; i < b.pointCount; ++i)
+        sum += g.points[b.firstPoint + i].contrast;
+    return static_cast<float>(sum / std::max<uint32_t>(1, b.pointCount));
+}
+
+// `to` = the branches of `from` that are not faint, with their points (nodes as they are).
+void copyConfirmed(const CenterlineGraph& from, CenterlineGraph& to) {
+    to.clear();
+    to.imageSize = from.imageSize;
+    to.nodes.assign(from.nodes.begin(), from.nodes.end());
+    for (const CenterlineBranch& b : from.branches) {
+        if (b.faint)
+            continue;
+        CenterlineBranch c = b;
+        c.firstPoint = static_cast<uint32_t>(to.points.size());
+        const auto pts = from.pointsOf(b);
+        to.points.insert(to.points.end(), pts.begin(), pts.end());
+        to.branches.push_back(c);
+    }
+}
+
 } // namespace
 
 const char* stageName(Stage s) {
@@ -107,9 +130,11 @@ void Segmenter::reserve(cv::Size ws, cv::Size inputSize) {
     skeleton_.nodePixels.reserve(n);
     skeleton_.nodes.reserve(n / 2);
     skeleton_.branches.reserve(n / 2);
-    workGraph_.nodes.reserve(n / 2);
-    workGraph_.branches.reserve(n / 2);
-    workGraph_.points.reserve(4 * n);
+    for (CenterlineGraph* g : {&workGraph_, &confirmedGraph_}) {
+        g->nodes.reserve(n / 2);
+        g->branches.reserve(n / 2);
+        g->points.reserve(4 * n);
+    }
     shifts_.reserve(4 * n);
     branchPts_.reserve(n + 2);
     nodeMap_.reserve(n / 2);
@@ -407,6 +432,7 @@ Status Segmenter::run(const cv::Mat& image, const cv::Mat& fov, SegmentationResu
         }
         return m;
     };
+    const float minContrast = static_cast<float>(p.centerline.minBranchContrast);
     for (const SkeletonBranch& b : skeleton_.branches) {
         if (b.startNode == b.endNode && b.count < 3)
             continue; // a speck of a loop at a junction
@@ -422,6 +448,7 @@ Status Segmenter::run(const cv::Mat& image, const cv::Mat& fov, SegmentationResu
                                           scaleWidth_, ss, workGraph_);
         if (cb.pointCount < 2)
             continue;
+        cb.faint = meanContrast(workGraph_, cb) < minContrast;
         cb.startNode = mapNode(b.startNode);
         cb.endNode = mapNode(b.endNode);
         ++workGraph_.nodes[static_cast<size_t>(cb.startNode)].degree;
@@ -497,7 +524,12 @@ void Segmenter::refineMaps() {
         rset.fuzzyWidthFactor = static_cast<float>(p.refine.fuzzyWidthFactor);
         rset.closingRadius = toWork(p.refine.closingRadiusPx, f);
         rset.minComponentArea = static_cast<int>(std::lround(p.refine.minComponentAreaPx2 * area));
-        refiner_.refine(workGraph_, hf.similarity, enhanced, analysis, rset, refined, soft);
+        const bool anyFaint = std::any_of(workGraph_.branches.begin(), workGraph_.branches.end(),
+                                          [](const CenterlineBranch& b) { return b.faint; });
+        if (anyFaint)
+            copyConfirmed(workGraph_, confirmedGraph_);
+        refiner_.refine(anyFaint ? confirmedGraph_ : workGraph_, hf.similarity, enhanced, analysis,
+                        rset, refined, soft);
         if (p.refine.keepRough) // the refinement only adds to the rough segmentation
             for (int y = 0; y < rs.height; ++y) {
                 uint8_t* o = refined.ptr<uint8_t>(y);

@@ -147,6 +147,7 @@ private:
     HessianFeatures features_, featureStore_;
     SkeletonGraph skeleton_;
     CenterlineGraph workGraph_;
+    CenterlineGraph confirmedGraph_; // workGraph_ without its faint branches (the refinement's)
     std::vector<cv::Point2f> branchPts_;
     std::vector<int> nodeMap_, stack_, members_, fillOrder_;
     std::vector<float> scratch_, scaleWidth_, shifts_;

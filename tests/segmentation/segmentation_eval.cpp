@@ -351,7 +351,7 @@ int main(int argc, char** argv) {
             if (e.is_directory())
                 dirs.push_back(e.path());
         std::sort(dirs.begin(), dirs.end());
-        double dice[2] = {}, rec[2] = {}, prec[2] = {}, rec5[2] = {}, ms = 0;
+        double dice[2] = {}, rec[2] = {}, prec[2] = {}, rec5[2] = {}, recFaint[2] = {}, ms = 0;
         std::array<double, static_cast<size_t>(Stage::kCount)> stageMs{};
         double cpuMs = 0;
         double stageRec[2][3] = {};
@@ -566,6 +566,8 @@ int main(int argc, char** argv) {
                 dice[v] += s.dice;
                 rec[v] += rc;
                 prec[v] += pr;
+                recFaint[v] += metrics::recallWithin(
+                    sv.centreline, metrics::drawCenterlines(r.graph, sv.nir.size(), true), 2.0);
                 ms += r.timing.totalMs;
                 if (!o.dump.empty()) {
                     cv::Mat3b vis;
@@ -594,6 +596,9 @@ int main(int argc, char** argv) {
                         "precision@2px %.3f  (recall@5px %.3f)\n",
                         v == 0 ? "left " : "right", n, dice[v] / n, rec[v] / n, prec[v] / n,
                         rec5[v] / n);
+        for (int v = 0; v < 2; ++v)
+            std::printf("  %s: centreline recall@2px with the faint branches %.3f\n",
+                        v == 0 ? "left " : "right", recFaint[v] / n);
         for (int v = 0; v < 2; ++v)
             std::printf("  %s: true centreline in the analysed area %.3f, within 2 px of the rough "
                         "segmentation %.3f, of the mask %.3f\n",

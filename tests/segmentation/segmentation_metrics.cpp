@@ -92,9 +92,11 @@ double recallWithin(const cv::Mat& reference, const cv::Mat& found, double toler
     return total > 0 ? static_cast<double>(hit) / static_cast<double>(total) : 0.0;
 }
 
-cv::Mat1b drawCenterlines(const CenterlineGraph& graph, cv::Size size) {
+cv::Mat1b drawCenterlines(const CenterlineGraph& graph, cv::Size size, bool withFaint) {
     cv::Mat1b out(size, uint8_t{0});
     for (const CenterlineBranch& b : graph.branches) {
+        if (b.faint && !withFaint)
+            continue;
         const auto pts = graph.pointsOf(b);
         for (size_t i = 1; i < pts.size(); ++i)
             cv::line(out, pts[i - 1].position, pts[i].position, cv::Scalar(255), 1, cv::LINE_8);

@@ -29,7 +29,8 @@ cv::Mat1b centerlineOf(const cv::Mat& lines);
 double recallWithin(const cv::Mat& reference, const cv::Mat& found, double tolerancePx,
                     const cv::Mat& fov = cv::Mat());
 
-// The centreline graph drawn as 1-px polylines into an image of `size` (0/255).
-cv::Mat1b drawCenterlines(const CenterlineGraph& graph, cv::Size size);
+// The centreline graph drawn as 1-px polylines into an image of `size` (0/255): what one view
+// shows, without the faint branches unless `withFaint` (those only stereo may confirm).
+cv::Mat1b drawCenterlines(const CenterlineGraph& graph, cv::Size size, bool withFaint = false);
 
 } // namespace vl::segmentation::metrics

@@ -28,7 +28,15 @@ SegmentationParams syntheticParams() {
     p.centerline.sampleSpacingPx = 2;
     p.refine.closingRadiusPx = 2;
     p.refine.minComponentAreaPx2 = 100;
+    p.centerline.minBranchContrast = 0.0;
     return p;
+}
+
+float meanContrastOf(const CenterlineGraph& g, const CenterlineBranch& b) {
+    double sum = 0;
+    for (const auto& q : g.pointsOf(b))
+        sum += q.contrast;
+    return static_cast<float>(sum / static_cast<double>(b.pointCount));
 }
 
 float distanceToSegment(cv::Point2f p, cv::Point2f a, cv::Point2f b) {
@@ -155,6 +163,47 @@ TEST(Segmenter, FovLimitsTheWorkAndTheOutput) {
     EXPECT_EQ(cv::countNonZero(out.mask.colRange(160, 320)), 0);
     for (const auto& p : out.graph.points)
         EXPECT_LT(p.position.x, 162.f);
+}
+
+// Two parallel veins, a dark and a faint one; the gate set between their measured contrasts
+// marks the faint one: still in the graph (stereo may confirm it), not in the mask.
+TEST(Segmenter, AFaintBranchStaysInTheGraphButNotInTheMask) {
+    synthetic::Scene s;
+    s.size = {320, 240};
+    s.noise = 0.005f;
+    const auto dark = synthetic::straight({160, 80}, 0, 500, 10, 0.3f);
+    const auto faint = synthetic::straight({160, 160}, 0, 500, 10, 0.08f);
+    const auto r = synthetic::render(s, {dark, faint});
+    const auto rowOf = [](const CenterlineGraph& g, const CenterlineBranch& b) {
+        return g.pointsOf(b)[b.pointCount / 2].position.y;
+    };
+
+    SegmentationParams p = syntheticParams();
+    SegmentationResult all;
+    {
+        Segmenter seg(p);
+        ASSERT_TRUE(seg.run(r.image, cv::Mat(), all, {true, false}).ok());
+    }
+    ASSERT_EQ(all.graph.branches.size(), 2u);
+    float darkContrast = 0, faintContrast = 0;
+    for (const auto& b : all.graph.branches) {
+        EXPECT_FALSE(b.faint);
+        (rowOf(all.graph, b) < 120 ? darkContrast : faintContrast) = meanContrastOf(all.graph, b);
+    }
+    ASSERT_GT(darkContrast, 1.5f * faintContrast);
+    ASSERT_GT(faintContrast, 0.f);
+    EXPECT_GT(cv::countNonZero(all.mask.rowRange(150, 170)), 1000);
+
+    p.centerline.minBranchContrast = 0.5 * (darkContrast + faintContrast);
+    Segmenter seg(p);
+    SegmentationResult gated;
+    ASSERT_TRUE(seg.run(r.image, cv::Mat(), gated, {true, false}).ok());
+    ASSERT_EQ(gated.graph.branches.size(), 2u);
+    for (const auto& b : gated.graph.branches)
+        EXPECT_EQ(b.faint, rowOf(gated.graph, b) > 120);
+    EXPECT_EQ(cv::countNonZero(gated.mask.rowRange(130, 200)), 0);
+    EXPECT_EQ(cv::countNonZero(gated.mask.rowRange(60, 100)),
+              cv::countNonZero(all.mask.rowRange(60, 100)));
 }
 
 TEST(Segmenter, MapsRenderedAfterAGraphOnlyRunEqualTheFullRunsMaps) {
