@@ -57,13 +57,10 @@ int runCalibrateCheck(int argc, char** argv) {
             "limit on the projector epipolar and reprojection RMS (medians), px (default 1.0; 1.5)")
         .option("max-plane", "limit on the plane's flatness RMS, mm (default 0.3)")
         .flag("json", "end the output with one JSON line of the figures");
-    auto args = parser.parse(argc, argv);
+    int status = 0;
+    const auto args = parseCommandArgs(parser, kName, argc, argv, status);
     if (!args)
-        return fail(kName, args.error());
-    if (args->helpRequested()) {
-        std::fputs(parser.help().c_str(), stdout);
-        return 0;
-    }
+        return status;
     calibration::CalibrationCheckParams params = args->has("per-scan")
                                                      ? calibration::perScanCheckParams()
                                                      : calibration::CalibrationCheckParams{};

@@ -40,13 +40,10 @@ int runCameras(int argc, char** argv) {
         .option("model", "standard (k1 k2 p1 p2 k3, default) or rational (k1..k6 p1 p2)")
         .flag("keep-all", "use every view where the board is found (no outlier rejection)")
         .flag("json", "end the output with one JSON line of the figures");
-    auto args = parser.parse(argc, argv);
+    int status = 0;
+    const auto args = parseCommandArgs(parser, kName, argc, argv, status);
     if (!args)
-        return fail(kName, args.error());
-    if (args->helpRequested()) {
-        std::fputs(parser.help().c_str(), stdout);
-        return 0;
-    }
+        return status;
     for (const char* required : {"left", "right", "board", "square", "out"})
         if (!args->get(required))
             return fail(kName,

@@ -130,13 +130,10 @@ int runCalibrateProjector(int argc, char** argv) {
         .option("model", "distortion model of what is calibrated: standard (default) or rational")
         .flag("keep-all", "no outlier rejection of camera views")
         .flag("json", "end the output with one JSON line of the figures");
-    auto args = parser.parse(argc, argv);
+    int status = 0;
+    const auto args = parseCommandArgs(parser, kName, argc, argv, status);
     if (!args)
-        return fail(kName, args.error());
-    if (args->helpRequested()) {
-        std::fputs(parser.help().c_str(), stdout);
-        return 0;
-    }
+        return status;
     if (!args->get("out"))
         return fail(kName, Error::badInput("missing --out (see --help)"));
     const auto model = calibration::parseModel(args->get("model", "standard"));

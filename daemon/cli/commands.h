@@ -5,9 +5,11 @@
 // 0 success, 1 failed, 2 bad input. It prints one-line errors naming the file and the problem.
 #pragma once
 
+#include <optional>
 #include <span>
 #include <string_view>
 
+#include "daemon/cli/arg_parser.h"
 #include "pipeline/base/expected.h"
 
 namespace vl::cli {
@@ -22,5 +24,10 @@ std::span<const Command> commands();
 
 // Prints "veinlight <command>: <message>" to stderr and returns the exit status for it.
 int fail(std::string_view command, const Error& error);
+
+// The command's arguments, or nullopt when the command is over with `exitStatus`: 2 after the
+// parse error was printed (through fail()), 0 after --help printed the help.
+std::optional<ParsedArgs> parseCommandArgs(const ArgParser& parser, std::string_view command,
+                                           int argc, char** argv, int& exitStatus);
 
 } // namespace vl::cli

@@ -183,13 +183,10 @@ int runListDevices(int argc, char** argv) {
         "runs (busy devices are shown, not taken).");
     parser.flag("json", "print JSON instead of text")
         .flag("no-libcamera", "do not start libcamera (it can take a few seconds)");
-    auto args = parser.parse(argc, argv);
+    int status = 0;
+    const auto args = parseCommandArgs(parser, "list-devices", argc, argv, status);
     if (!args)
-        return fail("list-devices", args.error());
-    if (args->helpRequested()) {
-        std::fputs(parser.help().c_str(), stdout);
-        return 0;
-    }
+        return status;
     const bool libcamera = !args->has("no-libcamera");
     std::string libcameraProblem;
     const nlohmann::json j = collect(libcamera, libcameraProblem);

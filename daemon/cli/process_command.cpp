@@ -412,13 +412,10 @@ int runProcess(int argc, char** argv) {
         .option("config",
                 "a veinlight.toml whose [segmentation] and [structured_light] sections to use")
         .flag("ascii", "write the PLY files as ASCII instead of binary_little_endian");
-    auto args = parser.parse(argc, argv);
+    int status = 0;
+    const auto args = parseCommandArgs(parser, "process", argc, argv, status);
     if (!args)
-        return fail("process", args.error());
-    if (args->helpRequested()) {
-        std::fputs(parser.help().c_str(), stdout);
-        return 0;
-    }
+        return status;
     auto options = parseOptions(*args);
     if (!options)
         return fail("process", options.error());

@@ -145,13 +145,10 @@ int runSegment(int argc, char** argv) {
         .option("centerlines", "the centreline graph to write (JSON)")
         .option("method", "ias (default, the IAS paper's method) or gmf (matched filter)")
         .option("config", "TOML file whose [segmentation] section sets the parameters");
-    auto args = parser.parse(argc, argv);
+    int status = 0;
+    const auto args = parseCommandArgs(parser, kName, argc, argv, status);
     if (!args)
-        return fail(kName, args.error());
-    if (args->helpRequested()) {
-        std::fputs(parser.help().c_str(), stdout);
-        return 0;
-    }
+        return status;
     const auto out = args->get("out");
     if (!out)
         return fail(kName, Error::badInput("missing --out MASK.png"));

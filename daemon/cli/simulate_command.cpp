@@ -62,13 +62,10 @@ int runSimulate(int argc, char** argv) {
         .flag("no-gray", "hand/plane: no gray/ set")
         .flag("no-nir", "hand/plane: no nir/ frames")
         .flag("no-gt", "no ground truth (gt/)");
-    auto args = parser.parse(argc, argv);
+    int status = 0;
+    const auto args = parseCommandArgs(parser, "simulate", argc, argv, status);
     if (!args)
-        return fail("simulate", args.error());
-    if (args->helpRequested()) {
-        std::fputs(parser.help().c_str(), stdout);
-        return 0;
-    }
+        return status;
     if (!args->positionals().empty())
         return fail("simulate",
                     Error::badInput("unexpected argument \"" + args->positionals().front() + "\""));

@@ -17,13 +17,10 @@ int runStatus(int argc, char** argv) {
         "from the status file it rewrites every metrics period.");
     parser.option("state-dir", "the daemon's state directory (default /var/lib/veinlight)")
         .flag("json", "print the raw status JSON");
-    auto args = parser.parse(argc, argv);
+    int status = 0;
+    const auto args = parseCommandArgs(parser, "status", argc, argv, status);
     if (!args)
-        return fail("status", args.error());
-    if (args->helpRequested()) {
-        std::fputs(parser.help().c_str(), stdout);
-        return 0;
-    }
+        return status;
     const std::string path = args->get("state-dir", "/var/lib/veinlight") + "/status.json";
     std::ifstream in(path);
     if (!in)

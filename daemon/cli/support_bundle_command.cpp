@@ -24,13 +24,10 @@ int runSupportBundle(int argc, char** argv) {
         .option("log-dir", "log directory (default: the config's log.dir)")
         .option("frames", "newest images to take from each frames folder (default 10)")
         .flag("no-system", "leave out journalctl, systemctl, package versions and /dev");
-    auto args = parser.parse(argc, argv);
+    int status = 0;
+    const auto args = parseCommandArgs(parser, "support-bundle", argc, argv, status);
     if (!args)
-        return fail("support-bundle", args.error());
-    if (args->helpRequested()) {
-        std::fputs(parser.help().c_str(), stdout);
-        return 0;
-    }
+        return status;
     auto frames = args->getInt("frames", 10, 0, 100000);
     if (!frames)
         return fail("support-bundle", frames.error());
