@@ -453,9 +453,11 @@ void rowMorphology(const uint8_t* __restrict s, int w, int r, bool dilate, uint8
                 o[x] = std::min(o[x], t[x]);
     }
 }
-} // namespace
 
-void dilateSquare(const cv::Mat1b& src, int r, cv::Mat1b& tmp, cv::Mat1b& dst) {
+// The column pass takes the extreme of 2r + 1 row results; Dilate is a template argument so
+// that each loop is a plain max or min, which vectorises.
+template <bool Dilate>
+void squareMorphology(const cv::Mat1b& src, int r, cv::Mat1b& tmp, cv::Mat1b& dst) {
     const int w = src.cols;
     const int h = src.rows;
     tmp.create(h, w);
@@ -466,43 +468,28 @@ void dilateSquare(const cv::Mat1b& src, int r, cv::Mat1b& tmp, cv::Mat1b& dst) {
         return;
     }
     for (int y = 0; y < h; ++y)
-        rowMorphology(src.ptr<uint8_t>(y), w, r, true, tmp.ptr<uint8_t>(y));
+        rowMorphology(src.ptr<uint8_t>(y), w, r, Dilate, tmp.ptr<uint8_t>(y));
     for (int y = 0; y < h; ++y) {
         uint8_t* __restrict o = dst.ptr<uint8_t>(y);
-        std::fill(o, o + w, uint8_t{0});
+        std::fill(o, o + w, Dilate ? uint8_t{0} : uint8_t{255});
         const int lo = std::max(0, y - r);
         const int hi = std::min(h - 1, y + r);
         for (int yy = lo; yy <= hi; ++yy) {
             const uint8_t* __restrict t = tmp.ptr<uint8_t>(yy);
             for (int x = 0; x < w; ++x)
-                o[x] = std::max(o[x], t[x]);
+                o[x] = Dilate ? std::max(o[x], t[x]) : std::min(o[x], t[x]);
         }
     }
 }
 
+} // namespace
+
+void dilateSquare(const cv::Mat1b& src, int r, cv::Mat1b& tmp, cv::Mat1b& dst) {
+    squareMorphology<true>(src, r, tmp, dst);
+}
+
 void erodeSquare(const cv::Mat1b& src, int r, cv::Mat1b& tmp, cv::Mat1b& dst) {
-    const int w = src.cols;
-    const int h = src.rows;
-    tmp.create(h, w);
-    dst.create(h, w);
-    if (r <= 0) {
-        if (dst.data != src.data)
-            copy(src, dst);
-        return;
-    }
-    for (int y = 0; y < h; ++y)
-        rowMorphology(src.ptr<uint8_t>(y), w, r, false, tmp.ptr<uint8_t>(y));
-    for (int y = 0; y < h; ++y) {
-        uint8_t* __restrict o = dst.ptr<uint8_t>(y);
-        std::fill(o, o + w, uint8_t{255});
-        const int lo = std::max(0, y - r);
-        const int hi = std::min(h - 1, y + r);
-        for (int yy = lo; yy <= hi; ++yy) {
-            const uint8_t* __restrict t = tmp.ptr<uint8_t>(yy);
-            for (int x = 0; x < w; ++x)
-                o[x] = std::min(o[x], t[x]);
-        }
-    }
+    squareMorphology<false>(src, r, tmp, dst);
 }
 
 void removeSmallComponents(cv::Mat1b& mask, int minArea, cv::Mat1b& visited,
