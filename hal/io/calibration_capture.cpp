@@ -3,7 +3,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <set>
 
 namespace vl::io {
 
@@ -37,41 +36,10 @@ Status scanPoseGray(const CalibrationCapture& c, CalibrationPose& pose) {
         return Error::badInput((dir / "patterns.yaml").string() + ": proj_size " +
                                sizeText(layout->projectorSize()) + " disagrees with calib.yaml (" +
                                sizeText(c.projectorSize()) + ")");
-    std::set<std::string> expected{"patterns.yaml"};
-    for (View v : {View::Left, View::Right})
-        for (int i = 0; i < layout->patternCount(); ++i)
-            expected.insert(std::string(viewName(v)) + "_" + layout->patternAt(i).stem() + ".png");
-    std::set<std::string> present;
-    for (const auto& entry : fs::directory_iterator(dir, ec)) {
-        const std::string name = entry.path().filename().string();
-        if (!expected.count(name))
-            return Error::badInput((dir / name).string() +
-                                   ": unexpected file in gray/ (not in the pattern set of "
-                                   "patterns.yaml)");
-        present.insert(name);
-    }
-    if (ec)
-        return Error::badInput(dir.string() + ": cannot list: " + ec.message());
-    for (View v : {View::Left, View::Right}) {
-        int have = 0;
-        std::string firstMissing;
-        for (int i = 0; i < layout->patternCount(); ++i) {
-            const std::string name =
-                std::string(viewName(v)) + "_" + layout->patternAt(i).stem() + ".png";
-            if (present.count(name))
-                ++have;
-            else if (firstMissing.empty())
-                firstMissing = name;
-        }
-        if (have == layout->patternCount())
-            pose.grayViews.push_back(v);
-        else if (have > 0 || v == View::Left)
-            return Error::badInput((dir / firstMissing).string() + ": missing (" +
-                                   std::to_string(layout->patternCount() - have) + " of " +
-                                   std::to_string(layout->patternCount()) + " " + viewName(v) +
-                                   " pattern images are absent" +
-                                   (v == View::Left ? "; the left set is required" : "") + ")");
-    }
+    auto views = grayCodeViews(dir, *layout, true);
+    if (!views)
+        return views.error();
+    pose.grayViews = std::move(*views);
     pose.gray = *layout;
     return {};
 }

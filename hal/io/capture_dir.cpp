@@ -210,10 +210,24 @@ Status scanGray(Capture& c) {
         return Error::badInput((dir / "patterns.yaml").string() + ": proj_size " +
                                sizeText(layout->projectorSize()) + " disagrees with calib.yaml (" +
                                sizeText(*c.calib.projSize) + ")");
+    auto views = grayCodeViews(dir, *layout, false);
+    if (!views)
+        return views.error();
+    c.grayViews = std::move(*views);
+    if (c.grayViews.empty())
+        return Error::badInput(dir.string() + ": no pattern images");
+    c.gray = *layout;
+    return {};
+}
+
+} // namespace
+
+Expected<std::vector<View>> grayCodeViews(const fs::path& dir, const GrayCodeLayout& layout,
+                                          bool leftRequired) {
     std::set<std::string> expected{"patterns.yaml"};
     for (View v : {View::Left, View::Right})
-        for (int i = 0; i < layout->patternCount(); ++i)
-            expected.insert(std::string(viewName(v)) + "_" + layout->patternAt(i).stem() + ".png");
+        for (int i = 0; i < layout.patternCount(); ++i)
+            expected.insert(std::string(viewName(v)) + "_" + layout.patternAt(i).stem() + ".png");
     std::set<std::string> present;
     std::error_code ec;
     for (const auto& entry : fs::directory_iterator(dir, ec)) {
@@ -224,32 +238,32 @@ Status scanGray(Capture& c) {
                                    "patterns.yaml)");
         present.insert(name);
     }
+    if (ec)
+        return Error::badInput(dir.string() + ": cannot list: " + ec.message());
+    std::vector<View> views;
     for (View v : {View::Left, View::Right}) {
         int have = 0;
         std::string firstMissing;
-        for (int i = 0; i < layout->patternCount(); ++i) {
+        for (int i = 0; i < layout.patternCount(); ++i) {
             const std::string name =
-                std::string(viewName(v)) + "_" + layout->patternAt(i).stem() + ".png";
+                std::string(viewName(v)) + "_" + layout.patternAt(i).stem() + ".png";
             if (present.count(name))
                 ++have;
             else if (firstMissing.empty())
                 firstMissing = name;
         }
-        if (have == layout->patternCount())
-            c.grayViews.push_back(v);
-        else if (have > 0)
+        const bool required = leftRequired && v == View::Left;
+        if (have == layout.patternCount())
+            views.push_back(v);
+        else if (have > 0 || required)
             return Error::badInput((dir / firstMissing).string() + ": missing (" +
-                                   std::to_string(layout->patternCount() - have) + " of " +
-                                   std::to_string(layout->patternCount()) + " " + viewName(v) +
-                                   " pattern images are absent)");
+                                   std::to_string(layout.patternCount() - have) + " of " +
+                                   std::to_string(layout.patternCount()) + " " + viewName(v) +
+                                   " pattern images are absent" +
+                                   (required ? "; the left set is required" : "") + ")");
     }
-    if (c.grayViews.empty())
-        return Error::badInput(dir.string() + ": no pattern images");
-    c.gray = *layout;
-    return {};
+    return views;
 }
-
-} // namespace
 
 Expected<Capture> openCapture(const fs::path& root) {
     std::error_code ec;

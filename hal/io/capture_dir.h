@@ -23,6 +23,12 @@ enum class View { Left, Right };
 // gray/patterns.yaml: reads and checks every node against the spec's formulas.
 Expected<structured_light::GrayCodeLayout> readPatternsFile(const std::filesystem::path& path);
 std::string formatPatternsYaml(const structured_light::GrayCodeLayout& layout);
+// The views whose whole set of the layout's pattern images is in the gray/ folder `dir`. A file
+// other than patterns.yaml and those images, a view with only part of its set, or (with
+// leftRequired) no left set is an error naming the file.
+Expected<std::vector<View>> grayCodeViews(const std::filesystem::path& dir,
+                                          const structured_light::GrayCodeLayout& layout,
+                                          bool leftRequired);
 
 // Reads a single-channel 8- or 16-bit PNG; errors name the file. A colour PNG is an error
 // unless allowColour, in which case it is returned as read (3 channels, BGR).
