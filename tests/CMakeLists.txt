@@ -21,6 +21,12 @@ add_library(veinlight_gtest_main STATIC support/gtest_main.cpp)
 veinlight_target(veinlight_gtest_main)
 target_link_libraries(veinlight_gtest_main PUBLIC GTest::gtest)
 
+# Replaces the global operator new to count its calls (support/allocation_counter.h): link it
+# into a test binary of its own. An object library, so that the replacement is always linked.
+add_library(veinlight_allocation_counter OBJECT support/allocation_counter.cpp)
+veinlight_target(veinlight_allocation_counter)
+target_include_directories(veinlight_allocation_counter PUBLIC ${PROJECT_SOURCE_DIR})
+
 # veinlight_add_gtest(<name> SOURCES ... [LIBS ...] [LABELS ...] [TIMEOUT s])
 function(veinlight_add_gtest name)
     cmake_parse_arguments(T "" "TIMEOUT" "SOURCES;LIBS;LABELS" ${ARGN})

@@ -11,4 +11,4 @@ veinlight_add_gtest(runtime_test
 # its own binary because it replaces the global operator new.
 veinlight_add_gtest(runtime_alloc_test
     SOURCES allocation_test.cpp fake_devices.cpp
-    LIBS veinlight_core)
+    LIBS veinlight_core veinlight_allocation_counter)

@@ -1,7 +1,7 @@
 // "No heap allocation per frame once running": the whole capture -> ring -> worker -> output
-// path, counted by replacing the global operator new in this test binary.
-#include <atomic>
-#include <cstdlib>
+// path, every operator new counted (tests/support/allocation_counter.h).
+#include <cstdint>
+#include <memory>
 #include <new>
 #include <thread>
 
@@ -9,42 +9,27 @@
 #include <spdlog/spdlog.h>
 
 #include "tests/runtime/runtime_harness.h"
-
-// The replacements below pair malloc with free by design; GCC cannot see that.
-#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
-
-namespace {
-std::atomic<bool> g_counting{false};
-std::atomic<uint64_t> g_allocations{0};
-} // namespace
-
-void* operator new(std::size_t n) {
-    if (g_counting.load(std::memory_order_relaxed))
-        g_allocations.fetch_add(1, std::memory_order_relaxed);
-    if (void* p = std::malloc(n ? n : 1))
-        return p;
-    throw std::bad_alloc();
-}
-void* operator new[](std::size_t n) {
-    return operator new(n);
-}
-void operator delete(void* p) noexcept {
-    std::free(p);
-}
-void operator delete[](void* p) noexcept {
-    std::free(p);
-}
-void operator delete(void* p, std::size_t) noexcept {
-    std::free(p);
-}
-void operator delete[](void* p, std::size_t) noexcept {
-    std::free(p);
-}
+#include "tests/support/allocation_counter.h"
 
 namespace vl::test {
 namespace {
 
 using namespace std::chrono_literals;
+
+// The counter behind the zero above sees every form of operator new.
+TEST(Allocation, TheCounterCountsEveryFormOfNew) {
+    struct alignas(64) Aligned {
+        char bytes[64];
+    };
+    const uint64_t before = allocationCount();
+    auto one = std::make_unique<int>(1);
+    auto many = std::make_unique<int[]>(8);
+    auto aligned = std::make_unique<Aligned>();
+    std::unique_ptr<int> maybe(new (std::nothrow) int(2));
+    ASSERT_TRUE(one && many && aligned && maybe);
+    EXPECT_EQ(reinterpret_cast<uintptr_t>(aligned.get()) % 64, 0u);
+    EXPECT_EQ(allocationCount() - before, 4u);
+}
 
 TEST(Allocation, NoHeapAllocationPerFrameInSteadyState) {
     spdlog::set_level(spdlog::level::off);
@@ -57,18 +42,16 @@ TEST(Allocation, NoHeapAllocationPerFrameInSteadyState) {
     const auto& m = h.runtime->metrics();
     const uint64_t framesBefore = m.processed.load();
     const uint64_t shownBefore = m.overlaysShown.load();
-    g_allocations = 0;
-    g_counting = true;
+    const uint64_t allocationsBefore = allocationCount();
     std::this_thread::sleep_for(2000ms);
-    g_counting = false;
+    const uint64_t allocations = allocationCount() - allocationsBefore;
     const uint64_t frames = m.processed.load() - framesBefore;
     const uint64_t shown = m.overlaysShown.load() - shownBefore;
     h.runtime->stop();
 
     ASSERT_GT(frames, 40u) << "the pipeline must actually run during the window";
     ASSERT_GT(shown, 40u);
-    EXPECT_EQ(g_allocations.load(), 0u)
-        << g_allocations.load() << " allocations over " << frames << " frames";
+    EXPECT_EQ(allocations, 0u) << allocations << " allocations over " << frames << " frames";
 }
 
 } // namespace

@@ -19,7 +19,7 @@ veinlight_add_gtest(sim_motion_test
 # Replaces the global operator new to count allocations, so it gets a binary of its own.
 veinlight_add_gtest(sim_alloc_test
     SOURCES sim_alloc_test.cpp
-    LIBS veinlight_hal
+    LIBS veinlight_hal veinlight_allocation_counter
     LABELS unit render)
 
 # Full-size captures: the figures of docs/simulator.md at the real resolution.

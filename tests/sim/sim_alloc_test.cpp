@@ -1,29 +1,9 @@
 // The live render path allocates nothing once warmed up: every global operator new in this
 // binary is counted.
-#include <atomic>
-#include <cstdlib>
-#include <new>
-
 #include <gtest/gtest.h>
 
 #include "hal/sim/sim_rig.h"
-
-namespace {
-std::atomic<long> g_allocations{0};
-} // namespace
-
-void* operator new(std::size_t n) {
-    g_allocations.fetch_add(1, std::memory_order_relaxed);
-    if (void* p = std::malloc(n ? n : 1))
-        return p;
-    throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept {
-    std::free(p);
-}
-void operator delete(void* p, std::size_t) noexcept {
-    std::free(p);
-}
+#include "tests/support/allocation_counter.h"
 
 namespace vl::sim {
 namespace {
@@ -47,12 +27,12 @@ TEST(SimRigRender, AllocatesNothingInSteadyState) {
         rig->render(io::View::Left, 0.1 * i, 0.008, 2.0, light, left);
         rig->render(io::View::Right, 0.1 * i, 0.008, 2.0, light, right);
     }
-    const long before = g_allocations.load();
+    const uint64_t before = test::allocationCount();
     for (int i = 0; i < 10; ++i) {
         rig->render(io::View::Left, 1 + 0.033 * i, 0.008, 2.0, light, left);
         rig->render(io::View::Right, 1 + 0.033 * i, 0.008, 2.0, light, right);
     }
-    EXPECT_EQ(g_allocations.load() - before, 0);
+    EXPECT_EQ(test::allocationCount() - before, 0u);
 }
 
 } // namespace

@@ -40,4 +40,4 @@ veinlight_add_gtest(structured_light_accuracy_test
 # Replaces operator new to count allocations: a binary of its own.
 veinlight_add_gtest(structured_light_alloc_test
     SOURCES scan_allocation_test.cpp
-    LIBS veinlight_pipeline structured_light_synthetic)
+    LIBS veinlight_pipeline structured_light_synthetic veinlight_allocation_counter)

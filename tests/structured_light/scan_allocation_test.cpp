@@ -1,31 +1,11 @@
 // A second scan of the same sizes allocates only its output: the decoders', the
 // reconstructor's and the model builder's buffers are reused. Counted through operator new,
 // which every std container and every cv::Mat allocation (its UMatData) goes through.
-#include <atomic>
-#include <cstdlib>
-#include <new>
-
 #include <gtest/gtest.h>
 
 #include "pipeline/structured_light/skin_scanner.h"
 #include "tests/structured_light/synthetic_scan.h"
-
-namespace {
-std::atomic<long> gAllocations{0};
-}
-
-void* operator new(std::size_t n) {
-    gAllocations.fetch_add(1, std::memory_order_relaxed);
-    if (void* p = std::malloc(n ? n : 1))
-        return p;
-    throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept {
-    std::free(p);
-}
-void operator delete(void* p, std::size_t) noexcept {
-    std::free(p);
-}
+#include "tests/support/allocation_counter.h"
 
 namespace vl::structured_light {
 namespace {
@@ -47,9 +27,9 @@ TEST(SkinScanner, ASecondScanAllocatesOnlyItsModel) {
     const size_t points = scanner.cloud().points.size();
     ASSERT_GT(points, 10000u);
 
-    const long before = gAllocations.load();
+    const long before = static_cast<long>(test::allocationCount());
     auto second = scanner.scan(left, right);
-    const long during = gAllocations.load() - before;
+    const long during = static_cast<long>(test::allocationCount()) - before;
     ASSERT_TRUE(second.ok());
     EXPECT_EQ(scanner.cloud().points.size(), points);
     // The model only: its three node grids (OpenCV allocates each Mat's header data with new),
@@ -61,9 +41,9 @@ TEST(SkinScanner, ASecondScanAllocatesOnlyItsModel) {
     // stop state; the buffers are still reused.
     auto third = scanner.scan(left, right, 2);
     ASSERT_TRUE(third.ok()) << third.error().message;
-    const long beforeParallel = gAllocations.load();
+    const long beforeParallel = static_cast<long>(test::allocationCount());
     auto fourth = scanner.scan(left, right, 2);
-    const long duringParallel = gAllocations.load() - beforeParallel;
+    const long duringParallel = static_cast<long>(test::allocationCount()) - beforeParallel;
     ASSERT_TRUE(fourth.ok());
     EXPECT_EQ(scanner.cloud().points.size(), points);
     EXPECT_LE(duringParallel, 6 + 2 * 2) << duringParallel << " allocations in a two-thread scan";
