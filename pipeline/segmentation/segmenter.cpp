@@ -321,10 +321,7 @@ Status Segmenter::run(const cv::Mat& image, const cv::Mat& fov, SegmentationResu
     const cv::Rect box = kernels::nonZeroBounds(region_);
     if (box.empty()) {
         roi_ = {};
-        for (cv::Mat1f* m : {&maskF_, &softFull_}) {
-            m->create(ws);
-            kernels::fill(*m, 0.f);
-        }
+        zeroWorkingMaps(ws);
         clearOutputs(image, out, what);
         clock.lap(Stage::Prepare);
         clock.finish();
@@ -470,7 +467,6 @@ Status Segmenter::run(const cv::Mat& image, const cv::Mat& fov, SegmentationResu
     clock.lap(Stage::Refine);
 
     // --- outputs at the input resolution ---------------------------------------------------
-    const cv::Mat1f soft = kernels::viewOf(soft_, rs);
     const float half = 0.5f * static_cast<float>(f - 1);
     const float ff = static_cast<float>(f);
     out.graph.clear();
@@ -491,7 +487,7 @@ Status Segmenter::run(const cv::Mat& image, const cv::Mat& fov, SegmentationResu
     }
     for (const CenterlinePoint& q : workGraph_.points) {
         CenterlinePoint c = q;
-        c.strength = refinePending_ ? 0.f : bilinear(soft, q.position.x, q.position.y);
+        c.strength = refinePending_ ? 0.f : strengthAt(q.position);
         c.position = {(q.position.x + static_cast<float>(roi_.x)) * ff + half,
                       (q.position.y + static_cast<float>(roi_.y)) * ff + half};
         c.width *= ff;
@@ -544,11 +540,7 @@ void Segmenter::refineMaps() {
             for (int x = 0; x < rs.width; ++x)
                 soft(y, x) = analysis(y, x) ? std::clamp(hf.ratio(y, x) * scale, 0.f, 1.f) : 0.f;
     }
-    const cv::Size ws(lastInputSize_.width / f, lastInputSize_.height / f); // run()'s
-    for (cv::Mat1f* m : {&maskF_, &softFull_}) {
-        m->create(ws); // a no-op unless the input size changed
-        kernels::fill(*m, 0.f);
-    }
+    zeroWorkingMaps({lastInputSize_.width / f, lastInputSize_.height / f}); // run()'s size
     for (int y = 0; y < rs.height; ++y) {
         const uint8_t* r = refined.ptr<uint8_t>(y);
         float* m = maskF_.ptr<float>(roi_.y + y) + roi_.x;
@@ -557,6 +549,17 @@ void Segmenter::refineMaps() {
     }
     kernels::copy(soft, softFull_(roi_));
     refinePending_ = false;
+}
+
+void Segmenter::zeroWorkingMaps(cv::Size ws) {
+    for (cv::Mat1f* m : {&maskF_, &softFull_}) {
+        m->create(ws); // a no-op unless the input size changed
+        kernels::fill(*m, 0.f);
+    }
+}
+
+float Segmenter::strengthAt(cv::Point2f roiPosition) const {
+    return bilinear(soft_(cv::Rect(cv::Point(0, 0), roi_.size())), roiPosition.x, roiPosition.y);
 }
 
 void Segmenter::upsampleMaps(const cv::Mat& fov, const SegmentationOutputs& what,
@@ -610,12 +613,9 @@ Status Segmenter::renderMaps(const cv::Mat& fov, const SegmentationOutputs& what
     if (refinePending_ && (what.mask || what.vesselness)) {
         refineMaps();
         // The points of that run's graph get the strength the run left at 0.
-        const cv::Mat1f soft = kernels::viewOf(soft_, roi_.size());
         if (out.graph.points.size() == workGraph_.points.size())
-            for (size_t i = 0; i < out.graph.points.size(); ++i) {
-                const cv::Point2f q = workGraph_.points[i].position;
-                out.graph.points[i].strength = bilinear(soft, q.x, q.y);
-            }
+            for (size_t i = 0; i < out.graph.points.size(); ++i)
+                out.graph.points[i].strength = strengthAt(workGraph_.points[i].position);
     }
     upsampleMaps(fov, what, out);
     return {};

@@ -129,6 +129,10 @@ private:
     // The refinement stage: the refined mask and the soft map of the last run (maskF_,
     // softFull_) from its graph and feature images.
     void refineMaps();
+    // maskF_ and softFull_ at the working size ws, all zero.
+    void zeroWorkingMaps(cv::Size ws);
+    // The refined soft map at a point of the working graph (ROI coordinates).
+    [[nodiscard]] float strengthAt(cv::Point2f roiPosition) const;
 
     SegmentationParams params_;
     Iuwt wavelet_;
