@@ -19,6 +19,8 @@
 #include "hal/io/capture_dir.h"
 #include "hal/io/ply_file.h"
 #include "hal/sim/ground_truth.h"
+#include "pipeline/render/plane_warp.h"
+#include "pipeline/render/surface_warp.h"
 #include "pipeline/render/vein_projection.h"
 #include "pipeline/segmentation/segmenter.h"
 #include "pipeline/stereo/feature_homography.h"
@@ -100,6 +102,7 @@ int main(int argc, char** argv) {
     double oracleNoise = -1;    // >= 0: graphs from the ground truth with this noise (px)
     std::vector<int> hideRight; // oracle: true veins left out of the right view
     stereo::StereoParams params;
+    segmentation::SegmentationParams segParams;
     // --set name=value for the parameters tuned most.
     const auto setParam = [&](const std::string& kv) {
         const size_t eq = kv.find('=');
@@ -149,6 +152,8 @@ int main(int argc, char** argv) {
             params.prior.veinDepthMm = v;
         else if (k == "maxGrazingDeg")
             params.prior.maxGrazingDeg = v;
+        else if (k == "minBranchContrast")
+            segParams.centerline.minBranchContrast = v;
         else
             return false;
         return true;
@@ -239,7 +244,7 @@ int main(int argc, char** argv) {
     }
 
     // Segmentation.
-    segmentation::Segmenter segL, segR;
+    segmentation::Segmenter segL(segParams), segR(segParams);
     segmentation::SegmentationResult resL, resR;
     double segMs = 0;
     for (int k = 0; k < repeat; ++k) {
@@ -335,6 +340,18 @@ int main(int argc, char** argv) {
         std::printf("projector: %d px drawn in %.2f ms, within 1 px of the footprint %.4f; true "
                     "centreline drawn within 2 px %.4f (%d)\n",
                     ps.pixels, ps.ms, pf.drawnWithin1px, pf.centreDrawnWithin2px, pf.centrePixels);
+    }
+    // The daemon's 2D fallback (drawn while the hand moves): the left mask through the skin.
+    if (skin) {
+        if (auto warp = render::buildSurfaceWarp(*rig, *skin, 350.0)) {
+            cv::Mat frame2d(warp->projectorSize, CV_8UC3);
+            render::WarpScratch scratch;
+            render::drawWarped(*warp, resL.mask, cv::Scalar(0, 255, 0), scratch, frame2d);
+            const auto pf = stereo_test::evaluateProjector(*gt, truth, frame2d);
+            std::printf("2d fallback: %d px drawn, within 1 px of the footprint %.4f; true "
+                        "centreline drawn within 2 px %.4f\n",
+                        pf.drawnPixels, pf.drawnWithin1px, pf.centreDrawnWithin2px);
+        }
     }
 
     if (priors) {
