@@ -61,7 +61,7 @@ void bindSegmentation(SectionSchema& s, segmentation::SegmentationParams& p) {
         .doc("centreline to the fitted profile centre");
     s.add("min_branch_contrast", c.minBranchContrast)
         .range(0.0, 1.0)
-        .doc("branches fainter than this (mean IUWT response) dropped");
+        .doc("fainter branches (mean IUWT response) left out of the mask");
 
     auto& r = p.refine;
     s.add("refine", r.enabled).doc("cluster-based refinement of the mask");

@@ -81,6 +81,13 @@ struct CenterlineGraph {
         branches.clear();
         points.clear();
     }
+    // The mean of the branch's point contrasts (what CenterlineParams::minBranchContrast tests).
+    [[nodiscard]] float meanContrast(const CenterlineBranch& b) const {
+        double sum = 0;
+        for (const CenterlinePoint& q : pointsOf(b))
+            sum += q.contrast;
+        return b.pointCount ? static_cast<float>(sum / b.pointCount) : 0.f;
+    }
     [[nodiscard]] double totalLength() const {
         double l = 0;
         for (const auto& b : branches)

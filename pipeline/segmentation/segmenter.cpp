@@ -53,13 +53,6 @@ float bilinear(const cv::Mat1f& img, float x, float y) {
     return a + fy * (b - a);
 }
 
-float meanContrast(const CenterlineGraph& g, const CenterlineBranch& b) {
-    double sum = 0.0;
-    for (uint32_t i = 0; i < b.pointCount; ++i)
-        sum += g.points[b.firstPoint + i].contrast;
-    return static_cast<float>(sum / std::max<uint32_t>(1, b.pointCount));
-}
-
 // `to` = the branches of `from` that are not faint, with their points (nodes as they are).
 void copyConfirmed(const CenterlineGraph& from, CenterlineGraph& to) {
     to.clear();
@@ -445,7 +438,7 @@ Status Segmenter::run(const cv::Mat& image, const cv::Mat& fov, SegmentationResu
                                           scaleWidth_, ss, workGraph_);
         if (cb.pointCount < 2)
             continue;
-        cb.faint = meanContrast(workGraph_, cb) < minContrast;
+        cb.faint = minContrast > 0.f && workGraph_.meanContrast(cb) < minContrast; // 0: no test
         cb.startNode = mapNode(b.startNode);
         cb.endNode = mapNode(b.endNode);
         ++workGraph_.nodes[static_cast<size_t>(cb.startNode)].degree;

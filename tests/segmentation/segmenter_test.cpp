@@ -32,13 +32,6 @@ SegmentationParams syntheticParams() {
     return p;
 }
 
-float meanContrastOf(const CenterlineGraph& g, const CenterlineBranch& b) {
-    double sum = 0;
-    for (const auto& q : g.pointsOf(b))
-        sum += q.contrast;
-    return static_cast<float>(sum / static_cast<double>(b.pointCount));
-}
-
 float distanceToSegment(cv::Point2f p, cv::Point2f a, cv::Point2f b) {
     const cv::Point2f ab = b - a;
     const float t = std::clamp((p - a).dot(ab) / ab.dot(ab), 0.f, 1.f);
@@ -188,7 +181,7 @@ TEST(Segmenter, AFaintBranchStaysInTheGraphButNotInTheMask) {
     float darkContrast = 0, faintContrast = 0;
     for (const auto& b : all.graph.branches) {
         EXPECT_FALSE(b.faint);
-        (rowOf(all.graph, b) < 120 ? darkContrast : faintContrast) = meanContrastOf(all.graph, b);
+        (rowOf(all.graph, b) < 120 ? darkContrast : faintContrast) = all.graph.meanContrast(b);
     }
     ASSERT_GT(darkContrast, 1.5f * faintContrast);
     ASSERT_GT(faintContrast, 0.f);

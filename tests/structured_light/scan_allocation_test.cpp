@@ -1,6 +1,8 @@
 // A second scan of the same sizes allocates only its output: the decoders', the
 // reconstructor's and the model builder's buffers are reused. Counted through operator new,
 // which every std container and every cv::Mat allocation (its UMatData) goes through.
+#include <cstdint>
+
 #include <gtest/gtest.h>
 
 #include "pipeline/structured_light/skin_scanner.h"
@@ -27,26 +29,26 @@ TEST(SkinScanner, ASecondScanAllocatesOnlyItsModel) {
     const size_t points = scanner.cloud().points.size();
     ASSERT_GT(points, 10000u);
 
-    const long before = static_cast<long>(test::allocationCount());
+    const uint64_t before = test::allocationCount();
     auto second = scanner.scan(left, right);
-    const long during = static_cast<long>(test::allocationCount()) - before;
+    const uint64_t during = test::allocationCount() - before;
     ASSERT_TRUE(second.ok());
     EXPECT_EQ(scanner.cloud().points.size(), points);
     // The model only: its three node grids (OpenCV allocates each Mat's header data with new),
     // the copy of the camera's distortion vector, and the shared_ptr (make_shared: one block).
-    EXPECT_LE(during, 6) << during << " allocations in a repeated scan";
+    EXPECT_LE(during, 6u) << during << " allocations in a repeated scan";
 
     // On two threads: besides the model, each of the two std::jthread the call starts (the
     // right view's decoding, the reconstruction's second half) allocates its state and its
     // stop state; the buffers are still reused.
     auto third = scanner.scan(left, right, 2);
     ASSERT_TRUE(third.ok()) << third.error().message;
-    const long beforeParallel = static_cast<long>(test::allocationCount());
+    const uint64_t beforeParallel = test::allocationCount();
     auto fourth = scanner.scan(left, right, 2);
-    const long duringParallel = static_cast<long>(test::allocationCount()) - beforeParallel;
+    const uint64_t duringParallel = test::allocationCount() - beforeParallel;
     ASSERT_TRUE(fourth.ok());
     EXPECT_EQ(scanner.cloud().points.size(), points);
-    EXPECT_LE(duringParallel, 6 + 2 * 2) << duringParallel << " allocations in a two-thread scan";
+    EXPECT_LE(duringParallel, 6u + 2 * 2) << duringParallel << " allocations in a two-thread scan";
 }
 
 } // namespace
