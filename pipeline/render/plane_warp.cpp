@@ -6,6 +6,8 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include "pipeline/render/grid_map.h"
+
 namespace vl::render {
 
 Expected<PlaneWarp> buildPlaneWarp(const geometry::Rig& rig, double d, double sourceScale) {
@@ -16,38 +18,31 @@ Expected<PlaneWarp> buildPlaneWarp(const geometry::Rig& rig, double d, double so
     const cv::Vec3d centre = projToLeft.t; // projector centre in the left frame
     const cv::Size size = proj.size;
 
-    std::vector<cv::Point2f> pixels;
-    pixels.reserve(static_cast<size_t>(size.area()));
-    for (int v = 0; v < size.height; ++v)
-        for (int u = 0; u < size.width; ++u)
-            pixels.emplace_back(static_cast<float>(u), static_cast<float>(v));
+    // The rays of a coarse grid of projector pixels, interpolated to the others (grid_map.h).
+    const std::vector<cv::Point2f> pixels = gridPixels(size, kPlaneWarpGridStepPx);
     std::vector<cv::Point2f> rays;
     proj.undistort(pixels, rays);
-
-    cv::Mat map(size, CV_32FC2);
-    for (int v = 0; v < size.height; ++v) {
-        auto* row = map.ptr<cv::Vec2f>(v);
-        for (int u = 0; u < size.width; ++u) {
-            const cv::Point2f& n = rays[static_cast<size_t>(v * size.width + u)];
+    cv::Mat coarse(gridSize(size, kPlaneWarpGridStepPx), CV_32FC2);
+    for (int j = 0; j < coarse.rows; ++j) {
+        auto* row = coarse.ptr<cv::Vec2f>(j);
+        for (int i = 0; i < coarse.cols; ++i) {
+            const cv::Point2f& n = rays[static_cast<size_t>(j * coarse.cols + i)];
             const cv::Vec3d dir = projToLeft.R * cv::Vec3d(n.x, n.y, 1.0);
-            if (std::abs(dir[2]) < 1e-9) {
-                row[u] = {-1e6f, -1e6f};
+            row[i] = {kNoSourcePixel, kNoSourcePixel};
+            if (std::abs(dir[2]) < 1e-9)
                 continue;
-            }
             const double s = (d - centre[2]) / dir[2];
             const cv::Vec3d x = centre + s * dir;
-            if (s <= 0 || x[2] <= 0) {
-                row[u] = {-1e6f, -1e6f};
+            if (s <= 0 || x[2] <= 0)
                 continue;
-            }
             const cv::Point2d p = rig.left.project(x);
-            row[u] = {static_cast<float>(p.x * sourceScale), static_cast<float>(p.y * sourceScale)};
+            row[i] = {static_cast<float>(p.x * sourceScale), static_cast<float>(p.y * sourceScale)};
         }
     }
     PlaneWarp warp;
     warp.projectorSize = size;
     warp.sourceScale = sourceScale;
-    cv::convertMaps(map, cv::noArray(), warp.map1, warp.map2, CV_16SC2);
+    interpolateGrid(coarse, kPlaneWarpGridStepPx, size, warp.map1, warp.map2);
     indexWarpTiles(warp, cv::Size(cvRound(rig.left.size.width * sourceScale),
                                   cvRound(rig.left.size.height * sourceScale)));
     return warp;

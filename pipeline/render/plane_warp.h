@@ -2,7 +2,8 @@
 // distance: the 2D overlay mode, which stays as the fallback when stereo fails.
 //
 // For each projector pixel the ray from the projector is cut with the plane z = d of the left
-// camera frame and the point projected into the left camera (both through their distortion).
+// camera frame and the point projected into the left camera (both through their distortion):
+// exactly at every kPlaneWarpGridStepPx-th pixel, bilinearly between (grid_map.h).
 // The result is a remap table (projector pixel -> left pixel) built once per calibration;
 // each frame is then a remap of the vein mask - of the tiles of the projector frame whose
 // source holds some of it (veins cover a few percent of a frame; a whole-frame remap cost
@@ -31,6 +32,8 @@ struct PlaneWarp {
 };
 
 inline constexpr int kWarpTilePx = 32;
+// The plane's rays are cut at every this many projector pixels and interpolated between.
+inline constexpr int kPlaneWarpGridStepPx = 8;
 
 // `sourceScale` lets the warp read a downscaled left image (0.5 = half resolution).
 Expected<PlaneWarp> buildPlaneWarp(const geometry::Rig& rig, double workingDistanceMm,

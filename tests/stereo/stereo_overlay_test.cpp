@@ -149,6 +149,35 @@ TEST(StereoOverlay, ACalibrationFoundOffShowsNothingOnceTheHandIsOffTheScannedSk
     EXPECT_TRUE(r->veinsFound);
 }
 
+// The plane warp is cut exactly at a coarse grid of projector pixels and interpolated between
+// (grid_map.h): every pixel must still read the left pixel its own ray gives, to within the
+// maps' 1/32 px fixed point, across the frame and its distorted corners.
+TEST(PlaneWarpGrid, EveryPixelReadsWhereItsOwnRayMeetsThePlane) {
+    const stereo_test::SyntheticHand hand = stereo_test::makeSyntheticHand(1);
+    constexpr double kDistance = 350.0;
+    auto plane = render::buildPlaneWarp(hand.rig, kDistance, 1.0);
+    ASSERT_TRUE(plane.ok());
+    const geometry::CameraModel& proj = *hand.rig.projector;
+    const geometry::RigidTransform projToLeft = hand.rig.leftToProjector->inverse();
+    double worst = 0;
+    int checked = 0;
+    for (int v = 0; v < proj.size.height; v += 7)
+        for (int u = 0; u < proj.size.width; u += 5) {
+            const cv::Point2d n = proj.undistort(cv::Point2d(u, v));
+            const cv::Vec3d dir = projToLeft.R * cv::Vec3d(n.x, n.y, 1.0);
+            const cv::Vec3d x = projToLeft.t + ((kDistance - projToLeft.t[2]) / dir[2]) * dir;
+            const cv::Point2d exact = hand.rig.left.project(x);
+            const cv::Vec2s whole = plane->map1.at<cv::Vec2s>(v, u);
+            const int fraction = plane->map2.at<uint16_t>(v, u);
+            const cv::Point2d mapped(whole[0] + (fraction % 32) / 32.0,
+                                     whole[1] + (fraction / 32) / 32.0);
+            worst = std::max(worst, cv::norm(mapped - exact));
+            ++checked;
+        }
+    EXPECT_GT(checked, 20000);
+    EXPECT_LT(worst, 0.03) << "px"; // 1/32 px rounding: up to 0.022 px
+}
+
 // The 2D overlay remaps only the projector tiles whose source holds some of the mask; the
 // frame must be the whole-frame remap's, pixel for pixel, through either warp and whatever
 // the mask: veins inside, across the image's edges, none, all.
