@@ -76,15 +76,22 @@ private:
     friend class SkinModelBuilder;
     [[nodiscard]] bool sample(cv::Point2d pixel, cv::Vec3d& point, cv::Vec3d& normal,
                               double& z) const;
+    [[nodiscard]] bool sampleDepth(cv::Point2d pixel, double& z) const; // sample()'s z only
+    void tileAt(cv::Point2d pixel, double& nearZ, double& steep) const;
 
     geometry::CameraModel camera_;
     SkinModelParams params_;
     int step_ = 4;
     int validNodes_ = 0;
     double minZ_ = 0, maxZ_ = 0;
-    cv::Mat z_;      // CV_64F node depth (left camera z), NaN = none
-    cv::Mat point_;  // CV_64FC3 node surface point
-    cv::Mat normal_; // CV_64FC3 node normal
+    // Per tile of kTileNodes x kTileNodes nodes, over the cells touching the tile or one of its
+    // eight neighbours: the nearest node depth (+inf: no node) and the steepest depth step
+    // between two nodes of a cell; what lets alongRay() take long steps. Padded by one tile.
+    static constexpr int kTileNodes = 8;
+    cv::Mat tileNearZ_, tileSteepest_; // CV_64F
+    cv::Mat z_;                        // CV_64F node depth (left camera z), NaN = none
+    cv::Mat point_;                    // CV_64FC3 node surface point
+    cv::Mat normal_;                   // CV_64FC3 node normal
 };
 
 } // namespace vl::structured_light

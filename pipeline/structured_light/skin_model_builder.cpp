@@ -210,6 +210,51 @@ SkinModel SkinModelBuilder::finish() {
                 m.maxZ_ = std::max(m.maxZ_, z);
             }
         }
+    // alongRay()'s tiles (skin_model.h): a cell belongs to the tile of its top-left node (the
+    // tile a point reading it lies in), then each tile takes its eight neighbours' too.
+    constexpr int kT = SkinModel::kTileNodes;
+    const double inf = std::numeric_limits<double>::infinity();
+    const cv::Size tiles((g.width + kT - 1) / kT + 2, (g.height + kT - 1) / kT + 2);
+    tileNearZ_.create(tiles, CV_64F); // (the builder's: a scan allocates only its model)
+    tileSteepest_.create(tiles, CV_64F);
+    for (int j = 0; j < tiles.height; ++j) { // (cv::Mat::setTo allocates a scratch buffer)
+        std::fill_n(tileNearZ_.ptr<double>(j), tiles.width, inf);
+        std::fill_n(tileSteepest_.ptr<double>(j), tiles.width, 0.0);
+    }
+    const auto nodeZ = [&](int i, int j) {
+        return i < 0 || j < 0 || i >= g.width || j >= g.height ? kNaN : m.z_.at<double>(j, i);
+    };
+    const auto tileOf = [&](int node) { return (node < 0 ? -1 : node / kT) + 1; };
+    for (int j = -1; j < g.height; ++j)
+        for (int i = -1; i < g.width; ++i) {
+            const double c[4] = {nodeZ(i, j), nodeZ(i + 1, j), nodeZ(i, j + 1),
+                                 nodeZ(i + 1, j + 1)};
+            double lo = inf, hi = -inf;
+            for (const double z : c)
+                if (valid(z)) {
+                    lo = std::min(lo, z);
+                    hi = std::max(hi, z);
+                }
+            if (!(lo < inf))
+                continue;
+            double& n = tileNearZ_.at<double>(tileOf(j), tileOf(i));
+            double& st = tileSteepest_.at<double>(tileOf(j), tileOf(i));
+            n = std::min(n, lo);
+            st = std::max(st, hi - lo); // the largest step between two of its nodes
+        }
+    m.tileNearZ_.create(tiles, CV_64F);
+    m.tileSteepest_.create(tiles, CV_64F);
+    for (int j = 0; j < tiles.height; ++j)
+        for (int i = 0; i < tiles.width; ++i) {
+            double n = inf, st = 0;
+            for (int y = std::max(0, j - 1); y <= std::min(tiles.height - 1, j + 1); ++y)
+                for (int x = std::max(0, i - 1); x <= std::min(tiles.width - 1, i + 1); ++x) {
+                    n = std::min(n, tileNearZ_.at<double>(y, x));
+                    st = std::max(st, tileSteepest_.at<double>(y, x));
+                }
+            m.tileNearZ_.at<double>(j, i) = n;
+            m.tileSteepest_.at<double>(j, i) = st;
+        }
     // Normals from the neighbouring nodes (central differences, one-sided at edges), turned
     // towards the camera.
     const auto nodeAt = [&](int i, int j, cv::Vec3d& out) {

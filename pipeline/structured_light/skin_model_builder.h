@@ -42,7 +42,8 @@ private:
     // Per node, sums of the least-squares plane z = a + b dx + c dy through its cell's points
     // (dx, dy from the node's pixel): n, sx, sy, sxx, sxy, syy, sz, sxz, syz.
     std::vector<std::array<float, 9>> sums_;
-    cv::Mat depth_, scratch_; // CV_64F node depths: current and the next pass
+    cv::Mat depth_, scratch_;          // CV_64F node depths: current and the next pass
+    cv::Mat tileNearZ_, tileSteepest_; // the model's tile maps before their 3x3 neighbourhood
 };
 
 } // namespace vl::structured_light

@@ -34,9 +34,10 @@ TEST(SkinScanner, ASecondScanAllocatesOnlyItsModel) {
     const uint64_t during = test::allocationCount() - before;
     ASSERT_TRUE(second.ok());
     EXPECT_EQ(scanner.cloud().points.size(), points);
-    // The model only: its three node grids (OpenCV allocates each Mat's header data with new),
-    // the copy of the camera's distortion vector, and the shared_ptr (make_shared: one block).
-    EXPECT_LE(during, 6u) << during << " allocations in a repeated scan";
+    // The model only: its three node grids and two tile maps (OpenCV allocates each Mat's
+    // header data with new), the copy of the camera's distortion vector, and the shared_ptr
+    // (make_shared: one block).
+    EXPECT_LE(during, 8u) << during << " allocations in a repeated scan";
 
     // On two threads: besides the model, each of the two std::jthread the call starts (the
     // right view's decoding, the reconstruction's second half) allocates its state and its
@@ -48,7 +49,7 @@ TEST(SkinScanner, ASecondScanAllocatesOnlyItsModel) {
     const uint64_t duringParallel = test::allocationCount() - beforeParallel;
     ASSERT_TRUE(fourth.ok());
     EXPECT_EQ(scanner.cloud().points.size(), points);
-    EXPECT_LE(duringParallel, 6u + 2 * 2) << duringParallel << " allocations in a two-thread scan";
+    EXPECT_LE(duringParallel, 8u + 2 * 2) << duringParallel << " allocations in a two-thread scan";
 }
 
 } // namespace

@@ -90,6 +90,94 @@ TEST(SkinModel, AnswersOnASphere) {
     EXPECT_GT(asked, 40);
 }
 
+// The first crossing from in front of the surface to behind it, in plain half-millimetre steps
+// along the whole ray (what SkinModel::alongRay did before its steps grew where the surface
+// cannot be), refined by bisection.
+std::optional<cv::Vec3d> marchedHit(const SkinModel& model, const geometry::CameraModel& cam,
+                                    const cv::Vec3d& origin, const cv::Vec3d& direction) {
+    const cv::Vec3d d = cv::normalize(direction);
+    const auto gap = [&](double t, double& value) {
+        const cv::Vec3d x = origin + t * d;
+        if (!(x[2] > 0))
+            return false;
+        const auto s = model.atPixel(cam.project(x));
+        if (!s)
+            return false;
+        value = s->point[2] - x[2];
+        return true;
+    };
+    double prevT = 0, prevF = 0;
+    bool havePrev = false;
+    for (double t = 0; t < 800; t += 0.5) {
+        double f = 0;
+        if (!gap(t, f)) {
+            havePrev = false;
+            continue;
+        }
+        if (havePrev && prevF > 0 && f <= 0) {
+            double a = prevT, b = t;
+            for (int k = 0; k < 60; ++k) {
+                const double mid = 0.5 * (a + b);
+                double fm = 0;
+                if (!gap(mid, fm))
+                    break;
+                (fm > 0 ? a : b) = mid;
+            }
+            return origin + 0.5 * (a + b) * d;
+        }
+        prevT = t;
+        prevF = f;
+        havePrev = true;
+    }
+    return std::nullopt;
+}
+
+// alongRay's long steps (off the surface, and far in front of it) never step over a hit: on
+// a fan of projector-like rays it finds what the plain march finds, hit for hit, on the
+// sphere alone (rays past its silhouette) and on the sphere in front of a wall (a cliff of
+// 60 mm between neighbouring nodes at the silhouette, rays grazing it).
+TEST(SkinModel, AlongRayFindsTheHitsOfAPlainHalfMillimetreMarch) {
+    const auto cam = camera();
+    SkinCloud sphere = sphereCloud(cam);
+    SkinCloud walled = sphere;
+    for (int y = 0; y < cam.size.height; ++y)
+        for (int x = 0; x < cam.size.width; ++x) {
+            float& z = walled.leftDepth.at<float>(y, x);
+            if (!(z == z)) { // the wall at z = 480 where the sphere is not
+                const cv::Vec3d r = cam.ray({double(x), double(y)});
+                const cv::Vec3d p = r * (480.0 / r[2]);
+                z = 480.0f;
+                walled.points.emplace_back(static_cast<float>(p[0]), static_cast<float>(p[1]),
+                                           static_cast<float>(p[2]));
+            }
+        }
+    walled.stats.leftPoints = static_cast<int>(walled.points.size());
+    for (const SkinCloud* cloud : {&sphere, &walled}) {
+        const SkinModel model = SkinModel::build(*cloud, cam, SkinModelParams{});
+        ASSERT_FALSE(model.empty());
+        const cv::Vec3d origin(45, 35, -2);
+        int hits = 0, misses = 0;
+        for (double y = -110; y <= 110; y += 7.3)
+            for (double x = -140; x <= 140; x += 9.1) {
+                const cv::Vec3d direction = cv::Vec3d(x, y, 420) - origin;
+                const auto expected = marchedHit(model, cam, origin, direction);
+                const auto found = model.alongRay(origin, direction);
+                ASSERT_EQ(found.has_value(), expected.has_value())
+                    << (cloud == &sphere ? "sphere" : "walled") << ", ray to " << x << "," << y;
+                if (!expected) {
+                    ++misses;
+                    continue;
+                }
+                ++hits;
+                EXPECT_LT(cv::norm(found->point - *expected), 1e-3) << x << "," << y;
+            }
+        EXPECT_GT(hits, 300);
+        if (cloud == &sphere) {
+            EXPECT_GT(misses, 100);
+        }
+    }
+}
+
 TEST(SkinModel, RefusesOutsideTheScanAndFillsSmallHoles) {
     const auto cam = camera();
     const cv::Rect hole(300, 240, 10, 10);
