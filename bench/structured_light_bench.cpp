@@ -14,6 +14,8 @@
 #include "hal/io/capture_dir.h"
 #include "hal/sim/capture_renderer.h"
 #include "pipeline/calibration/calibration_check.h"
+#include "pipeline/render/plane_warp.h"
+#include "pipeline/render/surface_warp.h"
 #include "pipeline/structured_light/skin_scanner.h"
 #include "tests/structured_light/kamino410.h"
 
@@ -94,6 +96,15 @@ void BM_CalibrationCheck(benchmark::State& state) {
 }
 BENCHMARK(BM_CalibrationCheck)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 
+// The daemon keeps one scanner and prepares it at start (SkinScanner::prepare); so do these
+// benchmarks, and one scan more outside the timing: without it each repetition's mean carried
+// its first two scans, which fault their memory in (250 and 230 ms against 75 ms on the build
+// machine), and read 90-110 ms.
+void warmUp(sl::SkinScanner& scanner, const SimScan& s) {
+    scanner.prepare();
+    (void)scanner.scan(s.left, s.right, 2);
+}
+
 // Decode both views and triangulate, one thread: the <= 100 ms target.
 void BM_ScanStereo(benchmark::State& state) {
     const SimScan* s = simScan();
@@ -102,6 +113,7 @@ void BM_ScanStereo(benchmark::State& state) {
         return;
     }
     sl::SkinScanner scanner(s->rig, s->layout, sl::StructuredLightParams{});
+    warmUp(scanner, *s);
     for (auto _ : state) {
         if (!scanner.decode(sl::ScanView::Left, s->left) ||
             !scanner.decode(sl::ScanView::Right, s->right)) {
@@ -127,6 +139,7 @@ void BM_ScanStereoTwoThreads(benchmark::State& state) {
         return;
     }
     sl::SkinScanner scanner(s->rig, s->layout, sl::StructuredLightParams{});
+    warmUp(scanner, *s);
     for (auto _ : state) {
         bool rightOk = false;
         std::thread right([&] { rightOk = scanner.decode(sl::ScanView::Right, s->right).ok(); });
@@ -151,6 +164,7 @@ void BM_ScanStereoParallel(benchmark::State& state) {
         return;
     }
     sl::SkinScanner scanner(s->rig, s->layout, sl::StructuredLightParams{});
+    warmUp(scanner, *s);
     for (auto _ : state) {
         auto model = scanner.scan(s->left, s->right, 2);
         if (!model) {
@@ -163,6 +177,7 @@ void BM_ScanStereoParallel(benchmark::State& state) {
     state.counters["decode_ms"] = r.decodeMs; // both views, summed
     state.counters["reconstruct_ms"] = r.reconstructMs;
     state.counters["model_ms"] = r.modelMs;
+    state.counters["wall_ms"] = r.wallMs;
     state.counters["points"] = static_cast<double>(scanner.cloud().points.size());
 }
 BENCHMARK(BM_ScanStereoParallel)->Unit(benchmark::kMillisecond)->UseRealTime();
@@ -241,6 +256,34 @@ void BM_SkinModelQueries(benchmark::State& state) {
     }
 }
 BENCHMARK(BM_SkinModelQueries)->Arg(0)->Arg(1)->ArgName("along_ray")->Unit(benchmark::kMicrosecond);
+
+// What the daemon builds from every scan besides the model (Runtime::decodeScan): the warp of
+// the left view through the scanned skin (projector rays cut with the skin on a grid of 8 px)
+// and through the plane at the skin's median depth.
+void BM_ScanWarps(benchmark::State& state) {
+    const SimScan* s = simScan();
+    if (!s) {
+        state.SkipWithError("no simulated capture");
+        return;
+    }
+    sl::SkinScanner scanner(s->rig, s->layout, sl::StructuredLightParams{});
+    auto model = scanner.scan(s->left, s->right, 2);
+    if (!model) {
+        state.SkipWithError("scan failed");
+        return;
+    }
+    const bool surface = state.range(0) == 1;
+    for (auto _ : state) {
+        auto warp = surface ? vl::render::buildSurfaceWarp(s->rig, **model, 350.0, 8)
+                            : vl::render::buildPlaneWarp(s->rig, 350.0, 1.0);
+        if (!warp) {
+            state.SkipWithError(warp.error().message.c_str());
+            return;
+        }
+        benchmark::DoNotOptimize(warp->map1.data);
+    }
+}
+BENCHMARK(BM_ScanWarps)->Arg(0)->Arg(1)->ArgName("surface")->Unit(benchmark::kMillisecond);
 
 // Real captures: ours and OpenCV's decoder on the same images; counters hold the decoded and
 // the correct (locally consistent) pixels of each.

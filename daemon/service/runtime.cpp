@@ -95,6 +95,7 @@ Runtime::Runtime(Backends backends, std::unique_ptr<OverlayPipeline> pipeline,
     if (backends_.calibrated) {
         scanner_ = std::make_unique<structured_light::SkinScanner>(backends_.rig, plan_.layout(),
                                                                    config.structuredLight);
+        scanner_->prepare();
         if (config.pipeline.checkCalibration)
             calibrationMonitor_ = std::make_unique<CalibrationMonitor>(
                 backends_.rig, config.pipeline.calibrationMaxEpipolarPx,

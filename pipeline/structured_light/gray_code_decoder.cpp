@@ -269,26 +269,7 @@ GrayCodeDecoder::AxisTables GrayCodeDecoder::makeTables(const GrayAxis& axis) {
     return t;
 }
 
-Status GrayCodeDecoder::decode(std::span<const cv::Mat> images, DecodedView& out) {
-    if (columns_.bits <= 0 || rows_.bits <= 0 || columns_.bits > 15 || rows_.bits > 15)
-        return Error::badInput("decoder: axes with 1 .. 15 bits expected");
-    if (static_cast<int>(images.size()) != patternCount())
-        return Error::badInput("decoder: " + std::to_string(images.size()) +
-                               " images, the pattern set has " + std::to_string(patternCount()));
-    const cv::Size size = images[0].size();
-    for (size_t i = 0; i < images.size(); ++i) {
-        if (images[i].type() != CV_8UC1)
-            return Error::badInput("decoder: image " + std::to_string(i) +
-                                   " is not single-channel 8-bit");
-        if (images[i].size() != size)
-            return Error::badInput("decoder: image " + std::to_string(i) + " is " +
-                                   std::to_string(images[i].cols) + "x" +
-                                   std::to_string(images[i].rows) + ", image 0 is " +
-                                   std::to_string(size.width) + "x" + std::to_string(size.height));
-    }
-    if (size.width < 2 || size.height < 2)
-        return Error::badInput("decoder: images smaller than 2x2");
-
+void GrayCodeDecoder::allocate(cv::Size size, DecodedView& out) {
     contrast_.create(size, CV_16SC1);
     out.lit.create(size, CV_8UC1);
     for (int a = 0; a < 2; ++a) {
@@ -319,6 +300,45 @@ Status GrayCodeDecoder::decode(std::span<const cv::Mat> images, DecodedView& out
     blockValue_.resize(block);
     blockFlags_.resize(block);
     rowMax_.resize(width);
+    out.u.create(size, CV_32FC1);
+    out.v.create(size, CV_32FC1);
+    out.cell.create(size, CV_32SC1);
+    out.flags.create(size, CV_8UC1);
+}
+
+void GrayCodeDecoder::prepare(cv::Size size, DecodedView& out) {
+    allocate(size, out);
+    // Write every page once: the kernel maps a fresh page at its first write, and on this
+    // class of machine that costs as much as the decoding itself (a cold scan 3x a warm one).
+    const auto touch = [](cv::Mat& m) { m.setTo(cv::Scalar::all(0)); };
+    for (cv::Mat* m : {&contrast_, &out.lit, &out.u, &out.v, &out.cell, &out.flags})
+        touch(*m);
+    for (int a = 0; a < 2; ++a)
+        for (cv::Mat* m : {&code_[a], &dLower_[a], &dUpper_[a]})
+            touch(*m);
+}
+
+Status GrayCodeDecoder::decode(std::span<const cv::Mat> images, DecodedView& out) {
+    if (columns_.bits <= 0 || rows_.bits <= 0 || columns_.bits > 15 || rows_.bits > 15)
+        return Error::badInput("decoder: axes with 1 .. 15 bits expected");
+    if (static_cast<int>(images.size()) != patternCount())
+        return Error::badInput("decoder: " + std::to_string(images.size()) +
+                               " images, the pattern set has " + std::to_string(patternCount()));
+    const cv::Size size = images[0].size();
+    for (size_t i = 0; i < images.size(); ++i) {
+        if (images[i].type() != CV_8UC1)
+            return Error::badInput("decoder: image " + std::to_string(i) +
+                                   " is not single-channel 8-bit");
+        if (images[i].size() != size)
+            return Error::badInput("decoder: image " + std::to_string(i) + " is " +
+                                   std::to_string(images[i].cols) + "x" +
+                                   std::to_string(images[i].rows) + ", image 0 is " +
+                                   std::to_string(size.width) + "x" + std::to_string(size.height));
+    }
+    if (size.width < 2 || size.height < 2)
+        return Error::badInput("decoder: images smaller than 2x2");
+
+    allocate(size, out);
 
     for (int y = 0; y < size.height; ++y) {
         uint8_t* lit = out.lit.ptr<uint8_t>(y);
@@ -332,10 +352,6 @@ Status GrayCodeDecoder::decode(std::span<const cv::Mat> images, DecodedView& out
     }
     rejectPartlyLit(size.height - 1);
 
-    out.u.create(size, CV_32FC1);
-    out.v.create(size, CV_32FC1);
-    out.cell.create(size, CV_32SC1);
-    out.flags.create(size, CV_8UC1);
     for (int y = 0; y < size.height; ++y) // (cv::Mat::setTo allocates a scratch buffer)
         std::memset(out.flags.ptr<uint8_t>(y), 0, static_cast<size_t>(size.width));
     refineAxis(0, out);

@@ -74,6 +74,9 @@ public:
     // Decodes one view. `images` are single-channel 8-bit, all of one size, in the order of
     // GrayCodeLayout::patternAt. Errors (bad input) name the image index and the problem.
     Status decode(std::span<const cv::Mat> images, DecodedView& out);
+    // Allocates and writes once every buffer a decode of images of `size` into `out` uses, so
+    // that the first decode runs as fast as the later ones (see SkinScanner::prepare).
+    void prepare(cv::Size size, DecodedView& out);
 
 private:
     // The row of diffRow_ that is never written (bits are at most 15).
@@ -103,6 +106,7 @@ private:
         int stride; // elements between neighbours along the line
     };
     static AxisTables makeTables(const GrayAxis& axis);
+    void allocate(cv::Size size, DecodedView& out);
     void decodeRow(std::span<const cv::Mat> images, int y, const uint8_t* lit);
     void decodeAxisRow(std::span<const cv::Mat> images, int y, int axis, const uint8_t* lit);
     void rejectPartlyLit(int y);

@@ -177,6 +177,34 @@ void SkinReconstructor::fitRightCells(const DecodedView& right, int half) {
     stats_[half].stereoCells += cells;
 }
 
+void SkinReconstructor::prepare(SkinCloud& out) {
+    out.leftDepth.create(rig_.left.size, CV_32FC1);
+    for (int y = 0; y < out.leftDepth.rows; ++y)
+        clearRow(out.leftDepth, y);
+    leftRemoved_.create(rig_.left.size, CV_8UC1);
+    leftRemoved_.setTo(0);
+    size_t capacity = static_cast<size_t>(rig_.left.size.area());
+    if (params_.useProjector && rig_.hasProjector() && params_.addRightOnly) {
+        if (rightDepth_.size() != rig_.right.size) { // (as reconstruct() keeps it: cleared)
+            rightDepth_.create(rig_.right.size, CV_32FC1);
+            for (int y = 0; y < rightDepth_.rows; ++y)
+                clearRow(rightDepth_, y);
+            rightRows_.assign(static_cast<size_t>(rig_.right.size.height), 0);
+        }
+        rightRemoved_.create(rig_.right.size, CV_8UC1);
+        rightRemoved_.setTo(0);
+        capacity += static_cast<size_t>(rig_.right.size.area());
+    }
+    out.points.resize(std::max(out.points.size(), capacity)); // written once, capacity kept
+    out.points.clear();
+    for (std::vector<int>& touched : touched_) {
+        if (!touched.empty())
+            continue; // cells of the last scan (reconstruct() resets their maps)
+        touched.resize(touched.capacity());
+        touched.clear();
+    }
+}
+
 Status SkinReconstructor::reconstruct(const DecodedView* left, const DecodedView* right,
                                       SkinCloud& out, int threads) {
     if (left && left->size() != rig_.left.size)

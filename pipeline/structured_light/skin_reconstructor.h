@@ -112,6 +112,9 @@ public:
     // its own, joined before returning (one thread is used when it cannot be started).
     Status reconstruct(const DecodedView* left, const DecodedView* right, SkinCloud& out,
                        int threads = 1);
+    // Allocates what reconstruct() of both views into `out` uses and writes it once (see
+    // SkinScanner::prepare).
+    void prepare(SkinCloud& out);
 
 private:
     // Per code cell, the moments of its right pixels for the least-squares affine map

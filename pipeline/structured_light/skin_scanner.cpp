@@ -41,6 +41,12 @@ SkinScanner::SkinScanner(const geometry::Rig& rig, const GrayCodeLayout& layout,
     , reconstructor_(rig, layout.columns(), layout.rows(), params.reconstruction)
     , modelBuilder_(rig.left, params.model) {}
 
+void SkinScanner::prepare() {
+    leftDecoder_.prepare(rig_.left.size, left_);
+    rightDecoder_.prepare(rig_.right.size, right_);
+    reconstructor_.prepare(cloud_);
+}
+
 Status SkinScanner::decode(ScanView view, std::span<const cv::Mat> images) {
     const bool isLeft = view == ScanView::Left;
     bool& have = isLeft ? haveLeft_ : haveRight_;

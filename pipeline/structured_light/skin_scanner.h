@@ -48,6 +48,13 @@ public:
     SkinScanner(const geometry::Rig& rig, const GrayCodeLayout& layout,
                 const StructuredLightParams& params);
 
+    // Allocates the decoders' and the reconstruction's buffers for the rig's cameras and writes
+    // them once, so that the first scan - the one a clinician waits for after placing the hand -
+    // runs as fast as the later ones instead of faulting its memory in page by page (on the build
+    // machine: 98 ms instead of 250 ms; the later ones 75-80 ms). Takes about 0.3 s; the daemon
+    // calls it at start, a one-off scan has nothing to gain.
+    void prepare();
+
     // The whole scan. Either span may be empty (that camera did not scan); images are CV_8UC1
     // in GrayCodeLayout::patternAt order. Bad input: wrong count, type or size, a view with no
     // lit pixel, a view that does not decode as this layout's patterns. `threads` 2: on two
