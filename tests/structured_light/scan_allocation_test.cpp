@@ -52,5 +52,33 @@ TEST(SkinScanner, ASecondScanAllocatesOnlyItsModel) {
     EXPECT_LE(duringParallel, 8u + 2 * 2) << duringParallel << " allocations in a two-thread scan";
 }
 
+// A prepared scanner's first scan allocates no more than a later one (its buffers exist and
+// have been written: SkinScanner::prepare), and scans exactly as an unprepared one.
+TEST(SkinScanner, APreparedScannersFirstScanAllocatesOnlyItsModel) {
+    const cv::Size camera(400, 320);
+    const geometry::Rig rig = test::syntheticRig(camera);
+    const GrayCodeLayout layout(rig.projector->size, 2);
+    const auto surface = test::sphereSurface({0, 0, 380}, 90);
+    test::SyntheticOptions o;
+    const auto left =
+        test::renderSequence(layout, camera, test::rigMapping(rig, false, surface), o);
+    o.seed = 3;
+    const auto right =
+        test::renderSequence(layout, camera, test::rigMapping(rig, true, surface), o);
+    SkinScanner plain(rig, layout, StructuredLightParams{});
+    ASSERT_TRUE(plain.scan(left, right).ok());
+
+    SkinScanner prepared(rig, layout, StructuredLightParams{});
+    prepared.prepare();
+    const uint64_t before = test::allocationCount();
+    auto first = prepared.scan(left, right);
+    const uint64_t during = test::allocationCount() - before;
+    ASSERT_TRUE(first.ok()) << first.error().message;
+    EXPECT_LE(during, 8u) << during << " allocations in a prepared scanner's first scan";
+    ASSERT_EQ(prepared.cloud().points.size(), plain.cloud().points.size());
+    for (size_t i = 0; i < plain.cloud().points.size(); ++i)
+        ASSERT_EQ(prepared.cloud().points[i], plain.cloud().points[i]) << "point " << i;
+}
+
 } // namespace
 } // namespace vl::structured_light
