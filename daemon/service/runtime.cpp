@@ -2,6 +2,7 @@
 #include "daemon/service/runtime.h"
 
 #include <algorithm>
+#include <chrono>
 #include <filesystem>
 
 #include <fmt/format.h>
@@ -217,6 +218,7 @@ Expected<std::string> Runtime::decodeScan(const ScanImages& images) {
     auto state = std::make_shared<SkinState>();
     state->scanId = images.scanId;
     state->model = *model;
+    const auto warpStart = std::chrono::steady_clock::now();
     render::SurfaceWarpStats st;
     auto surface = render::buildSurfaceWarp(backends_.rig, **model, workingDistanceMm_, 8, &st);
     if (surface)
@@ -225,14 +227,17 @@ Expected<std::string> Runtime::decodeScan(const ScanImages& images) {
     auto plane = render::buildPlaneWarp(backends_.rig, state->medianDepthMm, 1.0);
     if (plane)
         state->planeWarp = std::make_shared<const render::PlaneWarp>(std::move(*plane));
+    const double warpMs =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - warpStart)
+            .count();
     skin_.publish(state);
     const structured_light::ScanReport& rep = scanner_->report();
     return fmt::format("skin model of {} nodes from {} points (left decoded {}), skin under "
-                       "{:.0f} % of the projector, median depth {:.1f} mm; decode {:.0f} ms, "
-                       "reconstruct {:.0f} ms{}",
+                       "{:.0f} % of the projector, median depth {:.1f} mm; decode {:.0f} ms "
+                       "(both views), reconstruct {:.0f} ms, model {:.0f} ms, warps {:.0f} ms{}",
                        rep.modelNodes, scanner_->cloud().points.size(),
                        rep.reconstruction.leftDecoded, st.skinShare * 100.0, state->medianDepthMm,
-                       rep.decodeMs, rep.reconstructMs, calibration);
+                       rep.decodeMs, rep.reconstructMs, rep.modelMs, warpMs, calibration);
 }
 
 void Runtime::start() {
