@@ -2,10 +2,11 @@
 // projector pixels and interpolated bilinearly to every pixel.
 //
 // The warps' maps are smooth functions of the projector pixel (a plane or the skin, seen through
-// two lenses' distortion), so over 8 px a bilinear interpolation stays within a few thousandths
-// of a pixel of the exact map (`GridMap.InterpolatesAPlaneWarpWithinAHundredthOfAPixel`) at a
-// small part of its cost: the plane warp computed ray by ray for all 0.9 M projector pixels took
-// 175 ms of every skin scan's processing on the build machine.
+// two lenses' distortion), so over 8 px a bilinear interpolation stays far below the maps' own
+// 1/32 px fixed point (every pixel of the plane warp within 0.023 px of its own ray's point:
+// `PlaneWarpGrid.EveryPixelReadsWhereItsOwnRayMeetsThePlane`) at a small part of the cost: the
+// plane warp computed ray by ray for all 0.9 M projector pixels took 175 ms of every skin scan's
+// processing on the build machine.
 #pragma once
 
 #include <vector>

@@ -164,6 +164,8 @@ std::optional<SurfacePoint> SkinModel::alongRay(const cv::Vec3d& origin,
     // lens's distortion and the change along a step).
     const double fx = camera_.fx(), fy = camera_.fy();
     const auto nodesPerMm = [&](const cv::Vec3d& x) {
+        if (!(x[2] > 1e-3))
+            return 1e9; // (not in front of the camera: half-millimetre steps)
         const double iz = 1.0 / x[2];
         const double du = fx * std::abs(d[0] - x[0] * iz * d[2]) * iz;
         const double dv = fy * std::abs(d[1] - x[1] * iz * d[2]) * iz;

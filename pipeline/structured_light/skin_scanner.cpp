@@ -42,6 +42,8 @@ SkinScanner::SkinScanner(const geometry::Rig& rig, const GrayCodeLayout& layout,
     , modelBuilder_(rig.left, params.model) {}
 
 void SkinScanner::prepare() {
+    // The buffers are overwritten: nothing decoded before stays usable.
+    haveLeft_ = haveRight_ = leftDecoded_ = rightDecoded_ = false;
     leftDecoder_.prepare(rig_.left.size, left_);
     rightDecoder_.prepare(rig_.right.size, right_);
     reconstructor_.prepare(cloud_);

@@ -52,7 +52,8 @@ public:
     // them once, so that the first scan - the one a clinician waits for after placing the hand -
     // runs as fast as the later ones instead of faulting its memory in page by page (on the build
     // machine: 98 ms instead of 250 ms; the later ones 75-80 ms). Takes about 0.3 s; the daemon
-    // calls it at start, a one-off scan has nothing to gain.
+    // calls it at start, a one-off scan has nothing to gain. Views decoded before it and the
+    // last cloud are discarded.
     void prepare();
 
     // The whole scan. Either span may be empty (that camera did not scan); images are CV_8UC1
