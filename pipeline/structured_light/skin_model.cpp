@@ -20,52 +20,17 @@ SkinModel SkinModel::build(const std::vector<cv::Point3f>& points,
     return SkinModelBuilder(left, params).build(points);
 }
 
-bool SkinModel::sample(cv::Point2d pixel, cv::Vec3d& point, cv::Vec3d& normal, double& z) const {
+template <typename Visit>
+double SkinModel::visitCell(cv::Point2d pixel, Visit&& visit) const {
     if (z_.empty())
-        return false;
+        return 0;
     const double gx = (pixel.x - (step_ - 1) / 2.0) / step_;
     const double gy = (pixel.y - (step_ - 1) / 2.0) / step_;
     if (!(gx > -1.0 && gy > -1.0 && gx < z_.cols && gy < z_.rows))
-        return false;
+        return 0;
     const int i0 = static_cast<int>(std::floor(gx)), j0 = static_cast<int>(std::floor(gy));
     const double fx = gx - i0, fy = gy - j0;
     double wsum = 0;
-    cv::Vec3d p(0, 0, 0), n(0, 0, 0);
-    double zs = 0;
-    for (int dj = 0; dj <= 1; ++dj)
-        for (int di = 0; di <= 1; ++di) {
-            const int i = i0 + di, j = j0 + dj;
-            if (i < 0 || j < 0 || i >= z_.cols || j >= z_.rows)
-                continue;
-            const double zn = z_.at<double>(j, i);
-            if (!(zn == zn))
-                continue;
-            const double w = (di ? fx : 1 - fx) * (dj ? fy : 1 - fy);
-            wsum += w;
-            p += w * point_.at<cv::Vec3d>(j, i);
-            n += w * normal_.at<cv::Vec3d>(j, i);
-            zs += w * zn;
-        }
-    // Up to half a node beyond the scanned nodes, not further.
-    if (wsum < 0.5)
-        return false;
-    point = p / wsum;
-    normal = cv::normalize(n);
-    z = zs / wsum;
-    return true;
-}
-
-bool SkinModel::sampleDepth(cv::Point2d pixel, double& z) const {
-    // sample() without the point and the normal: the same weights, the same test.
-    if (z_.empty())
-        return false;
-    const double gx = (pixel.x - (step_ - 1) / 2.0) / step_;
-    const double gy = (pixel.y - (step_ - 1) / 2.0) / step_;
-    if (!(gx > -1.0 && gy > -1.0 && gx < z_.cols && gy < z_.rows))
-        return false;
-    const int i0 = static_cast<int>(std::floor(gx)), j0 = static_cast<int>(std::floor(gy));
-    const double fx = gx - i0, fy = gy - j0;
-    double wsum = 0, zs = 0;
     for (int dj = 0; dj <= 1; ++dj) {
         const int j = j0 + dj;
         if (j < 0 || j >= z_.rows)
@@ -77,10 +42,33 @@ bool SkinModel::sampleDepth(cv::Point2d pixel, double& z) const {
                 continue;
             const double w = (di ? fx : 1 - fx) * (dj ? fy : 1 - fy);
             wsum += w;
-            zs += w * row[i];
+            visit(i, j, w, row[i]);
         }
     }
+    return wsum;
+}
+
+bool SkinModel::sample(cv::Point2d pixel, cv::Vec3d& point, cv::Vec3d& normal, double& z) const {
+    cv::Vec3d p(0, 0, 0), n(0, 0, 0);
+    double zs = 0;
+    const double wsum = visitCell(pixel, [&](int i, int j, double w, double zn) {
+        p += w * point_.at<cv::Vec3d>(j, i);
+        n += w * normal_.at<cv::Vec3d>(j, i);
+        zs += w * zn;
+    });
+    // Up to half a node beyond the scanned nodes, not further.
     if (wsum < 0.5)
+        return false;
+    point = p / wsum;
+    normal = cv::normalize(n);
+    z = zs / wsum;
+    return true;
+}
+
+bool SkinModel::sampleDepth(cv::Point2d pixel, double& z) const {
+    double zs = 0;
+    const double wsum = visitCell(pixel, [&](int, int, double w, double zn) { zs += w * zn; });
+    if (wsum < 0.5) // (as sample())
         return false;
     z = zs / wsum;
     return true;

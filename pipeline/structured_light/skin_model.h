@@ -77,6 +77,10 @@ private:
     [[nodiscard]] bool sample(cv::Point2d pixel, cv::Vec3d& point, cv::Vec3d& normal,
                               double& z) const;
     [[nodiscard]] bool sampleDepth(cv::Point2d pixel, double& z) const; // sample()'s z only
+    // visit(i, j, weight, z) for each scanned node of the pixel's bilinear cell; returns the
+    // sum of their weights (0 beyond the grid).
+    template <typename Visit>
+    double visitCell(cv::Point2d pixel, Visit&& visit) const;
     void tileAt(cv::Point2d pixel, double& nearZ, double& steep) const;
 
     geometry::CameraModel camera_;

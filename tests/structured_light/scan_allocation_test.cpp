@@ -2,6 +2,7 @@
 // reconstructor's and the model builder's buffers are reused. Counted through operator new,
 // which every std container and every cv::Mat allocation (its UMatData) goes through.
 #include <cstdint>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -12,17 +13,26 @@
 namespace vl::structured_light {
 namespace {
 
+// Both views of a sphere scanned by a small synthetic rig.
+struct SphereScan {
+    geometry::Rig rig = test::syntheticRig({400, 320});
+    GrayCodeLayout layout{rig.projector->size, 2};
+    std::vector<cv::Mat> left, right;
+
+    SphereScan() {
+        const auto surface = test::sphereSurface({0, 0, 380}, 90);
+        test::SyntheticOptions o;
+        left =
+            test::renderSequence(layout, rig.left.size, test::rigMapping(rig, false, surface), o);
+        o.seed = 3;
+        right =
+            test::renderSequence(layout, rig.right.size, test::rigMapping(rig, true, surface), o);
+    }
+};
+
 TEST(SkinScanner, ASecondScanAllocatesOnlyItsModel) {
-    const cv::Size camera(400, 320);
-    const geometry::Rig rig = test::syntheticRig(camera);
-    const GrayCodeLayout layout(rig.projector->size, 2);
-    const auto surface = test::sphereSurface({0, 0, 380}, 90);
-    test::SyntheticOptions o;
-    const auto left =
-        test::renderSequence(layout, camera, test::rigMapping(rig, false, surface), o);
-    o.seed = 3;
-    const auto right =
-        test::renderSequence(layout, camera, test::rigMapping(rig, true, surface), o);
+    const SphereScan sc;
+    const auto& [rig, layout, left, right] = sc;
     SkinScanner scanner(rig, layout, StructuredLightParams{});
     auto first = scanner.scan(left, right);
     ASSERT_TRUE(first.ok()) << first.error().message;
@@ -55,16 +65,8 @@ TEST(SkinScanner, ASecondScanAllocatesOnlyItsModel) {
 // A prepared scanner's first scan allocates no more than a later one (its buffers exist and
 // have been written: SkinScanner::prepare), and scans exactly as an unprepared one.
 TEST(SkinScanner, APreparedScannersFirstScanAllocatesOnlyItsModel) {
-    const cv::Size camera(400, 320);
-    const geometry::Rig rig = test::syntheticRig(camera);
-    const GrayCodeLayout layout(rig.projector->size, 2);
-    const auto surface = test::sphereSurface({0, 0, 380}, 90);
-    test::SyntheticOptions o;
-    const auto left =
-        test::renderSequence(layout, camera, test::rigMapping(rig, false, surface), o);
-    o.seed = 3;
-    const auto right =
-        test::renderSequence(layout, camera, test::rigMapping(rig, true, surface), o);
+    const SphereScan sc;
+    const auto& [rig, layout, left, right] = sc;
     SkinScanner plain(rig, layout, StructuredLightParams{});
     ASSERT_TRUE(plain.scan(left, right).ok());
 
