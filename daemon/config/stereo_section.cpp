@@ -51,6 +51,19 @@ void bindStereo(SectionSchema& s, stereo::StereoParams& p) {
     s.add("max_depth_mm", m.maxDepthMm).range(0.0, 50.0).unit("mm").doc("candidate depth, most");
     s.add("min_run_depth_mm", m.minRunDepthMm).range(0.0, 50.0).unit("mm").doc("run depth");
     s.add("skin_smooth_px", m.skinSmoothPx).range(0.0, 1000.0).unit("px").doc("skin smoothing");
+    s.add("depth_prior_conditioning", m.depthPriorConditioning)
+        .range(0.0, 10.0)
+        .doc("depth prior strength");
+    s.add("depth_prior_min_conditioning", m.depthPriorMinConditioning)
+        .range(0.0, 1.0)
+        .doc("crossings that set the frame's vein depth");
+    s.add("depth_prior_min_points", m.depthPriorMinPoints)
+        .range(1, 100000)
+        .doc("crossings needed for the frame's vein depth");
+    s.add("depth_prior_mm", m.depthPriorMm)
+        .range(0.0, 50.0)
+        .unit("mm")
+        .doc("vein depth without enough crossings");
 
     auto& f = p.fit;
     s.add("segment_mm", f.segmentMm).range(0.5, 100.0).unit("mm").doc("spline segment");

@@ -40,6 +40,7 @@ CenterlineMatcher::CenterlineMatcher(const StereoGeometry& geometry, const Match
     parallelPoint_.reserve(kPoints);
     choice_.reserve(kPoints);
     runOf_.reserve(kPoints);
+    shift_.reserve(kPoints);
     runs_.reserve(1024);
     order_.reserve(1024);
     chain_.reserve(kPoints);
@@ -557,6 +558,60 @@ void CenterlineMatcher::resolveConflicts(const CenterlineGraph& right) {
     }
 }
 
+double CenterlineMatcher::conditioningOf(int32_t i, const Candidate& c) const {
+    const size_t j = static_cast<size_t>(c.segment);
+    const cv::Point2d tr =
+        unit(right_.tangent[j] * (1.0 - c.s) + right_.tangent[j + 1] * static_cast<double>(c.s));
+    return std::min(std::abs(left_.tangent[static_cast<size_t>(i)].y), std::abs(tr.y));
+}
+
+void CenterlineMatcher::applyDepthPrior() {
+    const MatchParams& p = params_;
+    shift_.assign(choice_.size(), 0.f);
+    const double c0 = p.depthPriorConditioning;
+    if (c0 <= 0)
+        return;
+    const auto depthAlongRay = [&](size_t i, const Candidate& c) {
+        const cv::Vec3d X = geometry_->pointFromDisparity(
+            left_.rect[i], candidateDisparity(static_cast<int32_t>(i), c));
+        return cv::norm(X) - static_cast<double>(range_[i]);
+    };
+    // The frame's vein depth: what its well-conditioned crossings measure.
+    depths_.clear();
+    for (size_t i = 0; i < choice_.size(); ++i) {
+        if (choice_[i] < 0 || !(range_[i] == range_[i]))
+            continue;
+        const Candidate& c = cands_[static_cast<size_t>(choice_[i])];
+        if (conditioningOf(static_cast<int32_t>(i), c) >= p.depthPriorMinConditioning)
+            depths_.push_back(depthAlongRay(i, c));
+    }
+    double d0 = p.depthPriorMm;
+    if (!depths_.empty() && depths_.size() >= static_cast<size_t>(p.depthPriorMinPoints)) {
+        const auto mid = depths_.begin() + static_cast<long>(depths_.size() / 2);
+        std::nth_element(depths_.begin(), mid, depths_.end());
+        d0 = *mid;
+    }
+    // Each crossing's depth moves towards d0 by its variance against the prior's: a lateral
+    // error e of the centrelines becomes e / c of disparity, so the weight of the measurement
+    // is c^2 / (c^2 + c0^2).
+    for (size_t i = 0; i < choice_.size(); ++i) {
+        if (choice_[i] < 0 || !(range_[i] == range_[i]))
+            continue;
+        Candidate& c = cands_[static_cast<size_t>(choice_[i])];
+        const double k = conditioningOf(static_cast<int32_t>(i), c);
+        const double w = k * k / (k * k + c0 * c0);
+        const double measured = depthAlongRay(i, c);
+        const double depth = d0 + w * (measured - d0);
+        const cv::Point2d n = left_.norm[i];
+        const cv::Vec3d X =
+            (static_cast<double>(range_[i]) + depth) * cv::normalize(cv::Vec3d(n.x, n.y, 1.0));
+        const double disparity =
+            geometry_->focal() * geometry_->baseline() / geometry_->rectifiedDepth(X);
+        c.x = left_.rect[i].x - disparity;
+        shift_[i] = static_cast<float>(depth - measured);
+    }
+}
+
 double CenterlineMatcher::bridged(int32_t q, int32_t a, int32_t b) const {
     const auto disparityOf = [&](int32_t k) {
         return candidateDisparity(k, cands_[static_cast<size_t>(choice_[static_cast<size_t>(k)])]);
@@ -684,14 +739,16 @@ void CenterlineMatcher::buildMatches(const CenterlineGraph& left, const Centerli
                     m.rightBranch = right_.branch[j];
                     m.rightParam = static_cast<float>(j) + cd.s;
                     m.rightRect = {cd.x, m.leftRect.y};
-                    m.rightPixel = ra.position + cd.s * (rb.position - ra.position);
+                    m.priorShiftMm = shift_[static_cast<size_t>(q)];
+                    // Moved by the depth prior: along the epipolar line, off the centreline.
+                    m.rightPixel =
+                        m.priorShiftMm != 0.f
+                            ? cv::Point2f(geometry_->rectifiedToPixel(Side::Right, m.rightRect))
+                            : ra.position + cd.s * (rb.position - ra.position);
                     m.rightWidth = ra.width + cd.s * (rb.width - ra.width);
                     m.disparity = m.leftRect.x - cd.x;
                     m.difference = static_cast<float>(cd.difference);
-                    const cv::Point2d tr = unit(right_.tangent[j] * (1.0 - cd.s) +
-                                                right_.tangent[j + 1] * static_cast<double>(cd.s));
-                    m.conditioning = static_cast<float>(std::min(
-                        std::abs(left_.tangent[static_cast<size_t>(q)].y), std::abs(tr.y)));
+                    m.conditioning = static_cast<float>(conditioningOf(q, cd));
                     prevMeasured = q;
                     ++out.stats.measured;
                     votes_.push_back(m.rightBranch);
@@ -707,6 +764,15 @@ void CenterlineMatcher::buildMatches(const CenterlineGraph& left, const Centerli
                             ++z;
                     }
                     m.disparity = bridged(q, a, z);
+                    // bridged() interpolates the depth below the skin linearly, and so the
+                    // prior's move.
+                    const double sa = left_.arc[static_cast<size_t>(a)];
+                    const double sz = left_.arc[static_cast<size_t>(z)];
+                    const double t =
+                        sz > sa ? std::clamp((m.leftArc - sa) / (sz - sa), 0.0, 1.0) : 0.0;
+                    m.priorShiftMm = static_cast<float>(
+                        shift_[static_cast<size_t>(a)] +
+                        t * (shift_[static_cast<size_t>(z)] - shift_[static_cast<size_t>(a)]));
                     m.rightRect = {m.leftRect.x - m.disparity, m.leftRect.y};
                     m.rightPixel =
                         cv::Point2f(geometry_->rectifiedToPixel(Side::Right, m.rightRect));
@@ -829,6 +895,7 @@ Status CenterlineMatcher::match(const CenterlineGraph& left, const CenterlineGra
         out.stats.candidatePoints += candStart_[i + 1] > candStart_[i] ? 1 : 0;
         out.stats.excludedPoints += !prior.excluded.empty() && prior.excluded[i];
     }
+    applyDepthPrior();
     buildMatches(left, right, out);
     return {};
 }

@@ -54,6 +54,9 @@ struct PointMatch {
     // the disparity of a crossing is uncertain as 1 / tan of that angle.
     float conditioning = 0;
     bool measured = false; // false: disparity interpolated along the branch
+    // How far the depth prior (MatchParams::depthPriorConditioning) moved the point along its
+    // ray, mm (> 0: deeper than measured). The depth gates judge what was measured.
+    float priorShiftMm = 0;
 };
 
 // Consecutive matches along one left branch (ordered as the branch's points).
@@ -152,8 +155,14 @@ private:
     void screenBranch(const segmentation::CenterlineGraph& left,
                       const segmentation::CenterlineGraph& right, int branch);
     void resolveConflicts(const segmentation::CenterlineGraph& right);
+    // Moves the chosen crossings' depths towards the frame's vein depth by their conditioning
+    // (MatchParams::depthPriorConditioning); shift_ keeps each one's move along its ray.
+    void applyDepthPrior();
     // Disparity of left point q bridged between measured points a and b (a == b: extended).
     [[nodiscard]] double bridged(int32_t q, int32_t a, int32_t b) const;
+    // Sine of the angle between the vein and its epipolar line at the chosen crossing of left
+    // point i (the smaller of the two views).
+    [[nodiscard]] double conditioningOf(int32_t i, const Candidate& c) const;
     // Whether a right centreline passes within `tolerance` of a rectified right point.
     [[nodiscard]] bool rightSupports(cv::Point2d rectified, double tolerance) const;
     void buildMatches(const segmentation::CenterlineGraph& left,
@@ -187,6 +196,7 @@ private:
 
     // Screening: per left point the chosen candidate (-1 none) and its run.
     std::vector<int32_t> choice_, runOf_;
+    std::vector<float> shift_; // applyDepthPrior's move per left point, mm
     struct Run {
         int32_t branch = -1;
         int32_t firstPoint = -1, lastPoint = -1; // left graph point indices

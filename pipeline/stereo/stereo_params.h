@@ -110,6 +110,21 @@ struct MatchParams {
     // Skin ranges are smoothed along each branch over this half-window before use (veins
     // follow the hand's shape, not its tendon ridges), px.
     double skinSmoothPx = 24.0;
+    // With a skin model, the depth below the skin of a poorly conditioned crossing is pulled
+    // towards the frame's vein depth. A vein at angle a to its epipolar line turns a lateral
+    // disagreement e between the two views' centrelines into e / tan(a) of disparity: at 15
+    // degrees a 0.5 px error is 1.9 px, about a millimetre of depth. The veins the cameras
+    // see lie in a narrow band below the skin (their contrast falls as exp(-depth / 2 mm)), so
+    // each measured depth d becomes d0 + w (d - d0) with w = c^2 / (c^2 + c0^2), c the sine of
+    // that angle (PointMatch::conditioning) and c0 this; 0 = no prior. d0 is the median depth
+    // of the frame's crossings at c >= depthPriorMinConditioning when there are at least
+    // depthPriorMinPoints of them, else depthPriorMm (along the ray). On 38 simulated hands
+    // (seeds 1-5, 11-40, 101-103; docs/stereo.md) c0 0 / 0.2 / 0.35 / 0.5 / 0.8 gave a mean
+    // share of points within 1 mm of a true vein of 0.763 / 0.816 / 0.833 / 0.829 / 0.824.
+    double depthPriorConditioning = 0.35;
+    double depthPriorMinConditioning = 0.5;
+    int depthPriorMinPoints = 10;
+    double depthPriorMm = 2.0;
 
     bool operator==(const MatchParams&) const = default;
 };

@@ -54,6 +54,7 @@ VeinReconstructor::VeinReconstructor(const geometry::Rig& rig, const StereoParam
     veinOf_.reserve(kMatches);
     keptIndex_.reserve(1024);
     veinDepths_.reserve(kMatches);
+    veinShifts_.reserve(kMatches);
     seeds_.reserve(kMatches);
     match_.matches.reserve(kMatches);
     match_.runs.reserve(1024);
@@ -93,6 +94,23 @@ void VeinReconstructor::computeDepths(VeinSet& veins, bool useSkin) const {
     }
 }
 
+double VeinReconstructor::priorShiftOf(size_t vein) {
+    veinShifts_.clear();
+    for (size_t i = 0; i < veinOf_.size(); ++i) {
+        if (veinOf_[i] != static_cast<int32_t>(vein) || !inlier_[i])
+            continue;
+        const PointMatch& m = match_.matches[i];
+        const size_t lp = static_cast<size_t>(m.leftPoint);
+        const float facing = lp < skinFacing_.size() ? skinFacing_[lp] : 1.f;
+        veinShifts_.push_back(m.priorShiftMm * facing); // along the normal, as depthMm
+    }
+    if (veinShifts_.empty())
+        return 0;
+    const auto mid = veinShifts_.begin() + static_cast<long>(veinShifts_.size() / 2);
+    std::nth_element(veinShifts_.begin(), mid, veinShifts_.end());
+    return *mid;
+}
+
 int VeinReconstructor::dropShallowVeins(VeinSet& veins) {
     if (!veins.hasDepth)
         return 0;
@@ -108,7 +126,10 @@ int VeinReconstructor::dropShallowVeins(VeinSet& veins) {
         if (veinDepths_.size() * 2 > curve.count) {
             const auto mid = veinDepths_.begin() + static_cast<long>(veinDepths_.size() / 2);
             std::nth_element(veinDepths_.begin(), mid, veinDepths_.end());
-            if (*mid < params_.fit.minVeinDepthMm)
+            // Judged on the depth the cameras measured: the matcher's depth prior moves poorly
+            // conditioned stretches towards the frame's vein depth, and would carry a mark on
+            // the skin below the gate with them.
+            if (*mid - priorShiftOf(v) < params_.fit.minVeinDepthMm)
                 continue;
         }
         keptIndex_[v] = static_cast<int32_t>(keptVeins);

@@ -127,6 +127,9 @@ private:
     // Drops the veins whose median depth is less than FitParams::minVeinDepthMm, with their
     // matches (no longer inliers, so not tracked either); returns how many.
     int dropShallowVeins(VeinSet& veins);
+    // The median move of the depth prior (along the skin normal) over a fitted vein's inlier
+    // matches, mm.
+    [[nodiscard]] double priorShiftOf(size_t vein);
 
     StereoParams params_;
     std::unique_ptr<StereoGeometry> geometry_; // stable address for the parts below
@@ -145,6 +148,7 @@ private:
     std::vector<int32_t> veinOf_;
     std::vector<int32_t> keptIndex_; // per vein: its index after dropShallowVeins, -1 dropped
     std::vector<float> veinDepths_;  // one vein's depths, for their median
+    std::vector<float> veinShifts_;  // one vein's depth-prior moves, for their median
     std::vector<tracking::TrackSeed> seeds_;
     VeinSet last_; // the last full reconstruction, for tracked frames
     bool haveLast_ = false;

@@ -148,6 +148,12 @@ int main(int argc, char** argv) {
             m.maxExtendPx = v;
         else if (k == "maxGapPx")
             m.maxGapPx = v;
+        else if (k == "depthPriorConditioning")
+            m.depthPriorConditioning = v;
+        else if (k == "depthPriorMinConditioning")
+            m.depthPriorMinConditioning = v;
+        else if (k == "depthPriorMm")
+            m.depthPriorMm = v;
         else if (k == "veinDepthMm")
             params.prior.veinDepthMm = v;
         else if (k == "maxGrazingDeg")
@@ -315,11 +321,34 @@ int main(int argc, char** argv) {
             if (s.depthMm == s.depthMm)
                 depth.push_back(s.depthMm);
         }
+        // The evidence under the vein: its left branch's measured matches, how far along the
+        // branch they spread, and how well their crossings are conditioned.
+        int measured = 0, interpolated = 0;
+        float arcMin = 1e9f, arcMax = -1e9f, allMin = 1e9f, allMax = -1e9f;
+        std::vector<double> cond;
+        const auto& lb = resL.graph.branches[static_cast<size_t>(out.veins.veins[v].leftBranch)];
+        for (const auto& m : recon.matches().matches) {
+            const auto lp = static_cast<uint32_t>(m.leftPoint);
+            if (lp < lb.firstPoint || lp >= lb.firstPoint + lb.pointCount)
+                continue;
+            allMin = std::min(allMin, m.leftArc);
+            allMax = std::max(allMax, m.leftArc);
+            if (m.measured) {
+                ++measured;
+                arcMin = std::min(arcMin, m.leftArc);
+                arcMax = std::max(arcMax, m.leftArc);
+                cond.push_back(m.conditioning);
+            } else {
+                ++interpolated;
+            }
+        }
         std::printf("  vein %zu: left branch %d, %.1f mm, to truth median %.2f max %.2f mm, depth "
-                    "%.2f mm\n",
+                    "%.2f mm; %d measured over %.0f of %.0f px, %d interpolated, conditioning "
+                    "%.2f\n",
                     v, out.veins.veins[v].leftBranch, out.veins.veins[v].lengthMm,
                     stereo_test::quantile(d, 0.5), stereo_test::quantile(d, 1.0),
-                    stereo_test::quantile(depth, 0.5));
+                    stereo_test::quantile(depth, 0.5), measured, measured ? arcMax - arcMin : 0.f,
+                    allMax - allMin, interpolated, stereo_test::quantile(cond, 0.5));
     }
     const auto af = stereo_test::evaluate(truth, out.veins, &recon);
     std::printf("accuracy: median %.3f mm, p95 %.3f mm, within 1 mm %.4f; completeness %.3f "

@@ -188,24 +188,72 @@ TEST_P(OracleHand, ReconstructsEveryVeinSeenByBothViews) {
     const auto right = stereo_test::graphFromTruth(hand.veins, hand.right, hand.rig.right,
                                                    hand.rig.leftToRight, noise);
     ASSERT_FALSE(left.branches.empty());
-    VeinReconstructor recon(hand.rig);
-    recon.setSkin(hand.skin);
-    VeinFrame out;
-    ASSERT_TRUE(recon.reconstruct({&left, &right}, out).ok());
+    for (const bool prior : {false, true}) {
+        SCOPED_TRACE(prior ? "with the depth prior" : "without the depth prior");
+        StereoParams params;
+        if (!prior)
+            params.match.depthPriorConditioning = 0;
+        VeinReconstructor recon(hand.rig, params);
+        recon.setSkin(hand.skin);
+        VeinFrame out;
+        ASSERT_TRUE(recon.reconstruct({&left, &right}, out).ok());
+        const stereo_test::TruthIndex truth(hand.veins, hand.left, hand.right);
+        const auto f = stereo_test::evaluate(truth, out.veins, &recon);
+        // The depth prior is set for the segmentation's centrelines, a pixel or so off; on
+        // centrelines this exact it pulls veins deeper or shallower than the frame's median
+        // towards it: 0.13-0.15 -> 0.20-0.24 mm on the rendered seeds 1-3 (stereo_eval
+        // --oracle 0.15).
+        EXPECT_LT(f.medianMm, prior ? 0.35 : 0.3);
+        EXPECT_LT(f.p95Mm, 1.0);
+        EXPECT_GT(f.within1mm, 0.95);
+        // 0.96 / 0.90 / 0.93 for seeds 1-3 on x86-64; aarch64 draws a slightly different scene
+        // from the same seed (its floating point rounds differently), where seed 1 gives 0.799 with
+        // the depth gates of 2026-12-21 (its rendered capture: 0.817 -> 0.881 with them,
+        // stereo_eval
+        // --oracle 0.15).
+        EXPECT_GT(f.completeness, 0.78);
+        EXPECT_LT(f.radiusMedianErrMm, 0.1);
+        EXPECT_LT(f.depthMedianErrMm, 0.4);
+        EXPECT_GT(f.reprojWithin1px, 0.95);
+        EXPECT_TRUE(out.veins.hasDepth);
+    }
+}
+
+// Centrelines as far off as the segmentation's (a pixel, smoothed along the vein, independent
+// in the two views): where a vein runs near its epipolar line that is millimetres of depth, and
+// the depth prior (MatchParams::depthPriorConditioning) holds such stretches near the depth the
+// frame's well-conditioned crossings measure.
+TEST_P(OracleHand, TheDepthPriorHoldsCentrelinesAsRoughAsTheSegmentationsNearTheVeins) {
+    const stereo_test::SyntheticHand hand = stereo_test::makeSyntheticHand(GetParam());
     const stereo_test::TruthIndex truth(hand.veins, hand.left, hand.right);
-    const auto f = stereo_test::evaluate(truth, out.veins, &recon);
-    EXPECT_LT(f.medianMm, 0.3);
-    EXPECT_LT(f.p95Mm, 1.0);
-    EXPECT_GT(f.within1mm, 0.95);
-    // 0.96 / 0.90 / 0.93 for seeds 1-3 on x86-64; aarch64 draws a slightly different scene
-    // from the same seed (its floating point rounds differently), where seed 1 gives 0.799 with the
-    // depth gates of 2026-12-21 (its rendered capture: 0.817 -> 0.881 with them, stereo_eval
-    // --oracle 0.15).
-    EXPECT_GT(f.completeness, 0.78);
-    EXPECT_LT(f.radiusMedianErrMm, 0.1);
-    EXPECT_LT(f.depthMedianErrMm, 0.4);
-    EXPECT_GT(f.reprojWithin1px, 0.95);
-    EXPECT_TRUE(out.veins.hasDepth);
+    double within[2] = {0, 0}, median[2] = {0, 0};
+    constexpr int kNoiseSeeds = 4;
+    for (int n = 0; n < kNoiseSeeds; ++n) {
+        stereo_test::OracleNoise noise;
+        noise.positionPx = 1.0;
+        noise.seed = static_cast<uint64_t>(GetParam() * 10 + n);
+        const auto left =
+            stereo_test::graphFromTruth(hand.veins, hand.left, hand.rig.left, {}, noise);
+        noise.seed += 1000;
+        const auto right = stereo_test::graphFromTruth(hand.veins, hand.right, hand.rig.right,
+                                                       hand.rig.leftToRight, noise);
+        for (const int prior : {0, 1}) {
+            StereoParams params;
+            if (!prior)
+                params.match.depthPriorConditioning = 0;
+            VeinReconstructor recon(hand.rig, params);
+            recon.setSkin(hand.skin);
+            VeinFrame out;
+            ASSERT_TRUE(recon.reconstruct({&left, &right}, out).ok());
+            const auto f = stereo_test::evaluate(truth, out.veins, &recon);
+            within[prior] += f.within1mm / kNoiseSeeds;
+            median[prior] += f.medianMm / kNoiseSeeds;
+        }
+    }
+    // Seeds 1-3: within 1 mm 0.796 / 0.886 / 0.723 -> 0.866 / 0.922 / 0.755, median 0.62 / 0.44
+    // / 0.63 -> 0.46 / 0.38 / 0.63 mm.
+    EXPECT_GT(within[1], within[0] + 0.02);
+    EXPECT_LT(median[1], median[0] + 0.02);
 }
 
 TEST_P(OracleHand, AVeinSeenInOneViewOnlyIsNotReconstructed) {
@@ -264,6 +312,7 @@ TEST_P(OracleHand, VeinsShallowerThanTheDepthGateAreDroppedWithTheirMatches) {
     };
     StereoParams params;
     params.fit.minVeinDepthMm = 0;
+    params.match.depthPriorConditioning = 0; // the fitted depths are the measured ones
     VeinReconstructor all(hand.rig, params);
     all.setSkin(hand.skin);
     VeinFrame base;
@@ -305,6 +354,21 @@ TEST_P(OracleHand, VeinsShallowerThanTheDepthGateAreDroppedWithTheirMatches) {
     }
     EXPECT_EQ(out.report.pairs, pairs);
     EXPECT_LT(out.report.pairs, base.report.pairs);
+
+    // A prior strong enough to put every vein at the frame's depth: the gate still judges the
+    // depth the cameras measured and drops the same veins.
+    params.match.depthPriorConditioning = 10;
+    VeinReconstructor pulled(hand.rig, params);
+    pulled.setSkin(hand.skin);
+    VeinFrame withPrior;
+    ASSERT_TRUE(pulled.reconstruct({&left, &right}, withPrior).ok());
+    EXPECT_EQ(withPrior.report.shallowVeins, expectedDropped);
+    std::vector<int32_t> kept, keptWithPrior;
+    for (const VeinCurve& v : out.veins.veins)
+        kept.push_back(v.leftBranch);
+    for (const VeinCurve& v : withPrior.veins.veins)
+        keptWithPrior.push_back(v.leftBranch);
+    EXPECT_EQ(keptWithPrior, kept);
 }
 
 INSTANTIATE_TEST_SUITE_P(Seeds, OracleHand, testing::Values(1, 2, 3));
