@@ -64,6 +64,9 @@ void bindStereo(SectionSchema& s, stereo::StereoParams& p) {
         .range(0.0, 50.0)
         .unit("mm")
         .doc("vein depth without enough crossings");
+    s.add("faint_min_conditioning", m.faintMinConditioning)
+        .range(0.0, 1.0)
+        .doc("faint runs along the epipolar lines dropped");
 
     auto& f = p.fit;
     s.add("segment_mm", f.segmentMm).range(0.5, 100.0).unit("mm").doc("spline segment");

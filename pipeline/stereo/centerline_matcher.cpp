@@ -558,6 +558,48 @@ void CenterlineMatcher::resolveConflicts(const CenterlineGraph& right) {
     }
 }
 
+void CenterlineMatcher::dropUnconfirmedFaintRuns(const CenterlineGraph& left,
+                                                 const CenterlineGraph& right) {
+    faintRuns_ = 0;
+    if (params_.faintMinConditioning <= 0)
+        return;
+    for (size_t r = 0; r < runs_.size(); ++r) {
+        if (!runs_[r].alive || !isUnconfirmedFaint(left, right, static_cast<int32_t>(r)))
+            continue;
+        runs_[r].alive = false;
+        ++faintRuns_;
+        for (int32_t i = runs_[r].firstPoint; i <= runs_[r].lastPoint; ++i)
+            if (runOf_[static_cast<size_t>(i)] == static_cast<int32_t>(r)) {
+                choice_[static_cast<size_t>(i)] = -1;
+                runOf_[static_cast<size_t>(i)] = -1;
+            }
+    }
+}
+
+bool CenterlineMatcher::isUnconfirmedFaint(const CenterlineGraph& left,
+                                           const CenterlineGraph& right, int32_t r) {
+    const Run& run = runs_[static_cast<size_t>(r)];
+    int chosen = 0, onFaintRight = 0;
+    depths_.clear(); // the crossings' conditioning, for their median
+    for (int32_t i = run.firstPoint; i <= run.lastPoint; ++i) {
+        const int32_t c = choice_[static_cast<size_t>(i)];
+        if (runOf_[static_cast<size_t>(i)] != r || c < 0)
+            continue;
+        const Candidate& cd = cands_[static_cast<size_t>(c)];
+        ++chosen;
+        const int32_t rb = right_.branch[static_cast<size_t>(cd.segment)];
+        onFaintRight += right.branches[static_cast<size_t>(rb)].faint ? 1 : 0;
+        depths_.push_back(conditioningOf(i, cd));
+    }
+    const bool faint =
+        left.branches[static_cast<size_t>(run.branch)].faint || onFaintRight * 2 > chosen;
+    if (!faint || depths_.empty())
+        return false;
+    const auto mid = depths_.begin() + static_cast<long>(depths_.size() / 2);
+    std::nth_element(depths_.begin(), mid, depths_.end());
+    return *mid < params_.faintMinConditioning;
+}
+
 double CenterlineMatcher::conditioningOf(int32_t i, const Candidate& c) const {
     const size_t j = static_cast<size_t>(c.segment);
     const cv::Point2d tr =
@@ -895,6 +937,10 @@ Status CenterlineMatcher::match(const CenterlineGraph& left, const CenterlineGra
         out.stats.candidatePoints += candStart_[i + 1] > candStart_[i] ? 1 : 0;
         out.stats.excludedPoints += !prior.excluded.empty() && prior.excluded[i];
     }
+    // After the rounds: a faint vein along the epipolar lines still steadies the refit of the
+    // transfer around it, it only is no vein of its own.
+    dropUnconfirmedFaintRuns(left, right);
+    out.stats.faintRuns = faintRuns_;
     applyDepthPrior();
     buildMatches(left, right, out);
     return {};

@@ -78,6 +78,7 @@ struct MatchStats {
     int shortRuns = 0;    // dropped as too short
     int conflictRuns = 0; // dropped for claiming right points of a better run
     int shallowRuns = 0;  // dropped as lying on the skin (with a skin model)
+    int faintRuns = 0;    // dropped as faint and along the epipolar lines (unconfirmed)
     int rounds = 0;
     int excludedPoints = 0;     // grazing skin
     int skinPriorPoints = 0;    // with a per-point disparity from the skin
@@ -155,6 +156,9 @@ private:
     void screenBranch(const segmentation::CenterlineGraph& left,
                       const segmentation::CenterlineGraph& right, int branch);
     void resolveConflicts(const segmentation::CenterlineGraph& right);
+    // Drops the runs isUnconfirmedFaint() names (after the rounds), releasing their points.
+    void dropUnconfirmedFaintRuns(const segmentation::CenterlineGraph& left,
+                                  const segmentation::CenterlineGraph& right);
     // Moves the chosen crossings' depths towards the frame's vein depth by their conditioning
     // (MatchParams::depthPriorConditioning); shift_ keeps each one's move along its ray.
     void applyDepthPrior();
@@ -163,6 +167,10 @@ private:
     // Sine of the angle between the vein and its epipolar line at the chosen crossing of left
     // point i (the smaller of the two views).
     [[nodiscard]] double conditioningOf(int32_t i, const Candidate& c) const;
+    // Whether run r lies on a faint branch (in either view) and its crossings' median
+    // conditioning is below MatchParams::faintMinConditioning.
+    [[nodiscard]] bool isUnconfirmedFaint(const segmentation::CenterlineGraph& left,
+                                          const segmentation::CenterlineGraph& right, int32_t r);
     // Whether a right centreline passes within `tolerance` of a rectified right point.
     [[nodiscard]] bool rightSupports(cv::Point2d rectified, double tolerance) const;
     void buildMatches(const segmentation::CenterlineGraph& left,
@@ -181,7 +189,7 @@ private:
     TransferModel residual_;   // the current correction of the per-point prior (invalid: none)
     std::vector<float> range_; // skin ranges smoothed along each branch (NaN: none)
     std::span<const float> facing_;
-    int shortRuns_ = 0, conflictRuns_ = 0, shallowRuns_ = 0;
+    int shortRuns_ = 0, conflictRuns_ = 0, shallowRuns_ = 0, faintRuns_ = 0;
     std::vector<double> depths_;
 
     // Right segments by rectified row.

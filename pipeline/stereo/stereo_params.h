@@ -125,6 +125,15 @@ struct MatchParams {
     double depthPriorMinConditioning = 0.5;
     int depthPriorMinPoints = 10;
     double depthPriorMm = 2.0;
+    // A run on a branch too faint for one view to call a vein (CenterlineBranch::faint, in
+    // either view) stands on the other view's confirmation alone, and crossings along the
+    // epipolar lines confirm no depth, so no depth gate can refuse it: such a run is dropped
+    // when the median sine of its crossings' angle to the epipolar lines is below this (0 = no
+    // test). On 38 simulated hands the three faint veins reconstructed were the two worst of
+    // all (2.5 mm off, sines 0.25-0.27) and one 0.4 mm off at 0.83; 0.5 dropped those two and
+    // an 8 mm vein 0.9 mm off (faint in the right view), and on the held-out hands 41-60 one
+    // vein, 2.6 mm off.
+    double faintMinConditioning = 0.5;
 
     bool operator==(const MatchParams&) const = default;
 };

@@ -154,6 +154,8 @@ int main(int argc, char** argv) {
             m.depthPriorMinConditioning = v;
         else if (k == "depthPriorMm")
             m.depthPriorMm = v;
+        else if (k == "faintMinConditioning")
+            m.faintMinConditioning = v;
         else if (k == "veinDepthMm")
             params.prior.veinDepthMm = v;
         else if (k == "maxGrazingDeg")
@@ -303,11 +305,11 @@ int main(int argc, char** argv) {
     const auto& ms = out.report.match;
     const auto& tm = out.report.timing;
     std::printf("matching: %d/%d left points with candidates (%d along epipolar lines), %d "
-                "measured + %d interpolated, %d runs (%d short, %d conflicting, %d shallow "
-                "dropped), residual %.2f px, D limit %.1f px\n",
+                "measured + %d interpolated, %d runs (%d short, %d conflicting, %d shallow, %d "
+                "faint along epipolar lines dropped), residual %.2f px, D limit %.1f px\n",
                 ms.candidatePoints, ms.leftPoints, ms.parallelPoints, ms.measured, ms.interpolated,
-                ms.runs, ms.shortRuns, ms.conflictRuns, ms.shallowRuns, ms.residualSigmaPx,
-                ms.maxDifferencePx);
+                ms.runs, ms.shortRuns, ms.conflictRuns, ms.shallowRuns, ms.faintRuns,
+                ms.residualSigmaPx, ms.maxDifferencePx);
     std::printf("timing: matching %.2f ms, triangulation %.2f, fitting %.2f, depth %.2f, "
                 "tracker start %.2f\n",
                 tm.matchingMs, tm.triangulationMs, tm.fittingMs, tm.depthMs, tm.trackingMs);
@@ -344,11 +346,12 @@ int main(int argc, char** argv) {
         }
         std::printf("  vein %zu: left branch %d, %.1f mm, to truth median %.2f max %.2f mm, depth "
                     "%.2f mm; %d measured over %.0f of %.0f px, %d interpolated, conditioning "
-                    "%.2f\n",
+                    "%.2f, contrast %.3f%s\n",
                     v, out.veins.veins[v].leftBranch, out.veins.veins[v].lengthMm,
                     stereo_test::quantile(d, 0.5), stereo_test::quantile(d, 1.0),
                     stereo_test::quantile(depth, 0.5), measured, measured ? arcMax - arcMin : 0.f,
-                    allMax - allMin, interpolated, stereo_test::quantile(cond, 0.5));
+                    allMax - allMin, interpolated, stereo_test::quantile(cond, 0.5),
+                    static_cast<double>(resL.graph.meanContrast(lb)), lb.faint ? " (faint)" : "");
     }
     const auto af = stereo_test::evaluate(truth, out.veins, &recon);
     std::printf("accuracy: median %.3f mm, p95 %.3f mm, within 1 mm %.4f; completeness %.3f "

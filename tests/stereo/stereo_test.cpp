@@ -296,6 +296,53 @@ TEST_P(OracleHand, AVeinSeenInOneViewOnlyIsNotReconstructed) {
     }
 }
 
+// A branch too faint for one view to call a vein is reconstructed only where its crossings
+// measure depth: with every left branch marked faint, the veins whose crossings run near the
+// epipolar lines go, the others stay.
+TEST_P(OracleHand, AFaintBranchStandsOnlyWhereItsCrossingsMeasureDepth) {
+    const stereo_test::SyntheticHand hand = stereo_test::makeSyntheticHand(GetParam());
+    auto left = stereo_test::graphFromTruth(hand.veins, hand.left, hand.rig.left, {});
+    const auto right = stereo_test::graphFromTruth(hand.veins, hand.right, hand.rig.right,
+                                                   hand.rig.leftToRight, {});
+    VeinReconstructor plain(hand.rig);
+    plain.setSkin(hand.skin);
+    VeinFrame base;
+    ASSERT_TRUE(plain.reconstruct({&left, &right}, base).ok());
+    EXPECT_EQ(base.report.match.faintRuns, 0);
+    // Each vein's median conditioning over its measured matches.
+    std::vector<int32_t> wellConditioned, alongEpipolar;
+    for (size_t v = 0; v < base.veins.veins.size(); ++v) {
+        std::vector<double> c;
+        for (size_t i = 0; i < plain.matches().matches.size(); ++i)
+            if (plain.veinOfMatch()[i] == static_cast<int32_t>(v) &&
+                plain.matches().matches[i].measured)
+                c.push_back(plain.matches().matches[i].conditioning);
+        const double median = stereo_test::quantile(c, 0.5);
+        if (median >= 0.6)
+            wellConditioned.push_back(base.veins.veins[v].leftBranch);
+        else if (median < 0.4)
+            alongEpipolar.push_back(base.veins.veins[v].leftBranch);
+    }
+    ASSERT_FALSE(wellConditioned.empty());
+    for (auto& b : left.branches)
+        b.faint = true;
+    VeinReconstructor gated(hand.rig);
+    gated.setSkin(hand.skin);
+    VeinFrame out;
+    ASSERT_TRUE(gated.reconstruct({&left, &right}, out).ok());
+    std::vector<int32_t> kept;
+    for (const VeinCurve& v : out.veins.veins)
+        kept.push_back(v.leftBranch);
+    const auto has = [&](int32_t b) {
+        return std::find(kept.begin(), kept.end(), b) != kept.end();
+    };
+    for (const int32_t b : wellConditioned)
+        EXPECT_TRUE(has(b)) << "left branch " << b << " crosses its epipolar lines well";
+    for (const int32_t b : alongEpipolar)
+        EXPECT_FALSE(has(b)) << "left branch " << b << " runs along its epipolar lines";
+    EXPECT_GE(out.report.match.faintRuns, static_cast<int>(alongEpipolar.size()));
+}
+
 // A fitted vein lying less deep than FitParams::minVeinDepthMm is dropped with its matches: set
 // between the true veins' depths, the gate keeps the deeper ones, intact and contiguous.
 TEST_P(OracleHand, VeinsShallowerThanTheDepthGateAreDroppedWithTheirMatches) {
