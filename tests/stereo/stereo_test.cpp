@@ -178,6 +178,25 @@ TEST(SmoothingSpline, ReproducesACubicAndSmoothsNoise) {
 // The whole reconstruction on a simulated hand's true centrelines.
 class OracleHand : public testing::TestWithParam<int> {};
 
+// One reconstruction of the oracle hand's graphs under its skin, with or without the depth
+// prior, scored against the truth.
+stereo_test::AccuracyFigures reconstructAndScore(const stereo_test::SyntheticHand& hand,
+                                                 const segmentation::CenterlineGraph& left,
+                                                 const segmentation::CenterlineGraph& right,
+                                                 bool depthPrior, bool* hasDepth = nullptr) {
+    StereoParams params;
+    if (!depthPrior)
+        params.match.depthPriorConditioning = 0;
+    VeinReconstructor recon(hand.rig, params);
+    recon.setSkin(hand.skin);
+    VeinFrame out;
+    EXPECT_TRUE(recon.reconstruct({&left, &right}, out).ok());
+    if (hasDepth)
+        *hasDepth = out.veins.hasDepth;
+    const stereo_test::TruthIndex truth(hand.veins, hand.left, hand.right);
+    return stereo_test::evaluate(truth, out.veins, &recon);
+}
+
 TEST_P(OracleHand, ReconstructsEveryVeinSeenByBothViews) {
     const stereo_test::SyntheticHand hand = stereo_test::makeSyntheticHand(GetParam());
     stereo_test::OracleNoise noise;
@@ -190,15 +209,8 @@ TEST_P(OracleHand, ReconstructsEveryVeinSeenByBothViews) {
     ASSERT_FALSE(left.branches.empty());
     for (const bool prior : {false, true}) {
         SCOPED_TRACE(prior ? "with the depth prior" : "without the depth prior");
-        StereoParams params;
-        if (!prior)
-            params.match.depthPriorConditioning = 0;
-        VeinReconstructor recon(hand.rig, params);
-        recon.setSkin(hand.skin);
-        VeinFrame out;
-        ASSERT_TRUE(recon.reconstruct({&left, &right}, out).ok());
-        const stereo_test::TruthIndex truth(hand.veins, hand.left, hand.right);
-        const auto f = stereo_test::evaluate(truth, out.veins, &recon);
+        bool hasDepth = false;
+        const auto f = reconstructAndScore(hand, left, right, prior, &hasDepth);
         // The depth prior is set for the segmentation's centrelines, a pixel or so off; on
         // centrelines this exact it pulls veins deeper or shallower than the frame's median
         // towards it: 0.13-0.15 -> 0.20-0.24 mm on the rendered seeds 1-3 (stereo_eval
@@ -207,15 +219,14 @@ TEST_P(OracleHand, ReconstructsEveryVeinSeenByBothViews) {
         EXPECT_LT(f.p95Mm, 1.0);
         EXPECT_GT(f.within1mm, 0.95);
         // 0.96 / 0.90 / 0.93 for seeds 1-3 on x86-64; aarch64 draws a slightly different scene
-        // from the same seed (its floating point rounds differently), where seed 1 gives 0.799 with
-        // the depth gates of 2026-12-21 (its rendered capture: 0.817 -> 0.881 with them,
-        // stereo_eval
-        // --oracle 0.15).
+        // from the same seed (its floating point rounds differently), where seed 1 gives 0.799
+        // with the depth gates of 2026-12-21 (its rendered capture: 0.817 -> 0.881 with them,
+        // stereo_eval --oracle 0.15).
         EXPECT_GT(f.completeness, 0.78);
         EXPECT_LT(f.radiusMedianErrMm, 0.1);
         EXPECT_LT(f.depthMedianErrMm, 0.4);
         EXPECT_GT(f.reprojWithin1px, 0.95);
-        EXPECT_TRUE(out.veins.hasDepth);
+        EXPECT_TRUE(hasDepth);
     }
 }
 
@@ -225,7 +236,6 @@ TEST_P(OracleHand, ReconstructsEveryVeinSeenByBothViews) {
 // frame's well-conditioned crossings measure.
 TEST_P(OracleHand, TheDepthPriorHoldsCentrelinesAsRoughAsTheSegmentationsNearTheVeins) {
     const stereo_test::SyntheticHand hand = stereo_test::makeSyntheticHand(GetParam());
-    const stereo_test::TruthIndex truth(hand.veins, hand.left, hand.right);
     double within[2] = {0, 0}, median[2] = {0, 0};
     constexpr int kNoiseSeeds = 4;
     for (int n = 0; n < kNoiseSeeds; ++n) {
@@ -238,14 +248,7 @@ TEST_P(OracleHand, TheDepthPriorHoldsCentrelinesAsRoughAsTheSegmentationsNearThe
         const auto right = stereo_test::graphFromTruth(hand.veins, hand.right, hand.rig.right,
                                                        hand.rig.leftToRight, noise);
         for (const int prior : {0, 1}) {
-            StereoParams params;
-            if (!prior)
-                params.match.depthPriorConditioning = 0;
-            VeinReconstructor recon(hand.rig, params);
-            recon.setSkin(hand.skin);
-            VeinFrame out;
-            ASSERT_TRUE(recon.reconstruct({&left, &right}, out).ok());
-            const auto f = stereo_test::evaluate(truth, out.veins, &recon);
+            const auto f = reconstructAndScore(hand, left, right, prior != 0);
             within[prior] += f.within1mm / kNoiseSeeds;
             median[prior] += f.medianMm / kNoiseSeeds;
         }
