@@ -49,6 +49,7 @@ CenterlineMatcher::CenterlineMatcher(const StereoGeometry& geometry, const Match
     cost_.reserve(8 * kPoints);
     owner_.reserve(kPoints);
     depths_.reserve(kPoints);
+    conditioning_.reserve(kPoints);
     fitPoints_.reserve(kPoints);
     fitDisparity_.reserve(kPoints);
     fitWeight_.reserve(kPoints);
@@ -580,7 +581,7 @@ bool CenterlineMatcher::isUnconfirmedFaint(const CenterlineGraph& left,
                                            const CenterlineGraph& right, int32_t r) {
     const Run& run = runs_[static_cast<size_t>(r)];
     int chosen = 0, onFaintRight = 0;
-    depths_.clear(); // the crossings' conditioning, for their median
+    conditioning_.clear();
     for (int32_t i = run.firstPoint; i <= run.lastPoint; ++i) {
         const int32_t c = choice_[static_cast<size_t>(i)];
         if (runOf_[static_cast<size_t>(i)] != r || c < 0)
@@ -589,14 +590,14 @@ bool CenterlineMatcher::isUnconfirmedFaint(const CenterlineGraph& left,
         ++chosen;
         const int32_t rb = right_.branch[static_cast<size_t>(cd.segment)];
         onFaintRight += right.branches[static_cast<size_t>(rb)].faint ? 1 : 0;
-        depths_.push_back(conditioningOf(i, cd));
+        conditioning_.push_back(conditioningOf(i, cd));
     }
     const bool faint =
         left.branches[static_cast<size_t>(run.branch)].faint || onFaintRight * 2 > chosen;
-    if (!faint || depths_.empty())
+    if (!faint || conditioning_.empty())
         return false;
-    const auto mid = depths_.begin() + static_cast<long>(depths_.size() / 2);
-    std::nth_element(depths_.begin(), mid, depths_.end());
+    const auto mid = conditioning_.begin() + static_cast<long>(conditioning_.size() / 2);
+    std::nth_element(conditioning_.begin(), mid, conditioning_.end());
     return *mid < params_.faintMinConditioning;
 }
 

@@ -191,6 +191,7 @@ private:
     std::span<const float> facing_;
     int shortRuns_ = 0, conflictRuns_ = 0, shallowRuns_ = 0, faintRuns_ = 0;
     std::vector<double> depths_;
+    std::vector<double> conditioning_; // one run's crossings, for their median
 
     // Right segments by rectified row.
     static constexpr double kBucketPx = 4.0;
