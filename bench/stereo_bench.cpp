@@ -119,6 +119,14 @@ const Scene* scene() {
     return loaded ? &*loaded : nullptr;
 }
 
+// The scene, or null with the benchmark marked skipped.
+const Scene* sceneOrSkip(benchmark::State& state) {
+    const Scene* s = scene();
+    if (!s)
+        state.SkipWithError("no simulated capture");
+    return s;
+}
+
 // Everything one stereo stream keeps from frame to frame (what a worker would own).
 struct Stream {
     explicit Stream(const Scene& s, bool rightOnItsThread = false)
@@ -192,11 +200,9 @@ constexpr int kWarmUp = 3; // buffers sized, k-means centroids settled
 
 void BM_SegmentBothViews(benchmark::State& state) {
     cv::setNumThreads(1);
-    const Scene* s = scene();
-    if (!s) {
-        state.SkipWithError("no simulated capture");
+    const Scene* s = sceneOrSkip(state);
+    if (!s)
         return;
-    }
     Stream k(*s);
     for (int i = 0; i < kWarmUp; ++i)
         (void)segmentBoth(*s, k);
@@ -226,11 +232,9 @@ BENCHMARK(BM_SegmentBothViews)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 void BM_Reconstruct(benchmark::State& state) {
     cv::setNumThreads(1);
-    const Scene* s = scene();
-    if (!s) {
-        state.SkipWithError("no simulated capture");
+    const Scene* s = sceneOrSkip(state);
+    if (!s)
         return;
-    }
     const bool withImages = state.range(0) != 0;
     Stream k(*s);
     if (auto r = segmentBoth(*s, k); !r) {
@@ -263,11 +267,9 @@ BENCHMARK(BM_Reconstruct)
 
 void BM_Render(benchmark::State& state) {
     cv::setNumThreads(1);
-    const Scene* s = scene();
-    if (!s) {
-        state.SkipWithError("no simulated capture");
+    const Scene* s = sceneOrSkip(state);
+    if (!s)
         return;
-    }
     auto projector = vl::render::VeinProjector::create(s->rig);
     if (!projector) {
         state.SkipWithError(projector.error().message.c_str());
@@ -296,11 +298,9 @@ BENCHMARK(BM_Render)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 void BM_Fallback2d(benchmark::State& state) {
     cv::setNumThreads(1);
-    const Scene* s = scene();
-    if (!s) {
-        state.SkipWithError("no simulated capture");
+    const Scene* s = sceneOrSkip(state);
+    if (!s)
         return;
-    }
     auto warp = vl::render::buildPlaneWarp(s->rig, 350.0);
     if (!warp) {
         state.SkipWithError(warp.error().message.c_str());
@@ -348,11 +348,9 @@ BENCHMARK(BM_Fallback2d)
 void runFrame(benchmark::State& state, bool twoThreads) {
     cv::setNumThreads(1);
     const bool withImages = state.range(0) != 0;
-    const Scene* s = scene();
-    if (!s) {
-        state.SkipWithError("no simulated capture");
+    const Scene* s = sceneOrSkip(state);
+    if (!s)
         return;
-    }
     auto projector = vl::render::VeinProjector::create(s->rig);
     if (!projector) {
         state.SkipWithError(projector.error().message.c_str());

@@ -61,14 +61,29 @@ const SimScan* simScan() {
     return scan ? &*scan : nullptr;
 }
 
+// The capture, or null with the benchmark marked skipped.
+const SimScan* simScanOrSkip(benchmark::State& state) {
+    const SimScan* s = simScan();
+    if (!s)
+        state.SkipWithError("no simulated capture");
+    return s;
+}
+
+// The split of the scanner's last scan.
+void reportScan(benchmark::State& state, const sl::SkinScanner& scanner) {
+    const auto& r = scanner.report();
+    state.counters["decode_ms"] = r.decodeMs; // both views, summed
+    state.counters["reconstruct_ms"] = r.reconstructMs;
+    state.counters["model_ms"] = r.modelMs;
+    state.counters["points"] = static_cast<double>(scanner.cloud().points.size());
+}
+
 // The calibration check on the scan's decoded views: `veinlight calibrate check`'s settings
 // (arg 0) and the daemon's on every scan (arg 1: medians, grid step 16, every 2nd pixel).
 void BM_CalibrationCheck(benchmark::State& state) {
-    const SimScan* s = simScan();
-    if (!s) {
-        state.SkipWithError("no simulated capture");
+    const SimScan* s = simScanOrSkip(state);
+    if (!s)
         return;
-    }
     sl::SkinScanner scanner(s->rig, s->layout, sl::StructuredLightParams{});
     if (!scanner.decode(sl::ScanView::Left, s->left) ||
         !scanner.decode(sl::ScanView::Right, s->right)) {
@@ -107,11 +122,9 @@ void warmUp(sl::SkinScanner& scanner, const SimScan& s) {
 
 // Decode both views and triangulate, one thread: the <= 100 ms target.
 void BM_ScanStereo(benchmark::State& state) {
-    const SimScan* s = simScan();
-    if (!s) {
-        state.SkipWithError("no simulated capture");
+    const SimScan* s = simScanOrSkip(state);
+    if (!s)
         return;
-    }
     sl::SkinScanner scanner(s->rig, s->layout, sl::StructuredLightParams{});
     warmUp(scanner, *s);
     for (auto _ : state) {
@@ -123,21 +136,15 @@ void BM_ScanStereo(benchmark::State& state) {
         auto model = scanner.finish();
         benchmark::DoNotOptimize(model);
     }
-    const auto& r = scanner.report();
-    state.counters["decode_ms"] = r.decodeMs;
-    state.counters["reconstruct_ms"] = r.reconstructMs;
-    state.counters["model_ms"] = r.modelMs;
-    state.counters["points"] = static_cast<double>(scanner.cloud().points.size());
+    reportScan(state, scanner);
 }
 BENCHMARK(BM_ScanStereo)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // The same with the two views decoded on two threads (the daemon's two worker threads).
 void BM_ScanStereoTwoThreads(benchmark::State& state) {
-    const SimScan* s = simScan();
-    if (!s) {
-        state.SkipWithError("no simulated capture");
+    const SimScan* s = simScanOrSkip(state);
+    if (!s)
         return;
-    }
     sl::SkinScanner scanner(s->rig, s->layout, sl::StructuredLightParams{});
     warmUp(scanner, *s);
     for (auto _ : state) {
@@ -158,11 +165,9 @@ BENCHMARK(BM_ScanStereoTwoThreads)->Unit(benchmark::kMillisecond)->UseRealTime()
 // The whole scan on two threads through SkinScanner::scan(left, right, 2): the views decoded
 // in parallel, the reconstruction split in two halves (the same cloud as one thread).
 void BM_ScanStereoParallel(benchmark::State& state) {
-    const SimScan* s = simScan();
-    if (!s) {
-        state.SkipWithError("no simulated capture");
+    const SimScan* s = simScanOrSkip(state);
+    if (!s)
         return;
-    }
     sl::SkinScanner scanner(s->rig, s->layout, sl::StructuredLightParams{});
     warmUp(scanner, *s);
     for (auto _ : state) {
@@ -173,21 +178,15 @@ void BM_ScanStereoParallel(benchmark::State& state) {
         }
         benchmark::DoNotOptimize(model);
     }
-    const auto& r = scanner.report();
-    state.counters["decode_ms"] = r.decodeMs; // both views, summed
-    state.counters["reconstruct_ms"] = r.reconstructMs;
-    state.counters["model_ms"] = r.modelMs;
-    state.counters["wall_ms"] = r.wallMs;
-    state.counters["points"] = static_cast<double>(scanner.cloud().points.size());
+    reportScan(state, scanner);
+    state.counters["wall_ms"] = scanner.report().wallMs;
 }
 BENCHMARK(BM_ScanStereoParallel)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 void BM_DecodeOneView(benchmark::State& state) {
-    const SimScan* s = simScan();
-    if (!s) {
-        state.SkipWithError("no simulated capture");
+    const SimScan* s = simScanOrSkip(state);
+    if (!s)
         return;
-    }
     sl::GrayCodeDecoder decoder(s->layout, sl::DecoderParams{});
     sl::DecodedView view;
     for (auto _ : state) {
@@ -199,11 +198,9 @@ void BM_DecodeOneView(benchmark::State& state) {
 BENCHMARK(BM_DecodeOneView)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 void BM_Reconstruct(benchmark::State& state) {
-    const SimScan* s = simScan();
-    if (!s) {
-        state.SkipWithError("no simulated capture");
+    const SimScan* s = simScanOrSkip(state);
+    if (!s)
         return;
-    }
     sl::GrayCodeDecoder decoder(s->layout, sl::DecoderParams{});
     sl::DecodedView left, right;
     if (!decoder.decode(s->left, left) || !decoder.decode(s->right, right)) {
@@ -228,11 +225,9 @@ BENCHMARK(BM_Reconstruct)
     ->UseRealTime();
 
 void BM_SkinModelQueries(benchmark::State& state) {
-    const SimScan* s = simScan();
-    if (!s) {
-        state.SkipWithError("no simulated capture");
+    const SimScan* s = simScanOrSkip(state);
+    if (!s)
         return;
-    }
     sl::SkinScanner scanner(s->rig, s->layout, sl::StructuredLightParams{});
     auto model = scanner.scan(s->left, s->right);
     if (!model) {
@@ -261,11 +256,9 @@ BENCHMARK(BM_SkinModelQueries)->Arg(0)->Arg(1)->ArgName("along_ray")->Unit(bench
 // the left view through the scanned skin (projector rays cut with the skin on a grid of 8 px)
 // and through the plane at the skin's median depth.
 void BM_ScanWarps(benchmark::State& state) {
-    const SimScan* s = simScan();
-    if (!s) {
-        state.SkipWithError("no simulated capture");
+    const SimScan* s = simScanOrSkip(state);
+    if (!s)
         return;
-    }
     sl::SkinScanner scanner(s->rig, s->layout, sl::StructuredLightParams{});
     auto model = scanner.scan(s->left, s->right, 2);
     if (!model) {
