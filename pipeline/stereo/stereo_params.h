@@ -120,8 +120,8 @@ struct MatchParams {
     // of the frame's crossings at c >= depthPriorMinConditioning when there are at least
     // depthPriorMinPoints of them, else depthPriorMm (along the ray). On 38 simulated hands
     // (seeds 1-5, 11-40, 101-103; docs/stereo.md) c0 0 / 0.25 / 0.35 / 0.5 gave a mean share
-    // of points within 1 mm of a true vein of 0.763 / 0.849 / 0.854 / 0.850; on 20 hands
-    // rendered after the choice (41-60) 0 / 0.35 gave 0.723 / 0.790.
+    // of points within 1 mm of a true vein of 0.763 / 0.849 / 0.854 / 0.850; on the hands
+    // rendered after the choice (41-60, 19 of them with veins) 0 / 0.35 gave 0.761 / 0.831.
     double depthPriorConditioning = 0.35;
     double depthPriorMinConditioning = 0.5;
     int depthPriorMinPoints = 10;
