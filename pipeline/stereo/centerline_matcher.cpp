@@ -547,7 +547,10 @@ void CenterlineMatcher::resolveConflicts(const CenterlineGraph& right) {
             o1 = r;
         }
     }
-    // Dead runs release their points.
+    releaseDeadRuns();
+}
+
+void CenterlineMatcher::releaseDeadRuns() {
     for (size_t i = 0; i < choice_.size(); ++i) {
         const int32_t r = runOf_[i];
         if (r >= 0 && !runs_[static_cast<size_t>(r)].alive) {
@@ -569,12 +572,9 @@ void CenterlineMatcher::dropUnconfirmedFaintRuns(const CenterlineGraph& left,
             continue;
         runs_[r].alive = false;
         ++faintRuns_;
-        for (int32_t i = runs_[r].firstPoint; i <= runs_[r].lastPoint; ++i)
-            if (runOf_[static_cast<size_t>(i)] == static_cast<int32_t>(r)) {
-                choice_[static_cast<size_t>(i)] = -1;
-                runOf_[static_cast<size_t>(i)] = -1;
-            }
     }
+    if (faintRuns_ > 0)
+        releaseDeadRuns();
 }
 
 bool CenterlineMatcher::isUnconfirmedFaint(const CenterlineGraph& left,
@@ -655,13 +655,17 @@ void CenterlineMatcher::applyDepthPrior() {
     }
 }
 
+double CenterlineMatcher::arcFraction(int32_t q, int32_t a, int32_t b) const {
+    const double sa = left_.arc[static_cast<size_t>(a)], sb = left_.arc[static_cast<size_t>(b)];
+    return sb > sa ? std::clamp((left_.arc[static_cast<size_t>(q)] - sa) / (sb - sa), 0.0, 1.0)
+                   : 0.0;
+}
+
 double CenterlineMatcher::bridged(int32_t q, int32_t a, int32_t b) const {
     const auto disparityOf = [&](int32_t k) {
         return candidateDisparity(k, cands_[static_cast<size_t>(choice_[static_cast<size_t>(k)])]);
     };
-    const double sa = left_.arc[static_cast<size_t>(a)], sb = left_.arc[static_cast<size_t>(b)];
-    const double t =
-        sb > sa ? std::clamp((left_.arc[static_cast<size_t>(q)] - sa) / (sb - sa), 0.0, 1.0) : 0.0;
+    const double t = arcFraction(q, a, b);
     const float ra = range_[static_cast<size_t>(a)], rb = range_[static_cast<size_t>(b)];
     const float rq = range_[static_cast<size_t>(q)];
     if (ra == ra && rb == rb && rq == rq) {
@@ -809,10 +813,7 @@ void CenterlineMatcher::buildMatches(const CenterlineGraph& left, const Centerli
                     m.disparity = bridged(q, a, z);
                     // bridged() interpolates the depth below the skin linearly, and so the
                     // prior's move.
-                    const double sa = left_.arc[static_cast<size_t>(a)];
-                    const double sz = left_.arc[static_cast<size_t>(z)];
-                    const double t =
-                        sz > sa ? std::clamp((m.leftArc - sa) / (sz - sa), 0.0, 1.0) : 0.0;
+                    const double t = arcFraction(q, a, z);
                     m.priorShiftMm = static_cast<float>(
                         shift_[static_cast<size_t>(a)] +
                         t * (shift_[static_cast<size_t>(z)] - shift_[static_cast<size_t>(a)]));

@@ -156,12 +156,16 @@ private:
     void screenBranch(const segmentation::CenterlineGraph& left,
                       const segmentation::CenterlineGraph& right, int branch);
     void resolveConflicts(const segmentation::CenterlineGraph& right);
+    // Points of dead runs, and unchosen points, belong to no run.
+    void releaseDeadRuns();
     // Drops the runs isUnconfirmedFaint() names (after the rounds), releasing their points.
     void dropUnconfirmedFaintRuns(const segmentation::CenterlineGraph& left,
                                   const segmentation::CenterlineGraph& right);
     // Moves the chosen crossings' depths towards the frame's vein depth by their conditioning
     // (MatchParams::depthPriorConditioning); shift_ keeps each one's move along its ray.
     void applyDepthPrior();
+    // Where left point q lies between points a and b along the branch, 0..1 (0 when a == b).
+    [[nodiscard]] double arcFraction(int32_t q, int32_t a, int32_t b) const;
     // Disparity of left point q bridged between measured points a and b (a == b: extended).
     [[nodiscard]] double bridged(int32_t q, int32_t a, int32_t b) const;
     // Sine of the angle between the vein and its epipolar line at the chosen crossing of left
