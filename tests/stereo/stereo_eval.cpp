@@ -5,6 +5,8 @@
 //                       [--priors] [--dump DIR] [--repeat K]
 //   --priors compares the initial transfers (calibrated planes, skin, ORB/AKAZE/SIFT on the fused
 //   vein feature images) on the true correspondences; --dump writes debug images.
+//   RAYS=1 splits each reconstructed point's error into its parts along and across the left
+//   camera's ray (the depth the disparity gives, and the left centreline's own offset).
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -352,6 +354,28 @@ int main(int argc, char** argv) {
                     stereo_test::quantile(depth, 0.5), measured, measured ? arcMax - arcMin : 0.f,
                     allMax - allMin, interpolated, stereo_test::quantile(cond, 0.5),
                     static_cast<double>(resL.graph.meanContrast(lb)), lb.faint ? " (faint)" : "");
+    }
+    if (std::getenv("RAYS")) {
+        // Where the error lies: along the left camera's ray (depth) or across it.
+        std::vector<double> along, across;
+        int acrossWithin = 0;
+        for (const auto& smp : out.veins.samples) {
+            const cv::Vec3d p(smp.position);
+            const auto n = truth.nearest(p);
+            const auto& P = truth.veins()[static_cast<size_t>(n.vein)].points;
+            const cv::Vec3d q = P[static_cast<size_t>(n.index)] * (1 - n.t) +
+                                P[static_cast<size_t>(n.index) + 1] * n.t;
+            const cv::Vec3d e = p - q, r = p / cv::norm(p);
+            const double a = e.dot(r);
+            along.push_back(std::abs(a));
+            across.push_back(cv::norm(e - a * r));
+            acrossWithin += across.back() <= 1.0;
+        }
+        std::printf("rays: error along the left ray median %.3f p95 %.3f, across median %.3f p95 "
+                    "%.3f, across within 1 mm %.4f\n",
+                    stereo_test::quantile(along, 0.5), stereo_test::quantile(along, 0.95),
+                    stereo_test::quantile(across, 0.5), stereo_test::quantile(across, 0.95),
+                    along.empty() ? 0.0 : double(acrossWithin) / double(along.size()));
     }
     const auto af = stereo_test::evaluate(truth, out.veins, &recon);
     std::printf("accuracy: median %.3f mm, p95 %.3f mm, within 1 mm %.4f; completeness %.3f "
