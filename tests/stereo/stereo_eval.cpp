@@ -7,11 +7,15 @@
 //   vein feature images) on the true correspondences; --dump writes debug images.
 //   RAYS=1 splits each reconstructed point's error into its parts along and across the left
 //   camera's ray (the depth the disparity gives, and the left centreline's own offset).
+//   COVER=1 says where the completeness is lost: true points both segmentations found and the
+//   3D veins do not cover, across and along the epipolar lines.
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <numbers>
 #include <string>
 #include <vector>
 
@@ -376,6 +380,50 @@ int main(int argc, char** argv) {
                     stereo_test::quantile(along, 0.5), stereo_test::quantile(along, 0.95),
                     stereo_test::quantile(across, 0.5), stereo_test::quantile(across, 0.95),
                     along.empty() ? 0.0 : double(acrossWithin) / double(along.size()));
+    }
+    if (std::getenv("COVER")) {
+        // Where the completeness is lost: the true points visible in both views, whether both
+        // segmentations found them (within 5 px), and whether the 3D veins cover them (1 mm),
+        // apart for those whose vein runs along its epipolar line (within the matcher's
+        // min_epipolar_angle_deg, in rectified coordinates). Brute force: a diagnostic.
+        const auto nearestPx = [](cv::Point2d q, const segmentation::CenterlineGraph& g) {
+            double best = 1e9;
+            for (const auto& pt : g.points)
+                best = std::min(best, std::hypot(pt.position.x - q.x, pt.position.y - q.y));
+            return best;
+        };
+        const double sinMin = std::sin(params.match.minEpipolarAngleDeg * std::numbers::pi / 180);
+        const auto& g = recon.geometry();
+        int n = 0, covered = 0;
+        int found[2] = {0, 0}, foundCovered[2] = {0, 0}; // [0] across, [1] along epipolar lines
+        for (size_t v = 0; v < truth.veins().size(); ++v) {
+            const auto& P = truth.veins()[v].points;
+            const auto& L = lv->centrelines[v];
+            const auto& R = rv->centrelines[v];
+            for (size_t k = 1; k + 1 < P.size(); ++k) {
+                if (!truth.visibleInBoth(static_cast<int>(v), static_cast<int>(k)))
+                    continue;
+                ++n;
+                double nearest = 1e9;
+                for (const auto& smp : out.veins.samples)
+                    nearest = std::min(nearest, cv::norm(cv::Vec3d(smp.position) - P[k]));
+                const bool c = nearest <= 1.0;
+                covered += c;
+                if (!L[k - 1] || !L[k + 1] || nearestPx(*L[k], resL.graph) > 5 ||
+                    nearestPx(*R[k], resR.graph) > 5)
+                    continue;
+                const cv::Point2d t = g.rectify(stereo::Side::Left, *L[k + 1]) -
+                                      g.rectify(stereo::Side::Left, *L[k - 1]);
+                const int along = std::abs(t.y) < sinMin * std::hypot(t.x, t.y) ? 1 : 0;
+                ++found[along];
+                foundCovered[along] += c;
+            }
+        }
+        const auto share = [](int a, int b) { return b ? static_cast<double>(a) / b : 0.0; };
+        std::printf("cover: %d true points in both views, covered %.3f; found in both (5 px) "
+                    "across epipolar lines %.3f, covered %.3f; along them %.3f, covered %.3f\n",
+                    n, share(covered, n), share(found[0], n), share(foundCovered[0], found[0]),
+                    share(found[1], n), share(foundCovered[1], found[1]));
     }
     const auto af = stereo_test::evaluate(truth, out.veins, &recon);
     std::printf("accuracy: median %.3f mm, p95 %.3f mm, within 1 mm %.4f; completeness %.3f "
