@@ -166,6 +166,8 @@ int main(int argc, char** argv) {
             params.prior.veinDepthMm = v;
         else if (k == "maxGrazingDeg")
             params.prior.maxGrazingDeg = v;
+        else if (k == "threshold")
+            segParams.hessian.threshold = v;
         else if (k == "sideSigmas")
             segParams.hessian.sideSigmas = v;
         else if (k == "minBranchContrast")
