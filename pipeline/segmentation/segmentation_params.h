@@ -47,6 +47,13 @@ struct HessianParams {
     // Rough segmentation: a pixel is vein when at some scale the normalised response exceeds
     // `threshold` times that scale's noise level (the per-scale threshold t2 of the paper,
     // made relative to a robust noise estimate so that it holds across exposures).
+    // Swept again on 2026-12-22 with the faint-branch and stereo rules in place: 2.5 lifts the
+    // one-view figures (38 simulated hands, left / right: Dice 0.597 / 0.594 -> 0.610 / 0.617,
+    // centreline recall@2px 0.370 / 0.361 -> 0.392 / 0.395, precision 0.609 / 0.604 -> 0.601 /
+    // 0.593; held-out hands 41-60 alike), but the 3D veins the device projects are mixed: within
+    // 1 mm 0.866 -> 0.853 on those 38 (0.858 -> 0.871 held out), projector pixels within 1 px of
+    // the footprint 0.937 -> 0.925. So it stays at 3.0 (segmentation_eval sim, stereo_eval
+    // --set threshold=2.5).
     double threshold = 3.0;
     // The per-scale threshold is threshold * (sigma / sigmaMin)^thresholdSlope: < 0 asks less
     // of the coarse scales (wide veins are fewer and smoother than fine noise), > 0 more.
