@@ -370,6 +370,8 @@ int main(int argc, char** argv) {
         for (const auto& smp : out.veins.samples) {
             const cv::Vec3d p(smp.position);
             const auto n = truth.nearest(p);
+            if (n.vein < 0)
+                continue; // no true vein in this frame
             const auto& P = truth.veins()[static_cast<size_t>(n.vein)].points;
             const cv::Vec3d q = P[static_cast<size_t>(n.index)] * (1 - n.t) +
                                 P[static_cast<size_t>(n.index) + 1] * n.t;
@@ -383,12 +385,14 @@ int main(int argc, char** argv) {
                     "%.3f, across within 1 mm %.4f\n",
                     stereo_test::quantile(along, 0.5), stereo_test::quantile(along, 0.95),
                     stereo_test::quantile(across, 0.5), stereo_test::quantile(across, 0.95),
-                    along.empty() ? 0.0 : double(acrossWithin) / double(along.size()));
+                    along.empty()
+                        ? 0.0
+                        : static_cast<double>(acrossWithin) / static_cast<double>(along.size()));
     }
     if (std::getenv("COVER")) {
         // Where the completeness is lost: the true points visible in both views, whether both
         // segmentations found them (within 5 px), and whether the 3D veins cover them (1 mm),
-        // apart for those whose vein runs along its epipolar line (within the matcher's
+        // separately for those whose vein runs along its epipolar line (within the matcher's
         // min_epipolar_angle_deg, in rectified coordinates). Brute force: a diagnostic.
         const auto nearestPx = [](cv::Point2d q, const segmentation::CenterlineGraph& g) {
             double best = 1e9;
