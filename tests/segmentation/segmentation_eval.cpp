@@ -435,7 +435,10 @@ int main(int argc, char** argv) {
                                 contrastHit5[b] += dl(y, x) <= 5 ? 1 : 0;
                                 const int crowd = crowdedAt(*veins, vi, k, 1.0) ? 1 : 0;
                                 if (std::getenv("STRONG") && c >= 0.1 && !crowd) {
-                                    // Where the strong, lone veins are lost.
+                                    // Where the strong, lone veins are lost ("weak": above
+                                    // the gap repair's low threshold, below the rough one).
+                                    const auto lowThreshold =
+                                        static_cast<float>(params.hessian.lowThreshold);
                                     const int f = params.downsample;
                                     const cv::Rect roi = seg.workRoi();
                                     const int wx = x / f - roi.x, wy = y / f - roi.y;
@@ -452,12 +455,12 @@ int main(int argc, char** argv) {
                                             analysed |=
                                                 seg.workAnalysis()(yy + roi.y, xx + roi.x) != 0;
                                         }
-                                    const int cls = dl(y, x) <= 2   ? 0
-                                                    : dl(y, x) <= 6 ? 1
-                                                    : !analysed     ? 2
-                                                    : rough         ? 3
-                                                    : ratio > 1.5f  ? 4
-                                                                    : 5;
+                                    const int cls = dl(y, x) <= 2          ? 0
+                                                    : dl(y, x) <= 6        ? 1
+                                                    : !analysed            ? 2
+                                                    : rough                ? 3
+                                                    : ratio > lowThreshold ? 4
+                                                                           : 5;
                                     strongClass[cls] += 1;
                                 }
                                 crowdCount[crowd] += 1;
@@ -628,7 +631,7 @@ int main(int argc, char** argv) {
                             contrastHit5[b] / std::max(1.0, contrastCount[b]));
             if (std::getenv("STRONG")) {
                 const char* what[] = {"found (2 px)",   "found 2-6 px off", "not analysed",
-                                      "rough, no line", "weak (1.5-thr)",   "no response"};
+                                      "rough, no line", "weak (low-thr)",   "no response"};
                 double total = 0;
                 for (double c : strongClass)
                     total += c;
