@@ -372,10 +372,7 @@ int main(int argc, char** argv) {
             const auto n = truth.nearest(p);
             if (n.vein < 0)
                 continue; // no true vein in this frame
-            const auto& P = truth.veins()[static_cast<size_t>(n.vein)].points;
-            const cv::Vec3d q = P[static_cast<size_t>(n.index)] * (1 - n.t) +
-                                P[static_cast<size_t>(n.index) + 1] * n.t;
-            const cv::Vec3d e = p - q, r = p / cv::norm(p);
+            const cv::Vec3d e = p - truth.pointAt(n), r = p / cv::norm(p);
             const double a = e.dot(r);
             along.push_back(std::abs(a));
             across.push_back(cv::norm(e - a * r));
@@ -394,12 +391,6 @@ int main(int argc, char** argv) {
         // segmentations found them (within 5 px), and whether the 3D veins cover them (1 mm),
         // separately for those whose vein runs along its epipolar line (within the matcher's
         // min_epipolar_angle_deg, in rectified coordinates). Brute force: a diagnostic.
-        const auto nearestPx = [](cv::Point2d q, const segmentation::CenterlineGraph& g) {
-            double best = 1e9;
-            for (const auto& pt : g.points)
-                best = std::min(best, std::hypot(pt.position.x - q.x, pt.position.y - q.y));
-            return best;
-        };
         const double sinMin = std::sin(params.match.minEpipolarAngleDeg * std::numbers::pi / 180);
         const auto& g = recon.geometry();
         int n = 0, covered = 0;
@@ -412,13 +403,10 @@ int main(int argc, char** argv) {
                 if (!truth.visibleInBoth(static_cast<int>(v), static_cast<int>(k)))
                     continue;
                 ++n;
-                double nearest = 1e9;
-                for (const auto& smp : out.veins.samples)
-                    nearest = std::min(nearest, cv::norm(cv::Vec3d(smp.position) - P[k]));
-                const bool c = nearest <= 1.0;
+                const bool c = stereo_test::coveredBy(out.veins, P[k]);
                 covered += c;
-                if (!L[k - 1] || !L[k + 1] || nearestPx(*L[k], resL.graph) > 5 ||
-                    nearestPx(*R[k], resR.graph) > 5)
+                if (!L[k - 1] || !L[k + 1] || stereo_test::nearestPx(*L[k], resL.graph) > 5 ||
+                    stereo_test::nearestPx(*R[k], resR.graph) > 5)
                     continue;
                 const cv::Point2d t = g.rectify(stereo::Side::Left, *L[k + 1]) -
                                       g.rectify(stereo::Side::Left, *L[k - 1]);

@@ -52,6 +52,25 @@ TruthIndex::Nearest TruthIndex::nearest(const cv::Vec3d& p) const {
     return best;
 }
 
+cv::Vec3d TruthIndex::pointAt(const Nearest& n) const {
+    const auto& p = veins_[static_cast<size_t>(n.vein)].points;
+    return p[static_cast<size_t>(n.index)] * (1 - n.t) + p[static_cast<size_t>(n.index) + 1] * n.t;
+}
+
+bool coveredBy(const stereo::VeinSet& veins, const cv::Vec3d& p, double mm) {
+    for (const auto& s : veins.samples)
+        if (cv::norm(cv::Vec3d(s.position) - p) <= mm)
+            return true;
+    return false;
+}
+
+double nearestPx(cv::Point2d p, const segmentation::CenterlineGraph& g) {
+    double best = 1e9;
+    for (const auto& q : g.points)
+        best = std::min(best, std::hypot(q.position.x - p.x, q.position.y - p.y));
+    return best;
+}
+
 double TruthIndex::radiusAt(const Nearest& n) const {
     const auto& r = veins_[static_cast<size_t>(n.vein)].radiusMm;
     return r[static_cast<size_t>(n.index)] * (1 - n.t) + r[static_cast<size_t>(n.index) + 1] * n.t;
@@ -102,12 +121,7 @@ AccuracyFigures evaluate(const TruthIndex& truth, const stereo::VeinSet& veins,
             const bool a = truth.visibleInAny(static_cast<int>(v), static_cast<int>(k));
             if (!a)
                 continue;
-            bool hit = false;
-            for (const auto& s : veins.samples)
-                if (cv::norm(cv::Vec3d(s.position) - pts[k]) <= 1.0) {
-                    hit = true;
-                    break;
-                }
+            const bool hit = coveredBy(veins, pts[k]);
             ++any;
             anyHit += hit;
             if (b) {
@@ -212,17 +226,6 @@ ProjectorFigures evaluateProjector(const sim::GroundTruth& gt, const TruthIndex&
     f.centreDrawnWithin2px = c ? static_cast<double>(cok) / c : 0;
     return f;
 }
-
-namespace {
-
-double nearestPx(cv::Point2d p, const segmentation::CenterlineGraph& g) {
-    double best = 1e9;
-    for (const auto& q : g.points)
-        best = std::min(best, std::hypot(q.position.x - p.x, q.position.y - p.y));
-    return best;
-}
-
-} // namespace
 
 SegmentationFigures evaluateSegmentation(const TruthIndex& truth, const sim::ViewCentrelines& left,
                                          const sim::ViewCentrelines& right,

@@ -26,6 +26,7 @@ public:
         double t = 0;   // along it
     };
     [[nodiscard]] Nearest nearest(const cv::Vec3d& p) const;
+    [[nodiscard]] cv::Vec3d pointAt(const Nearest& n) const; // the nearest point itself, mm
     [[nodiscard]] double radiusAt(const Nearest& n) const;
     [[nodiscard]] double depthAt(const Nearest& n) const;
     [[nodiscard]] const std::vector<sim::TrueVein>& veins() const { return veins_; }
@@ -57,6 +58,12 @@ struct AccuracyFigures {
     double reprojWithin2px = 0;
     double reprojMedianPx = 0; // the larger of the two views, median
 };
+
+// Whether a reconstructed sample lies within `mm` of p (what the completeness counts).
+[[nodiscard]] bool coveredBy(const stereo::VeinSet& veins, const cv::Vec3d& p, double mm = 1.0);
+
+// Distance from p to the nearest point of a centreline graph, px.
+[[nodiscard]] double nearestPx(cv::Point2d p, const segmentation::CenterlineGraph& g);
 
 // `recon` (optional): the reconstructor that produced `veins` (for the reprojection figures).
 AccuracyFigures evaluate(const TruthIndex& truth, const stereo::VeinSet& veins,
