@@ -4,6 +4,7 @@
 // Everything the command could reject is checked before anything is computed or written:
 // a bad option, config key, image, channel or FOV mask is one line and exit status 2, and the
 // outputs (mask, soft map, centrelines) appear together or not at all (io::OutputSet).
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -19,8 +20,10 @@
 #include "daemon/config/config_loader.h"
 #include "hal/io/atomic_file.h"
 #include "hal/io/capture_dir.h"
+#include "hal/io/classifier_file.h"
 #include "pipeline/segmentation/gaussian_matched_filter.h"
 #include "pipeline/segmentation/segmenter.h"
+#include "pipeline/segmentation/vessel_classifier.h"
 
 namespace vl::cli {
 
@@ -124,6 +127,24 @@ nlohmann::json graphJson(const CenterlineGraph& g, const segmentation::StageTime
     return j;
 }
 
+// The classifier the config's [classifier] model names (a relative path is relative to the
+// config file's folder); none when it names none.
+Expected<std::optional<segmentation::VesselClassifier>> loadClassifier(const std::string& model,
+                                                                       const fs::path& configFile) {
+    if (model.empty())
+        return std::optional<segmentation::VesselClassifier>{};
+    fs::path path = model;
+    if (path.is_relative())
+        path = configFile.parent_path() / path;
+    auto m = io::readClassifierModel(path);
+    if (!m)
+        return Error::badInput("classifier.model: " + m.error().message);
+    auto c = segmentation::VesselClassifier::create(std::move(*m));
+    if (!c)
+        return Error::badInput("classifier.model: " + path.string() + ": " + c.error().message);
+    return std::optional<segmentation::VesselClassifier>(std::move(*c));
+}
+
 } // namespace
 
 int runSegment(int argc, char** argv) {
@@ -136,7 +157,9 @@ int runSegment(int argc, char** argv) {
         "points, tangents and widths in pixels; nodes with their kind). A FOV mask limits the\n"
         "work and the output; without one the hand is found in the image (hand_mask).\n"
         "Parameters: the [segmentation] section of FILE (config/drive.toml for retinal images),\n"
-        "read by the daemon's strict loader; the device defaults otherwise.");
+        "read by the daemon's strict loader; the device defaults otherwise. When FILE's\n"
+        "[classifier] names a model, MASK and PROB are the supervised classifier's on top of the\n"
+        "IAS result (method ias only).");
     parser.positional("IMAGE", "8- or 16-bit PNG (grey or colour)")
         .option("out", "the vessel mask to write (PNG, 0/255)")
         .option("prob", "the soft vesselness map to write (16-bit PNG)")
@@ -168,11 +191,18 @@ int runSegment(int argc, char** argv) {
                 return fail(kName, s.error());
 
     segmentation::SegmentationParams params = config::Config{}.segmentation;
+    std::optional<segmentation::VesselClassifier> classifier;
     if (const auto file = args->get("config")) {
         const auto report = config::loadConfig(*file);
         if (!report.ok())
             return fail(kName, Error::badInput(report.errors.front()));
         params = report.config.segmentation;
+        if (method == "ias") {
+            auto c = loadClassifier(report.config.classifier.model, *file);
+            if (!c)
+                return fail(kName, c.error());
+            classifier = std::move(*c);
+        }
     }
 
     const std::string imagePath = args->positionals().front();
@@ -197,6 +227,7 @@ int runSegment(int argc, char** argv) {
     cv::Mat1f soft;
     CenterlineGraph graph;
     segmentation::StageTimes timing;
+    double classifierMs = 0;
     try {
         if (method == "gmf") {
             segmentation::GaussianMatchedFilter gmf;
@@ -209,10 +240,21 @@ int runSegment(int argc, char** argv) {
         } else {
             segmentation::Segmenter seg(params);
             segmentation::SegmentationResult r;
-            if (auto s = seg.run(*image, fov, r, {true, prob.has_value()}); !s)
+            if (auto s = seg.run(*image, fov, r, {true, prob.has_value() || classifier}); !s)
                 return fail(kName, s.error().in(imagePath));
             mask = r.mask;
             soft = r.vesselness;
+            if (classifier) {
+                const auto start = std::chrono::steady_clock::now();
+                const cv::Mat1b inside = fov.empty() ? cv::Mat1b(image->size(), 255) : fov;
+                if (auto s = classifier->run(*image, inside, r.vesselness, r.mask,
+                                             params.darkVessels, soft, mask);
+                    !s)
+                    return fail(kName, s.error().in(imagePath));
+                classifierMs = std::chrono::duration<double, std::milli>(
+                                   std::chrono::steady_clock::now() - start)
+                                   .count();
+            }
             graph = std::move(r.graph);
             timing = r.timing;
         }
@@ -238,9 +280,12 @@ int runSegment(int argc, char** argv) {
         return fail(kName, s.error());
     const double share = 100.0 * cv::countNonZero(mask) / static_cast<double>(mask.total());
     std::printf("%s: %s, vessels %.1f %% of the image, %zu branches, %zu nodes", kName,
-                method.c_str(), share, graph.branches.size(), graph.nodes.size());
+                classifier ? "ias + classifier" : method.c_str(), share, graph.branches.size(),
+                graph.nodes.size());
     if (method == "ias")
         std::printf(", %.1f ms", timing.totalMs);
+    if (classifier)
+        std::printf(" + classifier %.1f ms", classifierMs);
     std::printf("\n");
     return 0;
 }

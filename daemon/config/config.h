@@ -119,6 +119,15 @@ struct MetricsConfig {
     bool operator==(const MetricsConfig&) const = default;
 };
 
+// Supervised vessel classification on top of the IAS segmentation (pipeline/segmentation/
+// vessel_classifier.h), for `veinlight segment` on images with a trained model; the daemon's
+// NIR path does not use it.
+struct ClassifierConfig {
+    std::string model; // a model file (classifier_file.h); relative to the config file; "" = none
+
+    bool operator==(const ClassifierConfig&) const = default;
+};
+
 struct Config {
     CameraConfig camera;
     SimConfig sim;
@@ -129,6 +138,7 @@ struct Config {
     LogConfig log;
     MetricsConfig metrics;
     segmentation::SegmentationParams segmentation;
+    ClassifierConfig classifier;
     structured_light::StructuredLightParams structuredLight;
     stereo::StereoParams stereo;
 

@@ -112,6 +112,10 @@ void bindMetrics(SectionSchema& s, MetricsConfig& c) {
     s.add("record_scans", c.recordScans).doc("keep the last scan as a capture in state_dir");
 }
 
+void bindClassifier(SectionSchema& s, ClassifierConfig& c) {
+    s.add("model", c.model).doc("trained model file for `veinlight segment`; \"\" = none");
+}
+
 } // namespace
 
 Schema buildSchema(Config& c) {
@@ -125,6 +129,7 @@ Schema buildSchema(Config& c) {
     bindLog(schema.section("log", "logging"), c.log);
     bindMetrics(schema.section("metrics", "metrics and status"), c.metrics);
     bindSegmentation(schema.section("segmentation", "vein segmentation"), c.segmentation);
+    bindClassifier(schema.section("classifier", "supervised vessel classification"), c.classifier);
     bindStructuredLight(schema.section("structured_light", "skin scans (Gray codes)"),
                         c.structuredLight);
     bindStereo(schema.section("stereo", "the 3D veins (matching, fitting, tracking)"), c.stereo);

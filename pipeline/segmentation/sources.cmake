@@ -9,9 +9,12 @@ set(VL_SEGMENTATION_SOURCES
     ${CMAKE_CURRENT_LIST_DIR}/iuwt.cpp
     ${CMAKE_CURRENT_LIST_DIR}/line_profile.cpp
     ${CMAKE_CURRENT_LIST_DIR}/mask_refiner.cpp
+    ${CMAKE_CURRENT_LIST_DIR}/mlp.cpp
+    ${CMAKE_CURRENT_LIST_DIR}/pixel_features.cpp
     ${CMAKE_CURRENT_LIST_DIR}/segmenter.cpp
     ${CMAKE_CURRENT_LIST_DIR}/skeleton_tracer.cpp
-    ${CMAKE_CURRENT_LIST_DIR}/thinning.cpp)
+    ${CMAKE_CURRENT_LIST_DIR}/thinning.cpp
+    ${CMAKE_CURRENT_LIST_DIR}/vessel_classifier.cpp)
 list(APPEND VL_PIPELINE_SOURCES ${VL_SEGMENTATION_SOURCES})
 # The per-frame kernels are plain loops written for the vectoriser; GCC's -O2 only vectorises
 # loops whose trip count is known, so optimised builds use -O3 here. -fno-math-errno lets

@@ -8,8 +8,8 @@ veinlight_target(veinlight_segmentation_eval)
 target_link_libraries(veinlight_segmentation_eval PUBLIC veinlight_test_support veinlight_pipeline)
 
 veinlight_add_gtest(segmentation_test
-    SOURCES stage_test.cpp segmenter_test.cpp
-    LIBS veinlight_segmentation_eval)
+    SOURCES stage_test.cpp segmenter_test.cpp vessel_classifier_test.cpp classifier_file_test.cpp
+    LIBS veinlight_segmentation_eval veinlight_core)
 veinlight_add_gtest(segmentation_alloc_test
     SOURCES allocation_test.cpp
     LIBS veinlight_segmentation_eval)
@@ -30,3 +30,9 @@ veinlight_add_gtest(segmentation_sim_test
 add_executable(segmentation_eval segmentation_eval.cpp)
 veinlight_target(segmentation_eval)
 target_link_libraries(segmentation_eval PRIVATE veinlight_segmentation_eval veinlight_core)
+
+# Trains the supervised vessel classifier on the DRIVE training images (config/drive.toml's
+# model file; see vessel_classifier_train.cpp).
+add_executable(vessel_classifier_train vessel_classifier_train.cpp)
+veinlight_target(vessel_classifier_train)
+target_link_libraries(vessel_classifier_train PRIVATE veinlight_segmentation_eval veinlight_core)

@@ -149,5 +149,42 @@ TEST_F(SegmentCommand, UnknownOptionOrConfigKeyIsBadInput) {
     expectBadInput({gray_, "--out", out("no_dir/mask.png")});
 }
 
+// config/drive.toml names the classifier trained on DRIVE: its mask and probability are
+// written (the synthetic image is no retinal photograph; what is checked is that the step
+// runs and says so).
+TEST_F(SegmentCommand, TheDriveConfigRunsTheClassifierOnTopOfTheIasResult) {
+    testing::internal::CaptureStdout();
+    const int status = runCli({colour_, "--channel", "green", "--fov", fov_, "--out",
+                               out("mask.png"), "--prob", out("prob.png"), "--config",
+                               (test::sourceDir() / "config" / "drive.toml").string()});
+    const std::string printed = testing::internal::GetCapturedStdout();
+    ASSERT_EQ(status, 0) << printed;
+    EXPECT_NE(printed.find("ias + classifier"), std::string::npos) << printed;
+    const cv::Mat prob = cv::imread(out("prob.png"), cv::IMREAD_UNCHANGED);
+    EXPECT_EQ(prob.type(), CV_16UC1);
+    EXPECT_EQ(cv::imread(out("mask.png"), cv::IMREAD_UNCHANGED).size(), cv::Size(320, 256));
+}
+
+// A model that is not there, not a model, or of other features: exit 2, nothing written.
+TEST_F(SegmentCommand, AClassifierModelThatCannotBeUsedIsBadInput) {
+    std::ofstream(out("missing_model.toml")) << "[classifier]\nmodel = \"nowhere.yml\"\n";
+    std::ofstream(out("not_a_model.toml")) << "[classifier]\nmodel = \"bad_key.toml\"\n";
+    std::ofstream(out("old.yml")) << "%YAML:1.0\n---\nformat: \"veinlight vessel classifier 1\"\n"
+                                     "threshold: 0.5\nfeatures: [ intensity ]\nlayers:\n"
+                                     "  - { weights: !!opencv-matrix { rows: 1, cols: 1, dt: f, "
+                                     "data: [ 1.0 ] }, bias: !!opencv-matrix { rows: 1, cols: 1, "
+                                     "dt: f, data: [ 0.0 ] } }\n";
+    std::ofstream(out("old_model.toml")) << "[classifier]\nmodel = \"old.yml\"\n";
+    inputs_ = listDir();
+    expectBadInput({gray_, "--out", out("mask.png"), "--config", out("missing_model.toml")});
+    expectBadInput({gray_, "--out", out("mask.png"), "--config", out("not_a_model.toml")});
+    expectBadInput({gray_, "--out", out("mask.png"), "--config", out("old_model.toml")});
+    testing::internal::CaptureStderr();
+    runCli({gray_, "--out", out("mask.png"), "--config", out("old_model.toml")});
+    const std::string err = testing::internal::GetCapturedStderr();
+    EXPECT_NE(err.find("old.yml"), std::string::npos) << err;
+    EXPECT_NE(err.find("train it again"), std::string::npos) << err;
+}
+
 } // namespace
 } // namespace vl::segmentation
