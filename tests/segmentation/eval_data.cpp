@@ -21,7 +21,7 @@ std::vector<DriveImage> loadDrive(const std::string& split) {
     const bool test = split == "test";
     const int first = test ? 1 : 21, last = test ? 20 : 40;
     for (int i = first; i <= last; ++i) {
-        char id[8];
+        char id[16]; // room for any int: -Wformat-truncation at -O0 (the sanitizer builds)
         std::snprintf(id, sizeof id, "%02d", i);
         const fs::path dir = root / split;
         const std::string tag = test ? "test" : "training";
