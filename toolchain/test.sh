@@ -32,13 +32,17 @@ if [ "$quick" -eq 1 ]; then
     exit 0
 fi
 
-# The rings and threads under the sanitizers. Only the runtime tests are rebuilt (the
-# allocation-counting test replaces operator new and cannot run under ASan).
-stage "ASan + UBSan: runtime tests"
+# The rings and threads under the sanitizers. Only the runtime tests (and, under ASan, the
+# segmentation's unit tests) are rebuilt (the allocation-counting test replaces operator new and
+# cannot run under ASan).
+# The segmentation's unit tests too: its kernels index pixels by hand (~15 s under ASan).
+stage "ASan + UBSan: runtime and segmentation tests"
 cmake --preset asan
-cmake --build --preset asan -j "$jobs" --target runtime_test
+cmake --build --preset asan -j "$jobs" --target runtime_test segmentation_test
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 \
     ./build-asan/tests/runtime/runtime_test
+ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 \
+    ./build-asan/tests/segmentation/segmentation_test
 
 stage "TSan: runtime tests"
 cmake --preset tsan
