@@ -247,10 +247,15 @@ int runSegment(int argc, char** argv) {
             if (classifier) {
                 const auto start = std::chrono::steady_clock::now();
                 const cv::Mat1b inside = fov.empty() ? cv::Mat1b(image->size(), 255) : fov;
+                // Outputs of their own: soft and mask still share the IAS maps' pixels.
+                cv::Mat1f probability;
+                cv::Mat1b classified;
                 if (auto s = classifier->run(*image, inside, r.vesselness, r.mask,
-                                             params.darkVessels, soft, mask);
+                                             params.darkVessels, probability, classified);
                     !s)
                     return fail(kName, s.error().in(imagePath));
+                soft = probability;
+                mask = classified;
                 classifierMs = std::chrono::duration<double, std::milli>(
                                    std::chrono::steady_clock::now() - start)
                                    .count();
