@@ -38,6 +38,7 @@ config::Config coldPart(config::Config c) {
     c.camera.scanExposureUs = d.camera.scanExposureUs;
     c.camera.scanGain = d.camera.scanGain;
     c.gpio.ledSettleUs = d.gpio.ledSettleUs;
+    c.classifier = d.classifier; // `veinlight segment` only: nothing of the daemon to rebuild
     return c;
 }
 

@@ -9,6 +9,7 @@
 
 #include "daemon/config/config_loader.h"
 #include "daemon/config/config_schema.h"
+#include "daemon/service/runtime.h"
 #include "tests/support/test_support.h"
 
 namespace vl::config {
@@ -132,6 +133,18 @@ TEST(ShippedConfigs, DefaultConfigDocumentsEveryKey) {
         for (const auto& k : s->keys())
             EXPECT_TRUE(documented.count(s->name() + "." + k->name))
                 << s->name() << "." << k->name << " is not documented in config/veinlight.toml";
+}
+
+// A reload that changes only hot keys, or the classifier (which the daemon does not use), keeps
+// the running devices; any other change rebuilds them.
+TEST(ConfigReload, ClassifierAndHotKeysKeepTheRuntimeOtherKeysRebuildIt) {
+    const Config base;
+    Config next = base;
+    next.classifier.model = "drive_classifier.yml";
+    next.log.level = "debug";
+    EXPECT_TRUE(service::Runtime::isHotChange(base, next));
+    next.segmentation.downsample = base.segmentation.downsample + 1;
+    EXPECT_FALSE(service::Runtime::isHotChange(base, next));
 }
 
 } // namespace
