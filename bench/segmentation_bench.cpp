@@ -7,7 +7,13 @@
 //   BM_Segment/graph_only    the same without the input-resolution mask
 //   BM_Segment/full          the full-resolution path (downsample 1), for reference
 //   BM_Gmf                   the matched-filter baseline at the working resolution
+//   BM_VesselClassifier      the supervised classifier's step (vessel_classifier.h) on an
+//                            image of DRIVE's size (565x584, the frame's centre, a disc FOV):
+//                            its features and the network over the FOV, with a network of
+//                            the shipped model's shape (26-32-32-1); the offline path of
+//                            `veinlight segment --config config/drive.toml`
 // Counters: per-stage milliseconds (wall clock, mean over the iterations).
+#include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <string>
@@ -15,10 +21,13 @@
 #include <benchmark/benchmark.h>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "hal/sim/capture_renderer.h"
 #include "pipeline/segmentation/gaussian_matched_filter.h"
+#include "pipeline/segmentation/pixel_features.h"
 #include "pipeline/segmentation/segmenter.h"
+#include "pipeline/segmentation/vessel_classifier.h"
 
 namespace {
 
@@ -98,10 +107,70 @@ void BM_Gmf(benchmark::State& state) {
         benchmark::DoNotOptimize(gmf.run(img, cv::Mat(), p, r).ok());
 }
 
+void BM_VesselClassifier(benchmark::State& state) {
+    cv::setNumThreads(1);
+    const cv::Mat& img = frame();
+    if (img.empty()) {
+        state.SkipWithError("no simulated frame");
+        return;
+    }
+    const cv::Size size(565, 584);
+    const cv::Mat image = img(cv::Rect((img.cols - size.width) / 2, (img.rows - size.height) / 2,
+                                       size.width, size.height))
+                              .clone();
+    cv::Mat1b fov = cv::Mat1b::zeros(size);
+    cv::circle(fov, {size.width / 2, size.height / 2}, 270, 255, cv::FILLED);
+    SegmentationParams p;
+    p.downsample = 1;
+    p.hand.enabled = false;
+    Segmenter seg(p);
+    SegmentationResult ias;
+    if (!seg.run(image, fov, ias, {true, true})) {
+        state.SkipWithError("segmentation failed");
+        return;
+    }
+    const auto k = static_cast<Eigen::Index>(PixelFeatures::names().size());
+    auto net = Mlp::fromLayers({{Eigen::MatrixXf::Random(32, k), Eigen::VectorXf::Random(32)},
+                                {Eigen::MatrixXf::Random(32, 32), Eigen::VectorXf::Random(32)},
+                                {Eigen::MatrixXf::Random(1, 32), Eigen::VectorXf::Random(1)}});
+    auto classifier = VesselClassifier::create({PixelFeatures::names(), *net, 0.5F, {}});
+    if (!classifier) {
+        state.SkipWithError(classifier.error().message.c_str());
+        return;
+    }
+    std::vector<cv::Mat1f> maps;
+    cv::Mat1f probability;
+    cv::Mat1b mask;
+    double featuresMs = 0, classifyMs = 0;
+    using Clock = std::chrono::steady_clock;
+    const auto ms = [](Clock::time_point a, Clock::time_point b) {
+        return std::chrono::duration<double, std::milli>(b - a).count();
+    };
+    for (auto _ : state) {
+        const auto t0 = Clock::now();
+        if (!PixelFeatures::compute(image, fov, ias.vesselness, ias.mask, true, maps)) {
+            state.SkipWithError("features failed");
+            return;
+        }
+        const auto t1 = Clock::now();
+        if (!classifier->classify(maps, fov, probability, mask)) {
+            state.SkipWithError("classify failed");
+            return;
+        }
+        featuresMs += ms(t0, t1);
+        classifyMs += ms(t1, Clock::now());
+        benchmark::DoNotOptimize(mask.data);
+    }
+    const double n = static_cast<double>(state.iterations());
+    state.counters["features_ms"] = featuresMs / n;
+    state.counters["network_ms"] = classifyMs / n;
+}
+
 BENCHMARK(BM_Segment_realtime)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Segment_graph_only)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Segment_full)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Gmf)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_VesselClassifier)->Unit(benchmark::kMillisecond);
 
 } // namespace
 
