@@ -17,11 +17,12 @@ Eigen::ArrayXXf sigmoid(const Eigen::ArrayXXf& z) {
 // Adam's moment estimates for one parameter block.
 struct AdamState {
     Eigen::MatrixXf m, v;
-    explicit AdamState(const Eigen::MatrixXf& like)
-        : m(Eigen::MatrixXf::Zero(like.rows(), like.cols()))
-        , v(Eigen::MatrixXf::Zero(like.rows(), like.cols())) {}
+    AdamState(Eigen::Index rows, Eigen::Index cols)
+        : m(Eigen::MatrixXf::Zero(rows, cols))
+        , v(Eigen::MatrixXf::Zero(rows, cols)) {}
 
-    void step(Eigen::MatrixXf& param, const Eigen::MatrixXf& grad, float rate, int t) {
+    // param: a layer's weights or its bias (a one-column block).
+    void step(Eigen::Ref<Eigen::MatrixXf> param, const Eigen::MatrixXf& grad, float rate, int t) {
         constexpr float kBeta1 = 0.9F, kBeta2 = 0.999F, kEps = 1e-8F;
         m = kBeta1 * m + (1 - kBeta1) * grad;
         v = kBeta2 * v + (1 - kBeta2) * grad.cwiseAbs2();
@@ -102,28 +103,26 @@ Expected<Mlp> Mlp::train(const Eigen::MatrixXf& samples, const Eigen::VectorXf& 
     }
     std::vector<AdamState> adamW, adamB;
     for (const auto& l : layers) {
-        adamW.emplace_back(l.weights);
-        adamB.emplace_back(l.bias);
+        adamW.emplace_back(l.weights.rows(), l.weights.cols());
+        adamB.emplace_back(l.bias.rows(), 1);
     }
 
     std::vector<Eigen::Index> order(static_cast<size_t>(n));
     std::iota(order.begin(), order.end(), Eigen::Index{0});
     const size_t depth = layers.size();
     std::vector<Eigen::MatrixXf> act(depth + 1); // act[0] = the batch, act[i] = layer i's output
-    Eigen::MatrixXf batchX(samples.rows(), how.batch);
     Eigen::RowVectorXf batchY(how.batch);
     int t = 0;
     for (int epoch = 0; epoch < how.epochs; ++epoch) {
         std::shuffle(order.begin(), order.end(), rng);
         for (Eigen::Index start = 0; start < n; start += how.batch) {
             const Eigen::Index b = std::min<Eigen::Index>(how.batch, n - start);
-            batchX.resize(samples.rows(), b);
+            act[0].resize(samples.rows(), b);
             batchY.resize(b);
             for (Eigen::Index j = 0; j < b; ++j) {
-                batchX.col(j) = samples.col(order[static_cast<size_t>(start + j)]);
+                act[0].col(j) = samples.col(order[static_cast<size_t>(start + j)]);
                 batchY(j) = labels(order[static_cast<size_t>(start + j)]);
             }
-            act[0] = batchX;
             for (size_t i = 0; i < depth; ++i) {
                 Eigen::MatrixXf z = (layers[i].weights * act[i]).colwise() + layers[i].bias;
                 act[i + 1] = i + 1 < depth ? Eigen::MatrixXf(z.cwiseMax(0.0F))
@@ -141,9 +140,7 @@ Expected<Mlp> Mlp::train(const Eigen::MatrixXf& samples, const Eigen::VectorXf& 
                              (act[i].array() > 0.0F).cast<float>())
                                 .matrix();
                 adamW[i].step(layers[i].weights, gradW, how.learningRate, t);
-                Eigen::MatrixXf bias = layers[i].bias;
-                adamB[i].step(bias, gradB, how.learningRate, t);
-                layers[i].bias = bias;
+                adamB[i].step(layers[i].bias, gradB, how.learningRate, t);
             }
         }
     }

@@ -10,6 +10,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "pipeline/segmentation/image_kernels.h"
+#include "pipeline/segmentation/iuwt.h"
 
 namespace vl::segmentation {
 namespace {
@@ -105,18 +106,16 @@ cv::Mat1f hessianLineStrength(const cv::Mat1f& src, double sigma) {
     return out;
 }
 
+// Wavelet planes 1..kIuwtPlanes, each by the segmenter's own IUWT (a plane is the band
+// first = last = j).
 void iuwtPlanes(const cv::Mat1f& src, std::vector<cv::Mat1f>& maps) {
-    static constexpr std::array<float, 5> kB3 = {1 / 16.F, 4 / 16.F, 6 / 16.F, 4 / 16.F, 1 / 16.F};
-    cv::Mat1f c = src, next;
-    for (int j = 0; j < kIuwtPlanes; ++j) {
-        const int step = 1 << j;
-        cv::Mat1f k = cv::Mat1f::zeros(1, 4 * step + 1);
-        for (int i = 0; i < 5; ++i)
-            k(0, i * step) = kB3[static_cast<size_t>(i)];
-        cv::sepFilter2D(c, next, CV_32F, k, k, {-1, -1}, 0, cv::BORDER_REFLECT);
-        maps.push_back(c - next);
-        c = next;
-        next = cv::Mat1f(); // the next level's output in a buffer of its own (no in-place filter)
+    Iuwt iuwt;
+    for (int j = 1; j <= kIuwtPlanes; ++j) {
+        IuwtParams band;
+        band.firstLevel = band.lastLevel = j;
+        cv::Mat1f plane(src.size());
+        iuwt.compute(src, band, plane);
+        maps.push_back(plane);
     }
 }
 
@@ -154,11 +153,8 @@ Status PixelFeatures::compute(const cv::Mat& image, const cv::Mat1b& fov, const 
     if (cv::countNonZero(fov) == 0)
         return Error::badInput("pixel features: the FOV is empty");
 
-    cv::Mat1f src;
-    image.convertTo(src, CV_32F);
-    if (darkVessels)
-        src = -src; // vessels bright from here on
-    cv::Mat1f bright = src.clone();
+    cv::Mat1f bright;
+    image.convertTo(bright, CV_32F, darkVessels ? -1.0 : 1.0); // vessels bright from here on
     {
         cv::Mat_<uint16_t> distance;
         std::vector<int> order;

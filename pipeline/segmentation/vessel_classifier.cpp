@@ -2,7 +2,6 @@
 #include "pipeline/segmentation/vessel_classifier.h"
 
 #include <algorithm>
-#include <numeric>
 
 #include "pipeline/segmentation/pixel_features.h"
 
