@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "hal/io/atomic_file.h"
+#include "hal/io/yaml_file.h"
 
 namespace vl::io {
 
@@ -160,16 +161,9 @@ Expected<geometry::Rig> CalibFile::rig(const std::string& where) const {
 
 Expected<CalibFile> readCalibFile(const std::filesystem::path& path) {
     const std::string file = path.string();
-    std::error_code ec;
-    if (!std::filesystem::is_regular_file(path, ec))
-        return Error::badInput(file + ": file not found");
     cv::FileStorage fs;
-    try {
-        if (!fs.open(file, cv::FileStorage::READ | cv::FileStorage::FORMAT_YAML))
-            return Error::badInput(file + ": cannot be read as OpenCV YAML");
-    } catch (const cv::Exception& e) {
-        return Error::badInput(file + ": malformed YAML: " + e.err);
-    }
+    if (auto s = openYamlMapping(path, fs); !s)
+        return s.error();
     Reader rd{fs, file};
     CalibFile c;
     for (auto [name, slot] :

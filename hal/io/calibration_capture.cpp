@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "hal/io/yaml_file.h"
+
 namespace vl::io {
 
 namespace fs = std::filesystem;
@@ -89,16 +91,9 @@ cv::Size CalibrationCapture::projectorSize() const {
 
 Expected<calibration::Chessboard> readBoardFile(const fs::path& path) {
     const std::string file = path.string();
-    std::error_code ec;
-    if (!fs::is_regular_file(path, ec))
-        return Error::badInput(file + ": file not found");
     cv::FileStorage fs;
-    try {
-        if (!fs.open(file, cv::FileStorage::READ | cv::FileStorage::FORMAT_YAML))
-            return Error::badInput(file + ": cannot be read as OpenCV YAML");
-    } catch (const cv::Exception& e) {
-        return Error::badInput(file + ": malformed YAML: " + e.err);
-    }
+    if (auto s = openYamlMapping(path, fs); !s)
+        return s.error();
     calibration::Chessboard board;
     auto cols = intNode(fs, file, "cols");
     if (!cols)

@@ -10,6 +10,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "hal/io/atomic_file.h"
+#include "hal/io/yaml_file.h"
 
 namespace vl::io {
 
@@ -36,16 +37,9 @@ Expected<int> readIntNode(const cv::FileStorage& fs, const std::string& file, co
 
 Expected<GrayCodeLayout> readPatternsFile(const fs::path& path) {
     const std::string file = path.string();
-    std::error_code ec;
-    if (!fs::is_regular_file(path, ec))
-        return Error::badInput(file + ": file not found");
     cv::FileStorage fs;
-    try {
-        if (!fs.open(file, cv::FileStorage::READ | cv::FileStorage::FORMAT_YAML))
-            return Error::badInput(file + ": cannot be read as OpenCV YAML");
-    } catch (const cv::Exception& e) {
-        return Error::badInput(file + ": malformed YAML: " + e.err);
-    }
+    if (auto s = openYamlMapping(path, fs); !s)
+        return s.error();
     cv::Mat sizeMat;
     try {
         const cv::FileNode n = fs["proj_size"];

@@ -7,6 +7,7 @@
 #include <opencv2/core/eigen.hpp>
 
 #include "hal/io/atomic_file.h"
+#include "hal/io/yaml_file.h"
 
 namespace vl::io {
 namespace {
@@ -81,13 +82,10 @@ Expected<VesselClassifierModel> parse(cv::FileStorage& fs, const std::string& fi
 
 Expected<VesselClassifierModel> readClassifierModel(const std::filesystem::path& path) {
     const std::string file = path.string();
-    std::error_code ec;
-    if (!std::filesystem::is_regular_file(path, ec))
-        return Error::badInput(file + ": file not found");
     try {
         cv::FileStorage fs;
-        if (!fs.open(file, cv::FileStorage::READ | cv::FileStorage::FORMAT_YAML))
-            return Error::badInput(file + ": cannot be read as OpenCV YAML");
+        if (auto s = openYamlMapping(path, fs); !s)
+            return s.error();
         return parse(fs, file);
     } catch (const cv::Exception& e) {
         return Error::badInput(file + ": malformed YAML: " + e.err);

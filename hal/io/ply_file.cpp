@@ -247,6 +247,10 @@ Expected<std::vector<cv::Point3f>> parsePly(std::string_view bytes, const std::s
                 if (!nextLine(line))
                     return bad("ends after " + std::to_string(item) + " of " +
                                std::to_string(e.count) + " " + e.name + " elements");
+                // Without its line break the last value may be a cut one ("39" of "399.75").
+                if (pos > bytes.size())
+                    return bad(e.name + " " + std::to_string(item) +
+                               " does not end with a line break: the file is cut short");
                 const auto w = words(line);
                 size_t k = 0;
                 for (size_t i = 0; i < e.properties.size(); ++i) {
