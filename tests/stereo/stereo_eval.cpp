@@ -328,8 +328,10 @@ int main(int argc, char** argv) {
                 out.report.shallowVeins);
     for (size_t v = 0; v < out.veins.veins.size(); ++v) {
         std::vector<double> d, depth;
+        int within = 0;
         for (const auto& s : out.veins.samplesOf(out.veins.veins[v])) {
             d.push_back(truth.nearest(cv::Vec3d(s.position)).distance);
+            within += d.back() <= 1.0 ? 1 : 0;
             if (s.depthMm == s.depthMm)
                 depth.push_back(s.depthMm);
         }
@@ -356,12 +358,13 @@ int main(int argc, char** argv) {
         }
         std::printf("  vein %zu: left branch %d, %.1f mm, to truth median %.2f max %.2f mm, depth "
                     "%.2f mm; %d measured over %.0f of %.0f px, %d interpolated, conditioning "
-                    "%.2f, contrast %.3f%s\n",
+                    "%.2f, contrast %.3f, within 1 mm %d of %zu%s\n",
                     v, out.veins.veins[v].leftBranch, out.veins.veins[v].lengthMm,
                     stereo_test::quantile(d, 0.5), stereo_test::quantile(d, 1.0),
                     stereo_test::quantile(depth, 0.5), measured, measured ? arcMax - arcMin : 0.f,
                     allMax - allMin, interpolated, stereo_test::quantile(cond, 0.5),
-                    static_cast<double>(resL.graph.meanContrast(lb)), lb.faint ? " (faint)" : "");
+                    static_cast<double>(resL.graph.meanContrast(lb)), within, d.size(),
+                    lb.faint ? " (faint)" : "");
     }
     if (std::getenv("RAYS")) {
         // Where the error lies: along the left camera's ray (depth) or across it.
