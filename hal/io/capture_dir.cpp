@@ -3,13 +3,17 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <fstream>
+#include <limits>
 #include <map>
 #include <set>
+#include <sstream>
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "hal/io/atomic_file.h"
+#include "hal/io/png_chunks.h"
 #include "hal/io/yaml_file.h"
 
 namespace vl::io {
@@ -99,9 +103,27 @@ Expected<cv::Mat> readImage(const fs::path& path, bool allowColour) {
     std::error_code ec;
     if (!fs::is_regular_file(path, ec))
         return Error::badInput(file + ": file not found");
+    std::string bytes;
+    {
+        std::ifstream in(path, std::ios::binary);
+        if (!in)
+            return Error::badInput(file + ": cannot be opened");
+        std::ostringstream all;
+        all << in.rdbuf();
+        bytes = std::move(all).str();
+    }
+    if (bytes.empty())
+        return Error::badInput(file + ": is empty (0 bytes)");
+    if (bytes.size() > size_t{std::numeric_limits<int>::max()})
+        return Error::badInput(file + ": larger than 2 GiB, not an image this reads");
+    // A PNG's chunks are checked before libpng sees them (hal/io/png_chunks.h says why).
+    if (hasPngSignature(bytes))
+        if (auto s = checkPngChunks(bytes); !s)
+            return s.error().in(file);
     cv::Mat img;
     try {
-        img = cv::imread(file, cv::IMREAD_UNCHANGED);
+        img = cv::imdecode(cv::Mat(1, static_cast<int>(bytes.size()), CV_8UC1, bytes.data()),
+                           cv::IMREAD_UNCHANGED);
     } catch (const cv::Exception& e) {
         return Error::badInput(file + ": cannot be decoded: " + e.err);
     }

@@ -263,6 +263,37 @@ TEST_F(ProcessVeins, OneViewMissing) {
     EXPECT_TRUE(nothingWritten());
 }
 
+// What a copy that broke off, a wrong file under the right name or an emptied file does to each
+// file of a capture: the same refusal every time (hal/io's damaged-file suite does the readers'
+// side at many more points).
+TEST_F(ProcessVeins, EveryFileOfTheCaptureDamagedIsBadInputNamingIt) {
+    const std::vector<std::string> files = {"calib.yaml",          "gray/patterns.yaml",
+                                            "nir/left_0000.png",   "nir/right_0000.png",
+                                            "gray/left_white.png", "gray/right_col_03_pos.png"};
+    const auto pristine = [&](const std::string& file) { return readText(single_ / file); };
+    for (const std::string& file : files) {
+        const std::string whole = pristine(file);
+        ASSERT_FALSE(whole.empty()) << file;
+        const std::pair<const char*, std::string> damages[] = {
+            {"cut in half", whole.substr(0, whole.size() / 2)},
+            {"a YAML list", "%YAML:1.0\n---\n- 1\n- 2\n"},
+            {"emptied", ""}};
+        for (const auto& [what, bytes] : damages) {
+            {
+                std::ofstream out(capture_ / file, std::ios::binary | std::ios::trunc);
+                out << bytes;
+            }
+            const CliRun r = process({capture_.string(), "--out", out_.string()});
+            EXPECT_EQ(r.status, 2) << file << " " << what << ": " << r.err;
+            EXPECT_NE(r.err.find(fs::path(file).filename().string()), std::string::npos)
+                << file << " " << what << ": " << r.err;
+            EXPECT_EQ(lines(r.err), 1) << file << " " << what << ": " << r.err;
+            EXPECT_TRUE(nothingWritten()) << file << " " << what;
+        }
+        std::ofstream(capture_ / file, std::ios::binary | std::ios::trunc) << whole;
+    }
+}
+
 TEST_F(ProcessVeins, FramesOfASequence) {
     const fs::path seq = dir_ / "sequence";
     fs::copy(sequence_, seq, fs::copy_options::recursive);
