@@ -1,5 +1,9 @@
 // `veinlight calibrate projector` and `calibrate check` on bad input: exit status 2, one error
 // line naming the file and the problem, no calib file written.
+#include <fstream>
+#include <sstream>
+#include <string>
+
 #include <gtest/gtest.h>
 
 #include "hal/io/calib_file.h"
@@ -40,6 +44,43 @@ TEST(CalibrateProjectorCli, RefusesBadCapturesWithStatus2AndWritesNothing) {
     EXPECT_EQ(r.exitStatus, 2);
     EXPECT_NE(r.err.find("missing --out"), std::string::npos);
     EXPECT_FALSE(fs::exists(out));
+}
+
+// Each file of a calibration capture cut in half, replaced by a YAML list or emptied: exit 2,
+// the last line names the file, no calib.yaml written. A damaged image is not a view without a
+// board (which is skipped with a warning): the capture itself is broken. (The Gray-code images
+// are read only for views whose board was found, which this blank capture has none of;
+// ProcessVeins' damaged-file test covers the reader they share.)
+TEST(CalibrateProjectorCli, EveryFileOfTheCaptureDamagedIsBadInputNamingIt) {
+    const fs::path dir = scratchDir("cli-projector-damaged");
+    const fs::path out = dir / "calib.yaml";
+    const fs::path capture = writeFakeCalibrationCapture(dir / "capture", 3);
+    for (const std::string file : {"calib.yaml", "board.yaml", "pose_00/gray/patterns.yaml",
+                                   "pose_01/left.png", "pose_02/right.png"}) {
+        const fs::path path = capture / file;
+        std::string whole;
+        {
+            std::ifstream in(path, std::ios::binary);
+            ASSERT_TRUE(in) << file;
+            std::ostringstream s;
+            s << in.rdbuf();
+            whole = s.str();
+        }
+        const std::pair<const char*, std::string> damages[] = {
+            {"cut in half", whole.substr(0, whole.size() / 2)},
+            {"a YAML list", "%YAML:1.0\n---\n- 1\n- 2\n"},
+            {"emptied", ""}};
+        for (const auto& [what, bytes] : damages) {
+            std::ofstream(path, std::ios::binary | std::ios::trunc) << bytes;
+            const CliResult r =
+                runVeinlight({"calibrate", "projector", capture.string(), "--out", out.string()});
+            EXPECT_EQ(r.exitStatus, 2) << file << " " << what << ": " << r.err;
+            EXPECT_NE(lastLine(r.err).find(fs::path(file).filename().string()), std::string::npos)
+                << file << " " << what << ": " << r.err;
+            EXPECT_FALSE(fs::exists(out)) << file << " " << what;
+        }
+        std::ofstream(path, std::ios::binary | std::ios::trunc) << whole;
+    }
 }
 
 TEST(CalibrateCheckCli, RefusesCapturesItCannotCheck) {

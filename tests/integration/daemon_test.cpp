@@ -1,6 +1,6 @@
 // veinlightd on the simulated rig: READY, projector frames with an overlay, a skin scan in an
 // idle window, LEDs following the modes, metrics in the log, a good and a bad reload, SIGTERM
-// handled within 2 s with exit status 0.
+// handled within 2 s with exit status 0; a calib.yaml of another shape leaves it running.
 #include <filesystem>
 #include <fstream>
 #include <regex>
@@ -318,6 +318,38 @@ TEST(Daemon, ACalibrationTheSkinScanFindsOffShowsNoVeinsIn3d) {
     ASSERT_NE(firstShown, std::string::npos) << text;
     EXPECT_EQ(text.find("the 2D overlay is shown: no skin scan yet"), std::string::npos) << text;
     EXPECT_EQ(text.find("nothing is shown", firstShown), firstShown + 16) << text;
+}
+
+// A calib.yaml that is YAML but not a mapping (a wrong file under the right name) made the
+// reader throw, and the daemon aborted at start (exit 134) until 2026-12-24. Now it runs with a
+// blank projector and says which file is wrong, and stops cleanly.
+TEST(Daemon, ACalibrationFileOfAnotherShapeLeavesTheProjectorBlankAndTheDaemonRunning) {
+    const fs::path dir = scratchDir("daemon_calibration_shape");
+    const fs::path calib = dir / "calib.yaml";
+    std::ofstream(calib) << "%YAML:1.0\n---\n- 1\n- 2\n";
+    NotifySocket notify(dir / "notify.sock");
+    ChildProcess d({(binaryDir() / "daemon" / "veinlightd").string(), "--config",
+                    (sourceDir() / "config" / "demo.toml").string(), "--set",
+                    "pipeline.calibration=" + calib.string(), "--set",
+                    "display.dir=" + (dir / "frames").string(), "--set",
+                    "log.dir=" + (dir / "log").string(), "--set",
+                    "metrics.state_dir=" + (dir / "state").string()},
+                   dir, {{"NOTIFY_SOCKET", notify.path().string()}});
+    ASSERT_TRUE(waitFor([&] { return notify.received("READY=1"); }, 30s)) << d.stderrText();
+    const fs::path log = dir / "log" / "veinlightd.log";
+    EXPECT_TRUE(waitFor(
+        [&] {
+            return readFile(log).find(calib.string() + ": not a YAML mapping") != std::string::npos;
+        },
+        5s))
+        << readFile(log);
+    EXPECT_TRUE(waitFor([&] { return readFile(log).find("mode BLANK") != std::string::npos; }, 5s))
+        << readFile(log);
+    ASSERT_TRUE(d.running());
+    d.signal(SIGTERM);
+    const auto status = d.wait(5s);
+    ASSERT_TRUE(status.has_value());
+    EXPECT_EQ(*status, 0);
 }
 
 TEST(Daemon, CheckConfigReportsLineAndExitsNonZero) {
