@@ -6,7 +6,8 @@
 //
 // What "says" means per format: the reader's result written out again by the format's own
 // writer, one line per fact. A result read from a cut file may say less than the whole file (a
-// calib.yaml without its projector nodes is a valid file) but nothing else.
+// calib.yaml without its projector nodes is a valid file) but nothing else. And a text file
+// saved by a Windows editor (CRLF line ends, a UTF-8 byte order mark) reads the same.
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -53,6 +54,7 @@ struct FileFormat {
     // files are checked for crashes and for errors naming the file only. The device writes both
     // atomically, so it never leaves one cut.
     bool cutMayChangeValues = false;
+    bool text = true; // false for a binary format (a PNG, a binary PLY)
 };
 
 // gtest would print the parameter as its bytes.
@@ -157,6 +159,7 @@ std::vector<FileFormat> formats() {
         });
     };
     out.push_back({"ply_binary", "skin.ply", formatPly(cloud), plyFacts});
+    out.back().text = false;
     out.push_back({"ply_ascii", "skin.ply", formatPly(cloud, PlyFormat::Ascii), plyFacts});
     out.push_back({"veins_json", "veins.json", formatVeinsJson(sampleVeins(), {4.5, 1.25, 2.5}),
                    [](const fs::path& p) {
@@ -200,6 +203,7 @@ std::vector<FileFormat> formats() {
                      return s.str();
                  });
              }});
+        out.back().text = false;
     }
     return out;
 }
@@ -240,6 +244,31 @@ TEST_P(DamagedFile, TheWholeFileReads) {
     auto whole = readBytes(GetParam().bytes, "the whole file");
     ASSERT_TRUE(whole.ok()) << whole.error().message;
     EXPECT_FALSE(whole->empty());
+}
+
+// A text file saved by an editor on Windows: CRLF line ends, perhaps a UTF-8 byte order mark.
+// It says the same, or is refused naming the file - never read as something else.
+// The text formats among them.
+class DamagedTextFile : public DamagedFile {};
+
+TEST_P(DamagedTextFile, AWindowsEditorsLineEndsAndByteOrderMarkReadTheSame) {
+    auto whole = readBytes(GetParam().bytes, "the whole file");
+    ASSERT_TRUE(whole.ok()) << whole.error().message;
+    std::string crlf;
+    for (const char c : GetParam().bytes) {
+        if (c == '\n')
+            crlf += '\r';
+        crlf += c;
+    }
+    for (const auto& [what, bytes] : {std::pair<std::string, std::string>{"CRLF line ends", crlf},
+                                      {"a byte order mark", "\xEF\xBB\xBF" + GetParam().bytes},
+                                      {"both", "\xEF\xBB\xBF" + crlf}}) {
+        auto r = readBytes(bytes, what);
+        if (r)
+            EXPECT_EQ(*r, *whole) << what;
+        else
+            ADD_FAILURE() << what << " is refused: " << r.error().message;
+    }
 }
 
 TEST_P(DamagedFile, AFileCutShortIsRefusedOrSaysOnlyWhatTheWholeOneSays) {
@@ -320,6 +349,20 @@ TEST_P(DamagedFile, AFileOfAnotherShapeIsRefusedNamingTheFile) {
             EXPECT_FALSE(r.ok()) << damage << " was read";
     }
 }
+
+std::vector<FileFormat> textFormats() {
+    std::vector<FileFormat> out;
+    for (FileFormat& f : formats())
+        if (f.text)
+            out.push_back(std::move(f));
+    return out;
+}
+
+INSTANTIATE_TEST_SUITE_P(EveryTextFileTheDeviceReads, DamagedTextFile,
+                         ::testing::ValuesIn(textFormats()),
+                         [](const ::testing::TestParamInfo<FileFormat>& param) {
+                             return param.param.name;
+                         });
 
 INSTANTIATE_TEST_SUITE_P(EveryFileTheDeviceReads, DamagedFile, ::testing::ValuesIn(formats()),
                          [](const ::testing::TestParamInfo<FileFormat>& param) {
