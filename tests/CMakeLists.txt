@@ -29,7 +29,8 @@ target_include_directories(veinlight_allocation_counter PUBLIC ${PROJECT_SOURCE_
 
 # veinlight_add_gtest(<name> SOURCES ... [LIBS ...] [LABELS ...] [TIMEOUT s])
 function(veinlight_add_gtest name)
-    cmake_parse_arguments(T "" "TIMEOUT" "SOURCES;LIBS;LABELS" ${ARGN})
+    # RESOURCE_LOCK: tests holding the same lock never run at the same time (ctest -j).
+    cmake_parse_arguments(T "" "TIMEOUT;RESOURCE_LOCK" "SOURCES;LIBS;LABELS" ${ARGN})
     if(NOT T_LABELS)
         set(T_LABELS unit)
     endif()
@@ -47,9 +48,13 @@ function(veinlight_add_gtest name)
     # 3.25), a list value loses its escaping on the way into the tests file: a second label
     # became a property name ("LABELS data slow TIMEOUT 900": no `slow`, no 900 s timeout).
     set(label_file ${CMAKE_CURRENT_BINARY_DIR}/${name}_labels.cmake)
+    set(lock "")
+    if(T_RESOURCE_LOCK)
+        set(lock " RESOURCE_LOCK \"${T_RESOURCE_LOCK}\"")
+    endif()
     file(WRITE ${label_file}
         "if(DEFINED ${name}_TESTS)\n"
-        "  set_tests_properties(\${${name}_TESTS} PROPERTIES LABELS \"${T_LABELS}\")\n"
+        "  set_tests_properties(\${${name}_TESTS} PROPERTIES LABELS \"${T_LABELS}\"${lock})\n"
         "endif()\n")
     set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${label_file})
 endfunction()
