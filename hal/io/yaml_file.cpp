@@ -18,6 +18,11 @@ Status openYamlMapping(const std::filesystem::path& path, cv::FileStorage& fs) {
     std::error_code ec;
     if (!std::filesystem::is_regular_file(path, ec))
         return Error::badInput(file + ": file not found");
+    // The largest file the device reads this way is a classifier model (tens of KiB).
+    constexpr uintmax_t kMaxBytes = uintmax_t{64} << 20U;
+    if (const uintmax_t bytes = std::filesystem::file_size(path, ec); !ec && bytes > kMaxBytes)
+        return Error::badInput(file + ": " + std::to_string(bytes >> 20U) +
+                               " MiB, larger than any YAML file this reads (64 MiB)");
     std::string text;
     {
         std::ifstream in(path, std::ios::binary);
