@@ -3,16 +3,14 @@
 
 #include <algorithm>
 #include <cstdio>
-#include <fstream>
-#include <limits>
 #include <map>
 #include <set>
-#include <sstream>
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "hal/io/atomic_file.h"
+#include "hal/io/file_bytes.h"
 #include "hal/io/png_chunks.h"
 #include "hal/io/yaml_file.h"
 
@@ -100,22 +98,13 @@ std::string formatPatternsYaml(const GrayCodeLayout& layout) {
 
 Expected<cv::Mat> readImage(const fs::path& path, bool allowColour) {
     const std::string file = path.string();
-    std::error_code ec;
-    if (!fs::is_regular_file(path, ec))
-        return Error::badInput(file + ": file not found");
-    std::string bytes;
-    {
-        std::ifstream in(path, std::ios::binary);
-        if (!in)
-            return Error::badInput(file + ": cannot be opened");
-        std::ostringstream all;
-        all << in.rdbuf();
-        bytes = std::move(all).str();
-    }
+    // cv::imdecode takes an int-sized buffer; a 1280x1024 frame is about 1 MiB.
+    auto read = readFileBytes(path, uintmax_t{1} << 30U);
+    if (!read)
+        return read.error();
+    std::string& bytes = *read;
     if (bytes.empty())
         return Error::badInput(file + ": is empty (0 bytes)");
-    if (bytes.size() > size_t{std::numeric_limits<int>::max()})
-        return Error::badInput(file + ": larger than 2 GiB, not an image this reads");
     // A PNG's chunks are checked before libpng sees them (hal/io/png_chunks.h says why).
     if (hasPngSignature(bytes))
         if (auto s = checkPngChunks(bytes); !s)

@@ -5,11 +5,10 @@
 #include <charconv>
 #include <cstdint>
 #include <cstring>
-#include <fstream>
 #include <optional>
-#include <sstream>
 
 #include "hal/io/atomic_file.h"
+#include "hal/io/file_bytes.h"
 
 namespace vl::io {
 
@@ -310,12 +309,11 @@ Expected<std::vector<cv::Point3f>> parsePly(std::string_view bytes, const std::s
 }
 
 Expected<std::vector<cv::Point3f>> readPly(const std::filesystem::path& path) {
-    std::ifstream in(path, std::ios::binary);
-    if (!in)
-        return Error::badInput(path.string() + ": cannot be opened");
-    std::ostringstream text;
-    text << in.rdbuf();
-    return parsePly(text.str(), path.string());
+    // A skin scan of a 1280x1024 view is about 30 MiB.
+    auto bytes = readFileBytes(path, uintmax_t{1} << 30U);
+    if (!bytes)
+        return bytes.error();
+    return parsePly(*bytes, path.string());
 }
 
 } // namespace vl::io

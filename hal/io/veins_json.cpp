@@ -2,10 +2,10 @@
 #include "hal/io/veins_json.h"
 
 #include <cmath>
-#include <fstream>
-#include <sstream>
 
 #include <nlohmann/json.hpp>
+
+#include "hal/io/file_bytes.h"
 
 namespace vl::io {
 
@@ -144,12 +144,11 @@ Expected<VeinsJsonFile> parseVeinsJson(const std::string& text, const std::strin
 }
 
 Expected<VeinsJsonFile> readVeinsJson(const std::filesystem::path& path) {
-    std::ifstream in(path);
-    if (!in)
-        return Error::badInput(path.string() + ": missing or unreadable");
-    std::stringstream buffer;
-    buffer << in.rdbuf();
-    return parseVeinsJson(buffer.str(), path.string());
+    // A frame's veins take tens of KiB.
+    auto text = readFileBytes(path, uintmax_t{256} << 20U);
+    if (!text)
+        return text.error();
+    return parseVeinsJson(*text, path.string());
 }
 
 } // namespace vl::io

@@ -37,7 +37,7 @@ TEST(YamlFile, OpensAMappingAndNamesTheFileOtherwise) {
     const fs::path big = write("big.yaml", "");
     fs::resize_file(big, uintmax_t{65} << 20U); // sparse: no disk space
     EXPECT_EQ(messageOf(big),
-              big.string() + ": 65 MiB, larger than any YAML file this reads (64 MiB)");
+              big.string() + ": 65 MiB, larger than the 64 MiB such a file may have");
 }
 
 } // namespace

@@ -101,7 +101,7 @@ TEST(PlyFile, RefusesDamagedFiles) {
               "bad number 'two'");
     auto missing = readPly(test::scratchDir("ply_missing") / "none.ply");
     ASSERT_FALSE(missing.ok());
-    EXPECT_NE(missing.error().message.find("none.ply: cannot be opened"), std::string::npos);
+    EXPECT_NE(missing.error().message.find("none.ply: file not found"), std::string::npos);
 }
 
 } // namespace

@@ -1,0 +1,18 @@
+// file_bytes.h - the whole of a file the device was given, read once, for the readers that parse
+// from memory (YAML, PNG, PLY, JSON).
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <string>
+
+#include "pipeline/base/expected.h"
+
+namespace vl::io {
+
+// The file's bytes. A missing path or a directory ("file not found"), a file larger than
+// `maxBytes` (refused before it is read: a wrong path must not fill the memory), and a file that
+// cannot be opened or read are BadInput errors naming the file.
+Expected<std::string> readFileBytes(const std::filesystem::path& path, uintmax_t maxBytes);
+
+} // namespace vl::io
