@@ -2,8 +2,8 @@
 #include "daemon/config/config_loader.h"
 
 #include <algorithm>
+#include <filesystem>
 #include <fstream>
-#include <sstream>
 
 #include "daemon/config/config_schema.h"
 
@@ -125,15 +125,30 @@ LoadReport loadConfigText(std::string_view text, const std::string& path,
 }
 
 LoadReport loadConfig(const std::string& path, const std::vector<Override>& overrides) {
-    std::ifstream in(path, std::ios::binary);
-    if (!in) {
+    const auto refused = [&](const std::string& why) {
         LoadReport report;
-        report.errors.push_back(path + ": cannot open config file");
+        report.errors.push_back(path + ": " + why);
         return report;
+    };
+    // A directory opens as a stream that reads nothing: it would load as the built-in defaults.
+    std::error_code ec;
+    if (std::filesystem::is_directory(path, ec))
+        return refused("is a directory, not a config file");
+    std::ifstream in(path, std::ios::binary);
+    if (!in)
+        return refused("cannot open config file");
+    // Read in blocks up to a bound (a path to a device or a pipe need not have a size).
+    constexpr size_t kMaxBytes = size_t{16} << 20U;
+    std::string text;
+    char block[65536];
+    while (in.read(block, sizeof block) || in.gcount() > 0) {
+        text.append(block, static_cast<size_t>(in.gcount()));
+        if (text.size() > kMaxBytes)
+            return refused("larger than 16 MiB, not a config file");
     }
-    std::ostringstream text;
-    text << in.rdbuf();
-    return loadConfigText(text.str(), path, overrides);
+    if (in.bad())
+        return refused("read error");
+    return loadConfigText(text, path, overrides);
 }
 
 std::string formatConfig(const Config& config) {

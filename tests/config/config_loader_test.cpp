@@ -101,6 +101,23 @@ TEST(ConfigLoader, IntegerIsAcceptedForFloatKeys) {
     EXPECT_DOUBLE_EQ(r.config.pipeline.budgetMs, 20.0);
 }
 
+// A path that is not a config file must not load as the built-in defaults.
+TEST(ConfigLoader, ADirectoryOrAnEndlessDeviceIsNoConfigFile) {
+    const auto dir = test::scratchDir("config_not_a_file");
+    auto r = loadConfig(dir.string());
+    ASSERT_EQ(r.errors.size(), 1u);
+    EXPECT_EQ(r.errors[0], dir.string() + ": is a directory, not a config file");
+    r = loadConfig("/dev/zero");
+    ASSERT_EQ(r.errors.size(), 1u);
+    EXPECT_EQ(r.errors[0], "/dev/zero: larger than 16 MiB, not a config file");
+    r = loadConfig((dir / "absent.toml").string());
+    ASSERT_EQ(r.errors.size(), 1u);
+    EXPECT_NE(r.errors[0].find("absent.toml: cannot open config file"), std::string::npos);
+    // An empty file is the defaults, on purpose.
+    std::ofstream(dir / "empty.toml") << "";
+    EXPECT_TRUE(loadConfig((dir / "empty.toml").string()).ok());
+}
+
 TEST(ShippedConfigs, AreValid) {
     for (const char* name : {"veinlight.toml", "demo.toml", "drive.toml"}) {
         const auto r = loadConfig((test::sourceDir() / "config" / name).string());
