@@ -8,6 +8,8 @@ namespace vl::io {
 Expected<std::string> readFileBytes(const std::filesystem::path& path, uintmax_t maxBytes) {
     const std::string file = path.string();
     std::error_code ec;
+    if (std::filesystem::is_directory(path, ec))
+        return Error::badInput(file + ": is a directory, not a file");
     if (!std::filesystem::is_regular_file(path, ec))
         return Error::badInput(file + ": file not found");
     const uintmax_t size = std::filesystem::file_size(path, ec);

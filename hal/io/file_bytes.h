@@ -10,9 +10,9 @@
 
 namespace vl::io {
 
-// The file's bytes. A missing path or a directory ("file not found"), a file larger than
-// `maxBytes` (refused before it is read: a wrong path must not fill the memory), and a file that
-// cannot be opened or read are BadInput errors naming the file.
+// The file's bytes. A directory, a path that is no regular file ("file not found"), a file larger
+// than `maxBytes` (refused before it is read: a wrong path must not fill the memory), and a file
+// that cannot be opened or read are BadInput errors naming the file.
 Expected<std::string> readFileBytes(const std::filesystem::path& path, uintmax_t maxBytes);
 
 } // namespace vl::io

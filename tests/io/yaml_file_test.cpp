@@ -27,6 +27,7 @@ TEST(YamlFile, OpensAMappingAndNamesTheFileOtherwise) {
     EXPECT_EQ(messageOf(write("good.yaml", "%YAML:1.0\n---\ncols: 9\n")), "ok");
     EXPECT_EQ(messageOf(write("bom.yaml", "\xEF\xBB\xBF%YAML:1.0\r\n---\r\ncols: 9\r\n")), "ok");
     EXPECT_EQ(messageOf(dir / "absent.yaml"), (dir / "absent.yaml").string() + ": file not found");
+    EXPECT_EQ(messageOf(dir), dir.string() + ": is a directory, not a file");
     EXPECT_EQ(messageOf(write("list.yaml", "%YAML:1.0\n---\n- 1\n")),
               (dir / "list.yaml").string() + ": not a YAML mapping of named nodes");
     EXPECT_EQ(messageOf(write("empty.yaml", "%YAML:1.0\n---\n")),
