@@ -31,9 +31,14 @@ labels_out='^(data|slow|render|hil|sanitize)$'
 # background rest maps, a nice-10 thread that beside the other emulated tests got none of them
 # in 60 s (2026-12-21; natively < 3 s; it runs under TSan and ASan instead). They share their
 # binaries with tests that do run here, hence names rather than a label.
+# Also left out: the damaged-file suites (2026-12-24: 193 s of emulated time for parsers whose
+# code has nothing aarch64-specific; they run natively and under ASan), and the daemon started
+# with a broken calib.yaml (READY took over its 30 s under qemu).
 too_slow_emulated='^(FreeRunning\.ProjectorStaysDark|Daemon\.RunsOnTheSimulatedRig'
 too_slow_emulated+='|ThreadsTest\.StillHandIsScanned|Daemon\.RescansAHandThatMoved'
-too_slow_emulated+='|Daemon\.ACalibrationTheSkinScanFindsOff|SimRigRestThreads\.)'
+too_slow_emulated+='|Daemon\.ACalibrationTheSkinScanFindsOff|SimRigRestThreads\.'
+too_slow_emulated+='|Daemon\.ACalibrationFileOfAnotherShape|EveryFileTheDeviceReads/'
+too_slow_emulated+='|EveryTextFileTheDeviceReads/|ProcessVeins\.EveryFileOfTheCaptureDamaged)'
 start=$(date +%s)
 ctest --test-dir build-aarch64 --output-on-failure -j "$(nproc)" \
   --label-exclude "$labels_out" --exclude-regex "$too_slow_emulated" --timeout 600
