@@ -31,4 +31,9 @@ Expected<std::string> readFileBytes(const std::filesystem::path& path, uintmax_t
     return bytes;
 }
 
+std::string_view withoutByteOrderMark(std::string_view text) {
+    constexpr std::string_view kMark("\xEF\xBB\xBF", 3);
+    return text.starts_with(kMark) ? text.substr(kMark.size()) : text;
+}
+
 } // namespace vl::io

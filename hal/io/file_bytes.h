@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <string>
+#include <string_view>
 
 #include "pipeline/base/expected.h"
 
@@ -14,5 +15,9 @@ namespace vl::io {
 // than `maxBytes` (refused before it is read: a wrong path must not fill the memory), and a file
 // that cannot be opened or read are BadInput errors naming the file.
 Expected<std::string> readFileBytes(const std::filesystem::path& path, uintmax_t maxBytes);
+
+// `text` without the UTF-8 byte order mark some Windows editors put first (no parser here
+// expects one).
+std::string_view withoutByteOrderMark(std::string_view text);
 
 } // namespace vl::io

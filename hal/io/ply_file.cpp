@@ -160,7 +160,7 @@ Status writePly(const std::filesystem::path& path, std::span<const cv::Point3f> 
 Expected<std::vector<cv::Point3f>> parsePly(std::string_view bytes, const std::string& where) {
     const auto bad = [&](const std::string& what) { return Error::badInput(where + ": " + what); };
     // A UTF-8 byte order mark (a Windows editor's) before the magic line is skipped.
-    size_t pos = bytes.starts_with(std::string_view("\xEF\xBB\xBF", 3)) ? 3 : 0;
+    size_t pos = bytes.size() - withoutByteOrderMark(bytes).size();
     const auto nextLine = [&](std::string_view& line) {
         if (pos >= bytes.size())
             return false;

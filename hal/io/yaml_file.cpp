@@ -9,20 +9,14 @@
 
 namespace vl::io {
 
-namespace {
-constexpr std::string_view kUtf8ByteOrderMark("\xEF\xBB\xBF", 3);
-} // namespace
-
 Status openYamlMapping(const std::filesystem::path& path, cv::FileStorage& fs) {
     const std::string file = path.string();
     // The largest file the device reads this way is a classifier model (tens of KiB).
     auto read = readFileBytes(path, uintmax_t{64} << 20U);
     if (!read)
         return read.error();
-    std::string& text = *read;
-    // A UTF-8 byte order mark (what some Windows editors put first) is not YAML to OpenCV.
-    if (text.starts_with(kUtf8ByteOrderMark))
-        text.erase(0, kUtf8ByteOrderMark.size());
+    // A UTF-8 byte order mark is not YAML to OpenCV.
+    const std::string text(withoutByteOrderMark(*read));
     try {
         if (!fs.open(text, cv::FileStorage::READ | cv::FileStorage::MEMORY |
                                cv::FileStorage::FORMAT_YAML))
