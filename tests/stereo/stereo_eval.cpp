@@ -389,6 +389,33 @@ int main(int argc, char** argv) {
                         ? 0.0
                         : static_cast<double>(acrossWithin) / static_cast<double>(along.size()));
     }
+    if (std::getenv("PROV")) {
+        // Whether a sample's error comes with its evidence: each sample, projected into the left
+        // view, takes the kind of the match nearest to it there (measured, or interpolated
+        // along the branch from measured ones).
+        int n[2] = {0, 0}, within[2] = {0, 0}; // [0] interpolated, [1] measured
+        for (const auto& smp : out.veins.samples) {
+            const cv::Point2d px = rig->left.project(cv::Vec3d(smp.position));
+            double best = 1e18;
+            int kind = -1;
+            for (const auto& m : recon.matches().matches) {
+                const cv::Point2f q = resL.graph.points[static_cast<size_t>(m.leftPoint)].position;
+                const double d2 = (q.x - px.x) * (q.x - px.x) + (q.y - px.y) * (q.y - px.y);
+                if (d2 < best) {
+                    best = d2;
+                    kind = m.measured ? 1 : 0;
+                }
+            }
+            if (kind < 0)
+                continue;
+            ++n[kind];
+            within[kind] += truth.nearest(cv::Vec3d(smp.position)).distance <= 1.0 ? 1 : 0;
+        }
+        std::printf("provenance: %d samples nearest a measured match, within 1 mm %.4f; %d "
+                    "nearest an interpolated one, within 1 mm %.4f\n",
+                    n[1], n[1] ? static_cast<double>(within[1]) / n[1] : 0.0, n[0],
+                    n[0] ? static_cast<double>(within[0]) / n[0] : 0.0);
+    }
     if (std::getenv("COVER")) {
         // Where the completeness is lost: the true points visible in both views, whether both
         // segmentations found them (within 5 px), and whether the 3D veins cover them (1 mm),
