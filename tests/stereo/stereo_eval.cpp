@@ -172,6 +172,8 @@ int main(int argc, char** argv) {
             segParams.hessian.sideSigmas = v;
         else if (k == "minBranchContrast")
             segParams.centerline.minBranchContrast = v;
+        else if (k == "fuzzyWidthFactor")
+            segParams.refine.fuzzyWidthFactor = v;
         else
             return false;
         return true;
