@@ -54,13 +54,23 @@ const cv::Mat& frame() {
     return image;
 }
 
-void runSegment(benchmark::State& state, SegmentationParams params, SegmentationOutputs what) {
+// One thread for OpenCV too (the targets are per core) and the frame, or nullptr after
+// skipping the benchmark with the reason.
+const cv::Mat* oneThreadFrame(benchmark::State& state) {
     cv::setNumThreads(1);
     const cv::Mat& img = frame();
     if (img.empty()) {
         state.SkipWithError("no simulated frame");
-        return;
+        return nullptr;
     }
+    return &img;
+}
+
+void runSegment(benchmark::State& state, SegmentationParams params, SegmentationOutputs what) {
+    const cv::Mat* input = oneThreadFrame(state);
+    if (!input)
+        return;
+    const cv::Mat& img = *input;
     Segmenter seg(params);
     SegmentationResult r;
     for (int i = 0; i < 3; ++i) // warm-up: buffers sized, centroids settled
@@ -94,12 +104,10 @@ void BM_Segment_full(benchmark::State& state) {
 }
 
 void BM_Gmf(benchmark::State& state) {
-    cv::setNumThreads(1);
-    const cv::Mat& img = frame();
-    if (img.empty()) {
-        state.SkipWithError("no simulated frame");
+    const cv::Mat* input = oneThreadFrame(state);
+    if (!input)
         return;
-    }
+    const cv::Mat& img = *input;
     GaussianMatchedFilter gmf;
     GmfResult r;
     const SegmentationParams p;
@@ -108,12 +116,10 @@ void BM_Gmf(benchmark::State& state) {
 }
 
 void BM_VesselClassifier(benchmark::State& state) {
-    cv::setNumThreads(1);
-    const cv::Mat& img = frame();
-    if (img.empty()) {
-        state.SkipWithError("no simulated frame");
+    const cv::Mat* input = oneThreadFrame(state);
+    if (!input)
         return;
-    }
+    const cv::Mat& img = *input;
     const cv::Size size(565, 584);
     const cv::Mat image = img(cv::Rect((img.cols - size.width) / 2, (img.rows - size.height) / 2,
                                        size.width, size.height))

@@ -1,7 +1,6 @@
 // `veinlight calibrate projector` and `calibrate check` on bad input: exit status 2, one error
 // line naming the file and the problem, no calib file written.
 #include <fstream>
-#include <sstream>
 #include <string>
 
 #include <gtest/gtest.h>
@@ -9,6 +8,7 @@
 #include "hal/io/calib_file.h"
 #include "tests/calibration/cli_runner.h"
 #include "tests/calibration/fake_calibration_capture.h"
+#include "tests/support/process.h"
 #include "tests/support/test_support.h"
 
 namespace vl::test {
@@ -58,19 +58,9 @@ TEST(CalibrateProjectorCli, EveryFileOfTheCaptureDamagedIsBadInputNamingIt) {
     for (const std::string file : {"calib.yaml", "board.yaml", "pose_00/gray/patterns.yaml",
                                    "pose_01/left.png", "pose_02/right.png"}) {
         const fs::path path = capture / file;
-        std::string whole;
-        {
-            std::ifstream in(path, std::ios::binary);
-            ASSERT_TRUE(in) << file;
-            std::ostringstream s;
-            s << in.rdbuf();
-            whole = s.str();
-        }
-        const std::pair<const char*, std::string> damages[] = {
-            {"cut in half", whole.substr(0, whole.size() / 2)},
-            {"a YAML list", "%YAML:1.0\n---\n- 1\n- 2\n"},
-            {"emptied", ""}};
-        for (const auto& [what, bytes] : damages) {
+        const std::string whole = readFile(path);
+        ASSERT_FALSE(whole.empty()) << file;
+        for (const auto& [what, bytes] : damagedCopies(whole)) {
             std::ofstream(path, std::ios::binary | std::ios::trunc) << bytes;
             const CliResult r =
                 runVeinlight({"calibrate", "projector", capture.string(), "--out", out.string()});

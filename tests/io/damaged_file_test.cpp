@@ -25,6 +25,7 @@
 #include "hal/io/ply_file.h"
 #include "hal/io/veins_json.h"
 #include "pipeline/segmentation/pixel_features.h"
+#include "tests/support/process.h"
 #include "tests/support/test_support.h"
 
 namespace vl::io {
@@ -121,13 +122,6 @@ segmentation::VesselClassifierModel sampleModel() {
             0.45f, "the damaged-file test"};
 }
 
-std::string fileBytes(const fs::path& path) {
-    std::ifstream in(path, std::ios::binary);
-    std::ostringstream s;
-    s << in.rdbuf();
-    return s.str();
-}
-
 std::vector<FileFormat> formats() {
     std::vector<FileFormat> out;
     out.push_back({"calib", "calib.yaml", formatCalibYaml(sampleRig()), [](const fs::path& p) {
@@ -173,7 +167,7 @@ std::vector<FileFormat> formats() {
                             [](const auto& model) { return formatClassifierModel(model); });
          }});
     {
-        const std::string text = fileBytes(test::sourceDir() / "config" / "veinlight.toml");
+        const std::string text = test::readFile(test::sourceDir() / "config" / "veinlight.toml");
         out.push_back({"config", "veinlight.toml", text,
                        [](const fs::path& p) -> Expected<Facts> {
                            auto report = config::loadConfig(p.string());
@@ -246,11 +240,11 @@ TEST_P(DamagedFile, TheWholeFileReads) {
     EXPECT_FALSE(whole->empty());
 }
 
-// A text file saved by an editor on Windows: CRLF line ends, perhaps a UTF-8 byte order mark.
-// It says the same, or is refused naming the file - never read as something else.
 // The text formats among them.
 class DamagedTextFile : public DamagedFile {};
 
+// A text file saved by an editor on Windows: CRLF line ends, perhaps a UTF-8 byte order mark.
+// It reads as the same.
 TEST_P(DamagedTextFile, AWindowsEditorsLineEndsAndByteOrderMarkReadTheSame) {
     auto whole = readBytes(GetParam().bytes, "the whole file");
     ASSERT_TRUE(whole.ok()) << whole.error().message;
@@ -358,16 +352,14 @@ std::vector<FileFormat> textFormats() {
     return out;
 }
 
-INSTANTIATE_TEST_SUITE_P(EveryTextFileTheDeviceReads, DamagedTextFile,
-                         ::testing::ValuesIn(textFormats()),
-                         [](const ::testing::TestParamInfo<FileFormat>& param) {
-                             return param.param.name;
-                         });
+std::string formatName(const ::testing::TestParamInfo<FileFormat>& param) {
+    return param.param.name;
+}
 
+INSTANTIATE_TEST_SUITE_P(EveryTextFileTheDeviceReads, DamagedTextFile,
+                         ::testing::ValuesIn(textFormats()), formatName);
 INSTANTIATE_TEST_SUITE_P(EveryFileTheDeviceReads, DamagedFile, ::testing::ValuesIn(formats()),
-                         [](const ::testing::TestParamInfo<FileFormat>& param) {
-                             return param.param.name;
-                         });
+                         formatName);
 
 } // namespace
 } // namespace vl::io

@@ -274,11 +274,7 @@ TEST_F(ProcessVeins, EveryFileOfTheCaptureDamagedIsBadInputNamingIt) {
     for (const std::string& file : files) {
         const std::string whole = pristine(file);
         ASSERT_FALSE(whole.empty()) << file;
-        const std::pair<const char*, std::string> damages[] = {
-            {"cut in half", whole.substr(0, whole.size() / 2)},
-            {"a YAML list", "%YAML:1.0\n---\n- 1\n- 2\n"},
-            {"emptied", ""}};
-        for (const auto& [what, bytes] : damages) {
+        for (const auto& [what, bytes] : test::damagedCopies(whole)) {
             {
                 std::ofstream out(capture_ / file, std::ios::binary | std::ios::trunc);
                 out << bytes;

@@ -34,4 +34,10 @@ fs::path scratchDir(const std::string& name) {
     return dir;
 }
 
+std::vector<std::pair<std::string, std::string>> damagedCopies(const std::string& whole) {
+    return {{"cut in half", whole.substr(0, whole.size() / 2)},
+            {"a YAML list", "%YAML:1.0\n---\n- 1\n- 2\n"},
+            {"emptied", ""}};
+}
+
 } // namespace vl::test

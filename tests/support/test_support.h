@@ -6,6 +6,8 @@
 #include <filesystem>
 #include <string>
 #include <thread>
+#include <utility>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -19,6 +21,10 @@ std::filesystem::path sourceDir();
 std::filesystem::path binaryDir();
 // A fresh empty directory for this test under the build tree, removed at the next run.
 std::filesystem::path scratchDir(const std::string& name);
+
+// Damaged versions of a file's bytes, each as (what happened, bytes): a copy that broke off
+// halfway, a wrong file under its name (a YAML list), an emptied file.
+std::vector<std::pair<std::string, std::string>> damagedCopies(const std::string& whole);
 
 // Calls `condition` every `poll` until it holds or `timeout` has passed; whether it held. It is
 // not called again once true (it may be an action, like a submit()).
