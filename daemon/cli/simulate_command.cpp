@@ -59,6 +59,8 @@ int runSimulate(int argc, char** argv) {
                 "Gray-code stripe width in projector pixels, 1 .. 64 (default 2)")
         .option("camera-size", "camera image size WIDTHxHEIGHT (default 1280x1024)")
         .option("projector-size", "projector image size WIDTHxHEIGHT (default 1280x720)")
+        .option("without", "hand: leave parts of the scene out, to measure what they cost a "
+                           "method: tendons, marks, texture (comma-separated; docs/simulator.md)")
         .flag("no-gray", "hand/plane: no gray/ set")
         .flag("no-nir", "hand/plane: no nir/ frames")
         .flag("no-gt", "no ground truth (gt/)");
@@ -89,6 +91,8 @@ int runSimulate(int argc, char** argv) {
     for (const char* o : {"tilt", "tilt-azimuth"})
         if (auto s = onlyFor(*args, o, plane, "plane"); !s)
             return fail("simulate", s.error());
+    if (auto s = onlyFor(*args, "without", spec.kind == sim::CaptureKind::Hand, "hand"); !s)
+        return fail("simulate", s.error());
     for (const char* o : {"poses", "camera-calib"})
         if (auto s = onlyFor(*args, o, calib, "calib"); !s)
             return fail("simulate", s.error());
@@ -120,6 +124,12 @@ int runSimulate(int argc, char** argv) {
     spec.writeGray = !args->has("no-gray");
     spec.writeNir = !args->has("no-nir");
     spec.writeGroundTruth = !args->has("no-gt");
+    if (auto list = args->get("without")) {
+        auto without = sim::parseSceneAblation(*list);
+        if (!without)
+            return fail("simulate", without.error().in("--without"));
+        spec.without = *without;
+    }
     if (auto s = args->get("camera-size")) {
         auto size = parseSize("camera-size", *s);
         if (!size)

@@ -190,6 +190,8 @@ json sceneJson(const CaptureSpec& spec, const Scene& scene) {
     j["tilt_deg"] = spec.tiltDeg;
     j["tilt_azimuth_deg"] = spec.tiltAzimuthDeg;
     j["pixels_per_code"] = spec.pixelsPerCode;
+    if (spec.without.any()) // absent for every capture with nothing left out
+        j["without"] = sceneAblationNames(spec.without);
     j["visibility_floor"] = scene.veins.optics().visibilityFloor;
     j["object_to_world_rest"] = transformToJson(scene.objectToWorld);
     return j;
@@ -201,6 +203,7 @@ Status renderHandOrPlane(const CaptureSpec& spec, const fs::path& dir) {
     so.projectorSize = spec.projectorSize;
     so.planeTiltDeg = spec.tiltDeg;
     so.planeAzimuthDeg = spec.tiltAzimuthDeg;
+    so.without = spec.without;
     const Scene scene = spec.kind == CaptureKind::Hand ? makeHandScene(spec.seed, so)
                                                        : makePlaneScene(spec.seed, so);
     MotionOptions mo;
@@ -533,6 +536,9 @@ Status validateCaptureSpec(const CaptureSpec& s) {
         return Error::badInput("exposures must be in (0, 0.2] s");
     if (!(s.nirGain >= 1 && s.nirGain <= 64) || !(s.scanGain >= 1 && s.scanGain <= 64))
         return Error::badInput("gains must be in [1, 64]");
+    if (s.kind != CaptureKind::Hand && s.without.any())
+        return Error::badInput("--without " + sceneAblationNames(s.without) +
+                               ": only a hand has parts to leave out");
     if (s.kind != CaptureKind::Calib && !s.writeNir && !s.writeGray)
         return Error::badInput("a capture needs nir/ or gray/ (or both)");
     MotionOptions mo;

@@ -16,6 +16,7 @@
 
 #include <opencv2/core.hpp>
 
+#include "hal/sim/scene_ablation.h"
 #include "pipeline/base/expected.h"
 
 namespace vl::sim {
@@ -41,6 +42,7 @@ struct CaptureSpec {
     int poses = 8;
     bool calibIncludeCameras = false;
     int pixelsPerCode = 2; // Gray-code stripe width (gray/patterns.yaml)
+    SceneAblation without; // hand: parts of the scene left out (scene_ablation.h)
     bool writeNir = true;  // hand / plane
     bool writeGray = true; // hand / plane
     bool writeGroundTruth = true;

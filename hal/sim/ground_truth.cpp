@@ -88,6 +88,13 @@ Expected<GroundTruth> GroundTruth::load(const fs::path& capture) {
         so.projectorSize = *proj;
         so.planeTiltDeg = j.at("tilt_deg").get<double>();
         so.planeAzimuthDeg = j.at("tilt_azimuth_deg").get<double>();
+        if (j.contains("without")) {
+            auto without = parseSceneAblation(j.at("without").get<std::string>());
+            if (!without)
+                return without.error().in(file);
+            so.without = *without;
+        }
+        gt.without_ = so.without;
         auto scene = std::make_shared<Scene>(
             gt.kind_ == CaptureKind::Hand    ? makeHandScene(gt.seed_, so)
             : gt.kind_ == CaptureKind::Plane ? makePlaneScene(gt.seed_, so)

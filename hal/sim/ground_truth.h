@@ -22,6 +22,7 @@
 
 #include "hal/io/capture_dir.h"
 #include "hal/sim/capture_renderer.h"
+#include "hal/sim/scene_ablation.h"
 #include "hal/sim/truth_files.h"
 #include "pipeline/base/expected.h"
 #include "pipeline/geometry/rig.h"
@@ -60,6 +61,9 @@ public:
 
     [[nodiscard]] CaptureKind kind() const { return kind_; }
     [[nodiscard]] uint64_t seed() const { return seed_; }
+    // The parts of the hand its capture was rendered without (scene_ablation.h; none for a
+    // capture of the scene as it is).
+    [[nodiscard]] const SceneAblation& without() const { return without_; }
     [[nodiscard]] const geometry::Rig& rig() const { return rig_; }
     // Masks hold a vein only where its peak NIR contrast is at least this (0.02 = 2 %).
     [[nodiscard]] double visibilityFloor() const { return floor_; }
@@ -104,6 +108,7 @@ private:
     std::filesystem::path root_;
     CaptureKind kind_ = CaptureKind::Hand;
     uint64_t seed_ = 0;
+    SceneAblation without_;
     geometry::Rig rig_;
     double floor_ = 0.02;
     std::vector<geometry::RigidTransform> poses_;

@@ -170,6 +170,11 @@ double HandShape::height(double u, double v) const {
     return base + onHand * extra;
 }
 
+void HandShape::flattenTendons() {
+    for (HandRidge& t : tendons_)
+        t.amplitude = 0;
+}
+
 bool HandShape::veinAllowed(double u, double v) const {
     if (u > knuckleU_ - 9)
         return false;

@@ -53,6 +53,8 @@ public:
     [[nodiscard]] cv::Rect2d extent() const;
 
     [[nodiscard]] const std::vector<HandRidge>& tendons() const { return tendons_; }
+    // The tendons keep their place and lose their relief (scene_ablation.h).
+    void flattenTendons();
     [[nodiscard]] const std::vector<HandBump>& knuckles() const { return knuckles_; }
     [[nodiscard]] const std::vector<HandCapsule>& fingers() const { return fingers_; }
     [[nodiscard]] double knuckleU() const { return knuckleU_; }

@@ -22,6 +22,15 @@ SkinMaterial SkinMaterial::generate(const HandShape& hand, SimRandom& rng) {
     return m;
 }
 
+void SkinMaterial::leaveOut(const SceneAblation& without) {
+    if (without.tendons)
+        tendonGain_ = 0;
+    if (without.marks)
+        marks_ = SkinMarks{};
+    if (without.texture)
+        slowAmp_ = fineAmp_ = 0;
+}
+
 Albedo SkinMaterial::at(double u, double v, double footprintMm) const {
     const double slow =
         slowAmp_ * (0.7 * slow_.at(u / 25, v / 25) + 0.3 * slow_.at(u / 60 + 3.1, v / 60));

@@ -12,6 +12,7 @@
 
 #include "hal/sim/gradient_noise.h"
 #include "hal/sim/hand_shape.h"
+#include "hal/sim/scene_ablation.h"
 #include "hal/sim/sim_random.h"
 #include "hal/sim/skin_marks.h"
 
@@ -28,6 +29,9 @@ public:
     static SkinMaterial generate(const HandShape& hand, SimRandom& rng);
     [[nodiscard]] Albedo at(double u, double v, double footprintMm) const;
     [[nodiscard]] const SkinMarks& marks() const { return marks_; }
+    // Zeroes what `without` names (scene_ablation.h): the tendons' brighter skin, the marks,
+    // the slow and fine albedo variation. The mean albedo stays.
+    void leaveOut(const SceneAblation& without);
     // Specular (sweat/sebum) reflection strength and Blinn-Phong exponent.
     double specular = 0.03;
     int shininess = 30;

@@ -17,6 +17,7 @@ list(APPEND VL_HAL_SOURCES
     ${CMAKE_CURRENT_LIST_DIR}/rest_maps_prefetcher.cpp
     ${CMAKE_CURRENT_LIST_DIR}/rig_generator.cpp
     ${CMAKE_CURRENT_LIST_DIR}/scene.cpp
+    ${CMAKE_CURRENT_LIST_DIR}/scene_ablation.cpp
     ${CMAKE_CURRENT_LIST_DIR}/scene_intersector.cpp
     ${CMAKE_CURRENT_LIST_DIR}/sim_rig.cpp
     ${CMAKE_CURRENT_LIST_DIR}/skin_marks.cpp

@@ -70,6 +70,8 @@ Scene makeHandScene(uint64_t seed, const SceneOptions& options) {
     Scene s = commonScene(SceneKind::Hand, seed, options);
     SimRandom rng(deriveSeed(seed, static_cast<uint64_t>(SeedStream::Hand)));
     s.hand = HandShape::random(rng);
+    if (options.without.tendons)
+        s.hand.flattenTendons();
     s.table = true;
 
     // Pose: the hand lies across the view (fingers to the left or right), turned by up to 20
@@ -104,6 +106,7 @@ Scene makeHandScene(uint64_t seed, const SceneOptions& options) {
     optics.attenuationMm = rng.uniform(1.6, 2.2);
     s.veins = VeinTree::generate(s.hand, s.surface, optics, rng);
     s.skin = SkinMaterial::generate(s.hand, rng);
+    s.skin.leaveOut(options.without);
     const double tableNir = rng.uniform(0.05, 0.12);
     const double tableVis = rng.uniform(0.04, 0.10);
     s.tableMaterial = FlatMaterial(tableNir, tableVis, 0.15, 1.2, rng.next());

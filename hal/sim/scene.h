@@ -17,6 +17,7 @@
 #include "hal/sim/led_ring.h"
 #include "hal/sim/materials.h"
 #include "hal/sim/rig_generator.h"
+#include "hal/sim/scene_ablation.h"
 #include "hal/sim/sensor_params.h"
 #include "hal/sim/vein_tree.h"
 #include "pipeline/geometry/rig.h"
@@ -51,6 +52,7 @@ struct SceneOptions {
     cv::Size projectorSize{1280, 720};
     double planeTiltDeg = 0;    // plane kind: angle between its normal and the rig's axis
     double planeAzimuthDeg = 0; // plane kind: direction of the tilt axis (0 = the baseline)
+    SceneAblation without;      // hand kind: parts left out (nothing for every real use)
 };
 
 struct Scene {

@@ -15,7 +15,8 @@
 //   (>= 10 %) lone veins are lost, OFFSETS=1 how far the true centreline lies
 //   from ours, DIP=1 whether the image's own minimum lies on the truth or on our line where
 //   ours is 2-6 px off, BRANCHES=1 one line per branch,
-//   IUWT_TOP=q the plain IUWT threshold at the top q of the hand.
+//   IUWT_TOP=q the plain IUWT threshold at the top q of the hand, ORACLE=1 how far the image
+//   itself lets a centre estimator go on the strong lone veins (oracleCentres, below).
 #include <algorithm>
 #include <array>
 #include <chrono>
@@ -32,6 +33,7 @@
 #include "daemon/config/config_loader.h"
 #include "hal/sim/truth_files.h"
 #include "pipeline/segmentation/gaussian_matched_filter.h"
+#include "pipeline/segmentation/line_profile.h"
 #include "pipeline/segmentation/segmenter.h"
 #include "tests/segmentation/eval_data.h"
 #include "tests/segmentation/segmentation_metrics.h"
@@ -114,6 +116,89 @@ void classifyOffsets(const cv::Mat1b& nir, const cv::Mat1b& lines, const cv::Mat
             } else {
                 counts[3] += 1;
             }
+        }
+    }
+}
+
+// ORACLE=1: how far the image itself lets the segmenter's centre estimators go, on the strong
+// (>= 10 %) lone veins, given the truth's place. At every such true centreline point, with the
+// vein's width across it in the visible-vein mask: [0] the profile fit (fitLineCentre with the
+// segmenter's settings for that width, averaged over 2 * ORACLE_ALONG + 1 px along the line,
+// default 2) started on the truth stays within 2 px of it; [1] started 3 px off (either side,
+// half each) it ends within 2 px; [2] the image's darkest point along the normal within
+// +-width/2 (Gaussian 1.5 px) lies within 2 px; [3] the midpoint of the steepest descent and
+// ascent across the line (the edges) lies within 2 px; [4] the points counted.
+void oracleCentres(const cv::Mat1b& nir, const cv::Mat1b& visible,
+                   const std::vector<vl::sim::TrueVein>& veins,
+                   const vl::sim::ViewCentrelines& truth, std::array<double, 5>& counts) {
+    cv::Mat1f smooth;
+    nir.convertTo(smooth, CV_32F);
+    cv::GaussianBlur(smooth, smooth, cv::Size(), 1.5);
+    const auto inside = [&](cv::Point2d p) {
+        return p.x >= 0 && p.y >= 0 && p.x < nir.cols - 1 && p.y < nir.rows - 1;
+    };
+    const auto value = [&](cv::Point2d p) { return smooth(cvRound(p.y), cvRound(p.x)); };
+    const char* along = std::getenv("ORACLE_ALONG");
+    const int alongHalf = along ? std::clamp(std::atoi(along), 0, 16) : 2;
+    for (size_t vi = 0; vi < truth.size() && vi < veins.size(); ++vi) {
+        const auto& line = truth[vi];
+        for (size_t k = 2; k + 2 < line.size(); ++k) {
+            if (!line[k] || !line[k - 2] || !line[k + 2] || veins[vi].contrast[k] < 0.1 ||
+                crowdedAt(veins, vi, k, 1.0))
+                continue;
+            const cv::Point2d q = *line[k];
+            const cv::Point2d t = *line[k + 2] - *line[k - 2];
+            const double len = std::hypot(t.x, t.y);
+            if (!inside(q) || len < 1e-6)
+                continue;
+            const cv::Point2d nrm(-t.y / len, t.x / len);
+            const auto at = [&](double s) { return q + s * nrm; };
+            const auto isVein = [&](double s) {
+                return inside(at(s)) && visible(cvRound(at(s).y), cvRound(at(s).x)) != 0;
+            };
+            double lo = 0, hi = 0; // the visible mask's run across q
+            while (lo > -40 && isVein(lo - 1))
+                lo -= 1;
+            while (hi < 40 && isVein(hi + 1))
+                hi += 1;
+            const float width = static_cast<float>(std::max(4.0, hi - lo + 1));
+            LineCentreSettings cs; // as Segmenter::fitCentres sets it for a point of this width
+            cs.maxShift = 6.f;
+            cs.alongHalf = alongHalf;
+            cs.reach = std::clamp(static_cast<int>(std::lround(1.5f * width)), 8, 32);
+            const float sigma = std::max(1.5f, width / 2.355f);
+            const cv::Point2f qf(static_cast<float>(q.x), static_cast<float>(q.y));
+            const cv::Point2f nf(static_cast<float>(nrm.x), static_cast<float>(nrm.y));
+            float sh = 0.f;
+            counts[4] += 1;
+            if (fitLineCentre(nir, qf, nf, sigma, cs, sh) && std::abs(sh) <= 2.f)
+                counts[0] += 1;
+            for (const float start : {-3.f, 3.f})
+                if (fitLineCentre(nir, qf + start * nf, nf, sigma, cs, sh) &&
+                    std::abs(start + sh) <= 2.f)
+                    counts[1] += 0.5;
+            double atMin = 0, vmin = 1e30;
+            for (double s = -0.5 * width; s <= 0.5 * width; s += 0.5)
+                if (inside(at(s)) && value(at(s)) < vmin) {
+                    vmin = value(at(s));
+                    atMin = s;
+                }
+            counts[2] += std::abs(atMin) <= 2.0 ? 1 : 0;
+            double gMin = 1e30, gMax = -1e30, edgeIn = 0, edgeOut = 0;
+            for (double s = -width; s <= width; s += 0.5) {
+                if (!inside(at(s - 1)) || !inside(at(s + 1)))
+                    continue;
+                const double g = value(at(s + 1)) - value(at(s - 1));
+                if (s <= 2 && g < gMin) {
+                    gMin = g;
+                    edgeIn = s;
+                }
+                if (s >= -2 && g > gMax) {
+                    gMax = g;
+                    edgeOut = s;
+                }
+            }
+            counts[3] += std::abs(0.5 * (edgeIn + edgeOut)) <= 2.0 ? 1 : 0;
         }
     }
 }
@@ -362,6 +447,7 @@ int main(int argc, char** argv) {
         double crowdCount[2] = {}, crowdHit[2] = {};
         double strongClass[6] = {};
         std::array<double, 4> dipClass{};
+        std::array<double, 5> oracle{};
         int n = 0;
         Segmenter seg(params);
         for (const fs::path& d : dirs) {
@@ -475,6 +561,12 @@ int main(int argc, char** argv) {
                         cv::distanceTransform(lines == 0, dl, cv::DIST_L2, cv::DIST_MASK_PRECISE);
                         classifyOffsets(sv.nir, lines, dl, (*c2d)[v], dipClass);
                     }
+                }
+                if (std::getenv("ORACLE")) {
+                    const auto veins = vl::sim::readVeinsJson(d / "gt" / "veins.json");
+                    const auto c2d = vl::sim::readCentrelinesJson(d / "gt" / "centrelines_2d.json");
+                    if (veins && c2d)
+                        oracleCentres(sv.nir, sv.veins, *veins, (*c2d)[v], oracle);
                 }
                 if (std::getenv("OFFSETS")) {
                     // How far the true centreline lies from ours where ours is near (< 10 px).
@@ -621,6 +713,14 @@ int main(int argc, char** argv) {
                         "alone %.3f, elsewhere %.3f\n",
                         dipClass[0] + dipClass[1] + dipClass[2] + dipClass[3], dipClass[0] / total,
                         dipClass[1] / total, dipClass[2] / total, dipClass[3] / total);
+        }
+        if (std::getenv("ORACLE")) {
+            const double total = std::max(1.0, oracle[4]);
+            std::printf("  strong lone veins (%.0f true points), within 2 px of the truth: the "
+                        "profile fit started on it %.3f, started 3 px off %.3f; the image's "
+                        "darkest point %.3f; the edges' midpoint %.3f\n",
+                        oracle[4], oracle[0] / total, oracle[1] / total, oracle[2] / total,
+                        oracle[3] / total);
         }
         if (std::getenv("CONTRAST")) {
             const char* bands[] = {"2-3 %", "3-4.5 %", "4.5-7 %", "7-10 %", ">= 10 %"};

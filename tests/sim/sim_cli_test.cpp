@@ -48,6 +48,9 @@ TEST(SimulateCommand, BadInputExitsWithTwo) {
     EXPECT_EQ(simulate({"--kind", "hand", "--out", out, "--motion", "dance"}), 2);
     EXPECT_EQ(simulate({"--kind", "hand", "--out", out, "--camera-size", "640by480"}), 2);
     EXPECT_EQ(simulate({"--kind", "hand", "--out", out, "--bogus"}), 2);
+    EXPECT_EQ(simulate({"--kind", "hand", "--out", out, "--without", "veins"}), 2);
+    EXPECT_EQ(simulate({"--kind", "hand", "--out", out, "--without", "tendons,"}), 2);
+    EXPECT_EQ(simulate({"--kind", "plane", "--out", out, "--without", "tendons"}), 2); // hand only
     EXPECT_FALSE(std::filesystem::exists(outPath));
 }
 

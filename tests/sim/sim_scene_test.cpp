@@ -10,6 +10,7 @@
 
 #include "hal/sim/ground_truth.h"
 #include "hal/sim/scene.h"
+#include "hal/sim/scene_ablation.h"
 #include "hal/sim/scene_intersector.h"
 #include "tests/sim/sim_checks.h"
 #include "tests/support/test_support.h"
@@ -218,6 +219,100 @@ TEST(SimCapture, MotionSequenceHasPerFrameTruth) {
     cv::Mat diff;
     cv::absdiff(view0->handMask, view2->handMask, diff);
     EXPECT_GT(cv::countNonZero(diff), 100); // the hand moved in the image
+}
+
+TEST(SceneAblation, ReadsTheNamesOfThePartsAndRefusesOthersNamingThem) {
+    const auto all = parseSceneAblation("texture,tendons,marks");
+    ASSERT_TRUE(all.ok()) << all.error().message;
+    EXPECT_TRUE(all->tendons && all->marks && all->texture);
+    EXPECT_EQ(sceneAblationNames(*all), "tendons,marks,texture");
+    const auto none = parseSceneAblation("");
+    ASSERT_TRUE(none.ok());
+    EXPECT_FALSE(none->any());
+    EXPECT_EQ(sceneAblationNames(*none), "");
+    const auto one = parseSceneAblation("marks");
+    ASSERT_TRUE(one.ok());
+    EXPECT_EQ(*one, (SceneAblation{.tendons = false, .marks = true, .texture = false}));
+    const auto unknown = parseSceneAblation("tendons,veins");
+    ASSERT_FALSE(unknown.ok());
+    EXPECT_NE(unknown.error().message.find("'veins'"), std::string::npos)
+        << unknown.error().message;
+    EXPECT_FALSE(parseSceneAblation("tendons,").ok());
+    EXPECT_FALSE(parseSceneAblation(",marks").ok());
+}
+
+// A part left out is zeroed after the seed's draws: the rest of the hand is the seed's own.
+TEST(SimScene, AHandWithoutTendonsHasTheSameShapeLessTheirRelief) {
+    SceneOptions without = smallOptions();
+    without.without.tendons = true;
+    const Scene a = makeHandScene(4, smallOptions());
+    const Scene b = makeHandScene(4, without);
+    ASSERT_EQ(a.hand.tendons().size(), b.hand.tendons().size());
+    ASSERT_FALSE(a.hand.tendons().empty());
+    for (size_t i = 0; i < a.hand.tendons().size(); ++i) {
+        const HandRidge& ta = a.hand.tendons()[i];
+        const HandRidge& tb = b.hand.tendons()[i];
+        EXPECT_EQ(ta.a, tb.a);
+        EXPECT_EQ(tb.amplitude, 0.0);
+        // Halfway along the ridge its relief is gone and the rest of the height is unchanged.
+        const cv::Vec2d mid = 0.5 * (ta.a + ta.b);
+        EXPECT_NEAR(a.hand.height(mid[0], mid[1]) - b.hand.height(mid[0], mid[1]), ta.amplitude,
+                    0.1 * ta.amplitude);
+    }
+    EXPECT_EQ(a.hand.height(a.hand.wristU() - 40, 0), b.hand.height(a.hand.wristU() - 40, 0));
+    EXPECT_EQ(a.skin.marks().segmentCount(), b.skin.marks().segmentCount());
+}
+
+TEST(SimScene, AHandWithoutTendonsMarksAndTextureHasOneAlbedo) {
+    SceneOptions without = smallOptions();
+    without.without = {.tendons = true, .marks = true, .texture = true};
+    const Scene a = makeHandScene(4, smallOptions());
+    const Scene b = makeHandScene(4, without);
+    EXPECT_GT(a.skin.marks().segmentCount(), 0u);
+    EXPECT_EQ(b.skin.marks().segmentCount(), 0u);
+    double minA = 1e9, maxA = 0, minB = 1e9, maxB = 0;
+    for (double u = -60; u <= 60; u += 1.7)
+        for (double v = -40; v <= 40; v += 1.3) {
+            const double na = a.skin.at(u, v, 0.15).nir, nb = b.skin.at(u, v, 0.15).nir;
+            minA = std::min(minA, na);
+            maxA = std::max(maxA, na);
+            minB = std::min(minB, nb);
+            maxB = std::max(maxB, nb);
+        }
+    EXPECT_GT(maxA - minA, 0.05 * maxA); // the scene as it is varies
+    EXPECT_EQ(minB, maxB);               // the ablated one does not
+}
+
+// The ground truth of a capture rendered without a part is that scene's: the depth of every
+// true vein point below the skin the truth answers with is the depth the capture recorded.
+TEST(SimCapture, ACaptureWithPartsLeftOutKeepsThemInItsGroundTruth) {
+    CaptureSpec spec = test::smallHandSpec(4);
+    spec.cameraSize = {320, 256};
+    spec.projectorSize = {320, 180};
+    spec.writeGray = false;
+    spec.without.tendons = true;
+    const fs::path dir = vl::test::scratchDir("sim_without") / "capture";
+    const Status s = renderCapture(spec, dir);
+    ASSERT_TRUE(s.ok()) << s.error().message;
+    auto gt = GroundTruth::load(dir);
+    ASSERT_TRUE(gt.ok()) << gt.error().message;
+    EXPECT_EQ(gt->without(), spec.without);
+    int points = 0, off = 0;
+    for (const TrueVein& v : gt->veins(0))
+        for (size_t k = 0; k < v.points.size(); k += 4) {
+            const auto skin = gt->closestSkinPoint(v.points[k]);
+            ASSERT_TRUE(skin.has_value());
+            ++points;
+            off += std::abs(skin->distance - v.depthMm[k]) > 0.05 ? 1 : 0;
+        }
+    EXPECT_GT(points, 50);
+    EXPECT_EQ(off, 0);
+    // A plane has no parts to leave out.
+    spec.kind = CaptureKind::Plane;
+    const Status plane = renderCapture(spec, vl::test::scratchDir("sim_without") / "plane");
+    ASSERT_FALSE(plane.ok());
+    EXPECT_NE(plane.error().message.find("--without tendons"), std::string::npos)
+        << plane.error().message;
 }
 
 } // namespace
