@@ -259,8 +259,59 @@ void Segmenter::fitCentres(const cv::Mat& image, SegmentationResult& out) {
     }
 }
 
-Status Segmenter::run(const cv::Mat& image, const cv::Mat& fov, SegmentationResult& out,
+namespace {
+// dst = src / shading, src scaled to 0..1 as the segmenter reads it (8-bit / 255, 16-bit /
+// 65535, float as it is).
+void divideShading(const cv::Mat& src, const cv::Mat1f& shading, cv::Mat1f& dst) {
+    dst.create(src.size());
+    const float scale = src.depth() == CV_8U    ? 1.f / 255.f
+                        : src.depth() == CV_16U ? 1.f / 65535.f
+                                                : 1.f;
+    for (int y = 0; y < src.rows; ++y) {
+        const float* __restrict s = shading.ptr<float>(y);
+        float* __restrict d = dst.ptr<float>(y);
+        switch (src.depth()) {
+        case CV_8U: {
+            const uint8_t* __restrict in = src.ptr<uint8_t>(y);
+            for (int x = 0; x < src.cols; ++x)
+                d[x] = static_cast<float>(in[x]) * scale / s[x];
+            break;
+        }
+        case CV_16U: {
+            const uint16_t* __restrict in = src.ptr<uint16_t>(y);
+            for (int x = 0; x < src.cols; ++x)
+                d[x] = static_cast<float>(in[x]) * scale / s[x];
+            break;
+        }
+        default: {
+            const float* __restrict in = src.ptr<float>(y);
+            for (int x = 0; x < src.cols; ++x)
+                d[x] = in[x] / s[x];
+        }
+        }
+    }
+}
+} // namespace
+
+Status Segmenter::run(const cv::Mat& input, const cv::Mat& fov, SegmentationResult& out,
                       const SegmentationOutputs& what) {
+    if (Status s = checkInput(input, fov); !s)
+        return s;
+    if (!shading_.empty()) {
+        const auto t0 = Clock::now();
+        divideShading(input, shading_, unshaded_);
+        const double ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+        Status s = runOn(unshaded_, fov, out, what);
+        if (s) { // the division is part of the preparation
+            out.timing.ms[static_cast<size_t>(Stage::Prepare)] += ms;
+            out.timing.totalMs += ms;
+        }
+        return s;
+    }
+    return runOn(input, fov, out, what);
+}
+
+Status Segmenter::checkInput(const cv::Mat& image, const cv::Mat& fov) const {
     if (image.empty())
         return Error::badInput("image is empty");
     if (image.channels() != 1)
@@ -274,6 +325,15 @@ Status Segmenter::run(const cv::Mat& image, const cv::Mat& fov, SegmentationResu
                                std::to_string(image.cols) + "x" + std::to_string(image.rows));
     if (!fov.empty() && fov.type() != CV_8UC1)
         return Error::badInput("FOV mask: an 8-bit single-channel image expected");
+    if (!shading_.empty() && shading_.size() != image.size())
+        return Error::badInput("the shading map is " + std::to_string(shading_.cols) + "x" +
+                               std::to_string(shading_.rows) + ", the image " +
+                               std::to_string(image.cols) + "x" + std::to_string(image.rows));
+    return {};
+}
+
+Status Segmenter::runOn(const cv::Mat& image, const cv::Mat& fov, SegmentationResult& out,
+                        const SegmentationOutputs& what) {
     const SegmentationParams& p = params_;
     const int f = std::clamp(p.downsample, 1, 8);
     if (Status s = kernels::checkImageSize(image.size(), f, 16); !s)

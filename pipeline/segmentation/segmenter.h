@@ -93,6 +93,14 @@ public:
     // frame (the full run's from the frame before).
     Status renderMaps(const cv::Mat& fov, const SegmentationOutputs& what, SegmentationResult& out);
 
+    // The shading of this view by the skin's relief, from a skin scan
+    // (structured_light/skin_shading.h): CV_32FC1 of the input's size, around 1; every run
+    // divides its input by it before anything else, until it is cleared with an empty Mat. A
+    // run whose input is of another size is bad input. The map is shared, not copied: it must
+    // not change while it is set (a scan's map is immutable).
+    void setShading(const cv::Mat1f& shading) { shading_ = shading; }
+    [[nodiscard]] bool hasShading() const { return !shading_.empty(); }
+
     // Forgets what is carried between frames (the clustering's centroids).
     void reset() { refiner_.reset(); }
 
@@ -110,6 +118,10 @@ public:
     [[nodiscard]] cv::Mat1f iuwtImage() const { return iuwt_(cv::Rect(cv::Point(), roi_.size())); }
 
 private:
+    [[nodiscard]] Status checkInput(const cv::Mat& image, const cv::Mat& fov) const;
+    // run() after its checks, on the input or the input with the shading divided out.
+    Status runOn(const cv::Mat& image, const cv::Mat& fov, SegmentationResult& out,
+                 const SegmentationOutputs& what);
     // Sizes every buffer for this working (and input) size: see the class comment.
     void reserve(cv::Size workSize, cv::Size inputSize);
     // Clears a traced branch's pixels from the skeleton.
@@ -158,6 +170,8 @@ private:
     cv::Rect roi_;
     cv::Size reservedFor_;
     cv::Size lastInputSize_;        // of the last successful run (empty: none yet)
+    cv::Mat1f shading_;             // setShading()'s map, or empty
+    cv::Mat1f unshaded_;            // the input divided by shading_ (input size, 0..~3)
     int lastFactor_ = 1;            // its downsampling factor
     bool separateAnalysis_ = false; // its veins were sought in analysis_ (else in region_)
     bool refinePending_ = false;    // its maps are not refined yet (a graph-only run)

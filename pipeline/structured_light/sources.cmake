@@ -6,4 +6,5 @@ list(APPEND VL_PIPELINE_SOURCES
     ${CMAKE_CURRENT_LIST_DIR}/skin_model.cpp
     ${CMAKE_CURRENT_LIST_DIR}/skin_model_builder.cpp
     ${CMAKE_CURRENT_LIST_DIR}/skin_reconstructor.cpp
-    ${CMAKE_CURRENT_LIST_DIR}/skin_scanner.cpp)
+    ${CMAKE_CURRENT_LIST_DIR}/skin_scanner.cpp
+    ${CMAKE_CURRENT_LIST_DIR}/skin_shading.cpp)

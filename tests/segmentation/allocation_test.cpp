@@ -168,28 +168,36 @@ TEST(SegmenterAllocation, NoHeapAllocationPerFrameInSteadyState) {
     std::vector<cv::Mat1b> frames;
     for (int i = 0; i < kFrames; ++i)
         frames.push_back(handFrame(i).image);
-    for (const SegmentationOutputs what : {SegmentationOutputs{true, false}, {true, true}}) {
-        Segmenter seg; // device defaults: hand mask, downsample 4
-        SegmentationResult out;
-        // The first frame of a size sizes every buffer; after it, nothing may be allocated,
-        // including on frames never seen before.
-        ASSERT_TRUE(seg.run(frames[0], cv::Mat(), out, what).ok());
-        size_t branches = 0;
-        long allocations = 0;
-        for (int pass = 0; pass < 2; ++pass)
-            for (int i = 1; i < kFrames; ++i) {
-                tAllocations = 0;
-                tCounting = true;
-                const Status s = seg.run(frames[static_cast<size_t>(i)], cv::Mat(), out, what);
-                tCounting = false;
-                ASSERT_TRUE(s.ok());
-                allocations += tAllocations;
-                EXPECT_EQ(tAllocations, 0) << "frame " << i << " pass " << pass;
-                branches += out.graph.branches.size();
-            }
-        EXPECT_EQ(allocations, 0);
-        EXPECT_GT(branches, 2u * (kFrames - 1)); // the frames did have veins to trace
-    }
+    // A skin scan's shading map (skin_shading.h), as the 3D path sets it: a gentle ramp.
+    cv::Mat1f shading(frames[0].size());
+    for (int y = 0; y < shading.rows; ++y)
+        for (int x = 0; x < shading.cols; ++x)
+            shading(y, x) = 0.8f + 0.4f * static_cast<float>(x) / static_cast<float>(shading.cols);
+    for (const bool shaded : {false, true})
+        for (const SegmentationOutputs what : {SegmentationOutputs{true, false}, {true, true}}) {
+            Segmenter seg; // device defaults: hand mask, downsample 4
+            if (shaded)
+                seg.setShading(shading);
+            SegmentationResult out;
+            // The first frame of a size sizes every buffer; after it, nothing may be allocated,
+            // including on frames never seen before.
+            ASSERT_TRUE(seg.run(frames[0], cv::Mat(), out, what).ok());
+            size_t branches = 0;
+            long allocations = 0;
+            for (int pass = 0; pass < 2; ++pass)
+                for (int i = 1; i < kFrames; ++i) {
+                    tAllocations = 0;
+                    tCounting = true;
+                    const Status s = seg.run(frames[static_cast<size_t>(i)], cv::Mat(), out, what);
+                    tCounting = false;
+                    ASSERT_TRUE(s.ok());
+                    allocations += tAllocations;
+                    EXPECT_EQ(tAllocations, 0) << "frame " << i << " pass " << pass;
+                    branches += out.graph.branches.size();
+                }
+            EXPECT_EQ(allocations, 0);
+            EXPECT_GT(branches, 2u * (kFrames - 1)); // the frames did have veins to trace
+        }
 }
 
 TEST(SegmenterAllocation, CountingWorks) {

@@ -277,6 +277,50 @@ TEST(Segmenter, RejectsBadInputAsBadInput) {
     EXPECT_TRUE(bad(strip, cv::Mat()));
 }
 
+// A shading map (skin_shading.h) is divided out of the input before anything else: a vein
+// under shading bands as wide as itself is found where it is, as in the unshaded image, while
+// without the map the bands' dark stripes become lines of their own.
+TEST(Segmenter, DividesTheShadingItIsGivenOutOfItsInput) {
+    synthetic::Scene s;
+    s.size = {320, 240};
+    s.noise = 0.005f;
+    const auto r = synthetic::render(s, {synthetic::straight({160, 120}, 10, 500, 10, 0.25f)});
+    cv::Mat1f shading(s.size), plain, shaded;
+    for (int y = 0; y < s.size.height; ++y)
+        for (int x = 0; x < s.size.width; ++x) // bands 10 px wide across the vein, 40 % deep
+            shading(y, x) = 0.8f + 0.2f * std::cos(static_cast<float>(x) * 0.2f);
+    r.image.convertTo(plain, CV_32F, 1.0 / 255.0);
+    shaded = plain.mul(shading);
+    Segmenter seg(syntheticParams());
+    SegmentationResult ofPlain, unshadedOut, withMap;
+    ASSERT_TRUE(seg.run(plain, cv::Mat(), ofPlain).ok());
+    ASSERT_TRUE(seg.run(shaded, cv::Mat(), unshadedOut).ok());
+    seg.setShading(shading);
+    EXPECT_TRUE(seg.hasShading());
+    ASSERT_TRUE(seg.run(shaded, cv::Mat(), withMap).ok());
+    EXPECT_GT(metrics::compare(withMap.mask, ofPlain.mask, cv::Mat()).dice, 0.99);
+    EXPECT_LT(metrics::compare(unshadedOut.mask, ofPlain.mask, cv::Mat()).dice, 0.8);
+    EXPECT_EQ(withMap.graph.branches.size(), ofPlain.graph.branches.size());
+    // 8-bit input is divided as the segmenter reads it (0..1).
+    cv::Mat1b shaded8;
+    shaded.convertTo(shaded8, CV_8U, 255.0);
+    SegmentationResult of8;
+    ASSERT_TRUE(seg.run(shaded8, cv::Mat(), of8).ok());
+    EXPECT_GT(metrics::compare(of8.mask, ofPlain.mask, cv::Mat()).dice, 0.95);
+    // A map of another size is bad input naming both sizes; an empty map clears it.
+    seg.setShading(cv::Mat1f(100, 100, 1.f));
+    const Status wrong = seg.run(shaded, cv::Mat(), withMap);
+    ASSERT_FALSE(wrong.ok());
+    EXPECT_EQ(wrong.error().kind, ErrorKind::BadInput);
+    EXPECT_NE(wrong.error().message.find("100x100"), std::string::npos) << wrong.error().message;
+    EXPECT_NE(wrong.error().message.find("320x240"), std::string::npos) << wrong.error().message;
+    seg.setShading(cv::Mat1f());
+    EXPECT_FALSE(seg.hasShading());
+    SegmentationResult again;
+    ASSERT_TRUE(seg.run(shaded, cv::Mat(), again).ok());
+    EXPECT_EQ(cv::countNonZero(again.mask != unshadedOut.mask), 0);
+}
+
 TEST(Segmenter, StageTimesAreMeasured) {
     synthetic::Scene s;
     s.size = {320, 240};

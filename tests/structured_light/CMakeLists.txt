@@ -4,6 +4,7 @@ veinlight_add_gtest(structured_light_test
             opencv_gray_code_test.cpp
             skin_reconstructor_test.cpp
             skin_model_test.cpp
+            skin_shading_test.cpp
     LIBS veinlight_pipeline structured_light_synthetic)
 
 # Renders synthetic Gray-code captures with an exact truth (test helper, not product code).
