@@ -5,6 +5,9 @@
 // itself is single-threaded: the budget is one core per view.
 //   BM_Segment/realtime      the device path (downsample 4, hand mask, graph + mask output)
 //   BM_Segment/graph_only    the same without the input-resolution mask
+//   BM_Segment/realtime_shaded  the device path once the skin is scanned: the frame divided
+//                            by the scan's shading map first (skin_shading.h; the capture is
+//                            rendered with its Gray codes and scanned once, before timing)
 //   BM_Segment/full          the full-resolution path (downsample 1), for reference
 //   BM_Gmf                   the matched-filter baseline at the working resolution
 //   BM_VesselClassifier      the supervised classifier's step (vessel_classifier.h) on an
@@ -23,11 +26,14 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "hal/io/capture_dir.h"
 #include "hal/sim/capture_renderer.h"
 #include "pipeline/segmentation/gaussian_matched_filter.h"
 #include "pipeline/segmentation/pixel_features.h"
 #include "pipeline/segmentation/segmenter.h"
 #include "pipeline/segmentation/vessel_classifier.h"
+#include "pipeline/structured_light/skin_scanner.h"
+#include "pipeline/structured_light/skin_shading.h"
 
 namespace {
 
@@ -54,6 +60,39 @@ const cv::Mat& frame() {
     return image;
 }
 
+// The same frame's skin-scan shading map (left view), from the capture rendered with its Gray
+// codes; empty when anything fails (said on stderr).
+const cv::Mat1f& shadingMap() {
+    static const cv::Mat1f map = [] {
+        namespace sl = vl::structured_light;
+        const fs::path dir =
+            fs::temp_directory_path() / ("veinlight-seg-bench-scan-" + std::to_string(::getpid()));
+        vl::sim::CaptureSpec spec;
+        spec.seed = 1;
+        spec.writeGroundTruth = false;
+        cv::Mat1f out;
+        if (auto s = vl::sim::renderCapture(spec, dir); !s) {
+            std::fprintf(stderr, "simulator: %s\n", s.error().message.c_str());
+        } else if (auto capture = vl::io::openCapture(dir); capture && capture->gray) {
+            auto rig = capture->calib.rig((dir / "calib.yaml").string());
+            auto l = vl::io::loadGray(*capture, vl::io::View::Left);
+            auto r = vl::io::loadGray(*capture, vl::io::View::Right);
+            if (rig && l && r) {
+                sl::SkinScanner scanner(*rig, *capture->gray, {});
+                if (auto skin = scanner.scan(*l, *r))
+                    if (auto m = sl::skinShading(**skin, *rig, 0))
+                        out = *m;
+            }
+        }
+        if (out.empty())
+            std::fprintf(stderr, "no shading map from the skin scan\n");
+        std::error_code ec;
+        fs::remove_all(dir, ec);
+        return out;
+    }();
+    return map;
+}
+
 // One thread for OpenCV too (the targets are per core) and the frame, or nullptr after
 // skipping the benchmark with the reason.
 const cv::Mat* oneThreadFrame(benchmark::State& state) {
@@ -66,12 +105,20 @@ const cv::Mat* oneThreadFrame(benchmark::State& state) {
     return &img;
 }
 
-void runSegment(benchmark::State& state, SegmentationParams params, SegmentationOutputs what) {
+void runSegment(benchmark::State& state, SegmentationParams params, SegmentationOutputs what,
+                bool shaded = false) {
     const cv::Mat* input = oneThreadFrame(state);
     if (!input)
         return;
     const cv::Mat& img = *input;
     Segmenter seg(params);
+    if (shaded) {
+        if (shadingMap().empty()) {
+            state.SkipWithError("no shading map");
+            return;
+        }
+        seg.setShading(shadingMap());
+    }
     SegmentationResult r;
     for (int i = 0; i < 3; ++i) // warm-up: buffers sized, centroids settled
         (void)seg.run(img, cv::Mat(), r, what);
@@ -93,6 +140,9 @@ void runSegment(benchmark::State& state, SegmentationParams params, Segmentation
 
 void BM_Segment_realtime(benchmark::State& state) {
     runSegment(state, {}, {true, false});
+}
+void BM_Segment_realtime_shaded(benchmark::State& state) {
+    runSegment(state, {}, {true, false}, true);
 }
 void BM_Segment_graph_only(benchmark::State& state) {
     runSegment(state, {}, {false, false});
@@ -173,6 +223,7 @@ void BM_VesselClassifier(benchmark::State& state) {
 }
 
 BENCHMARK(BM_Segment_realtime)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Segment_realtime_shaded)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Segment_graph_only)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Segment_full)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Gmf)->Unit(benchmark::kMillisecond);

@@ -34,6 +34,7 @@
 #include "pipeline/stereo/tube_mesh.h"
 #include "pipeline/stereo/vein_reconstructor.h"
 #include "pipeline/structured_light/skin_scanner.h"
+#include "pipeline/structured_light/skin_shading.h"
 
 namespace vl::cli {
 
@@ -118,10 +119,11 @@ Expected<std::vector<cv::Mat>> grayImages(const io::Capture& capture, io::View v
 }
 
 // OUT/skin.ply: the skin point cloud from gray/ (left camera frame, mm); `model` receives the
-// skin model for the veins' depth.
+// skin model for the veins' depth; `calibrationHolds` turns false when the scan contradicts
+// the calibration (pipeline.check_calibration).
 Status addSkinOutputs(const io::Capture& capture, const ProcessOptions& options,
                       PendingOutputs& out, Summary& summary,
-                      std::shared_ptr<const sl::SkinModel>& model) {
+                      std::shared_ptr<const sl::SkinModel>& model, bool& calibrationHolds) {
     const std::string calibFile = (capture.root / "calib.yaml").string();
     auto rig = capture.calib.rig(calibFile);
     if (!rig)
@@ -151,10 +153,12 @@ Status addSkinOutputs(const io::Capture& capture, const ProcessOptions& options,
             calibration::perScanCheckParams(options.pipeline.calibrationMaxEpipolarPx,
                                             options.pipeline.calibrationMaxProjectorPx));
         if (check && !check->holds) {
+            calibrationHolds = false;
             summary.warnings.push_back(calibFile + " does not hold on this capture's scan (" +
                                        check->reasonsLine() +
                                        "): the 3D veins, their depth and projector.png rest on "
-                                       "it (see `veinlight calibrate check`)");
+                                       "it, the frames are segmented without the scan's shading "
+                                       "(see `veinlight calibrate check`)");
         }
     }
     auto built = scanner.finish();
@@ -198,6 +202,23 @@ struct VeinStage {
     stereo::VeinFrame frame;
     cv::Mat projectorFrame;
 };
+
+// The scanned skin's shading of each view, divided out of its NIR frames before segmentation
+// (skin_shading.h); a view it cannot be computed for is segmented as it is, with a warning.
+void setSkinShading(const sl::SkinModel& skin, const geometry::Rig& rig, VeinStage& stage,
+                    Summary& summary) {
+    for (int view = 0; view < 2; ++view) {
+        auto map = sl::skinShading(skin, rig, view);
+        if (!map) {
+            summary.warnings.push_back(map.error().message + ": that view is segmented without it");
+            continue;
+        }
+        if (view == 0)
+            stage.left.setShading(*map);
+        else
+            stage.right.setShading(*map);
+    }
+}
 
 // The vein outputs of one NIR pair, staged into each of `dirs` (OUT/, and with --all also
 // OUT/frames/NNNN/).
@@ -262,11 +283,12 @@ Status addVeinOutputs(VeinStage& stage, const NirPair& pair, const ProcessOption
     }
     char line[320];
     std::snprintf(line, sizeof line,
-                  ": frame %d, %zu veins, %.0f mm of centreline%s; segmentation %.0f ms, "
+                  ": frame %d, %zu veins, %.0f mm of centreline%s; segmentation %.0f ms%s, "
                   "matching %.1f ms, reconstruction %.1f ms, rendering %.1f ms",
                   pair.frame, veins.veins.size(), veins.totalLengthMm(),
-                  veins.hasDepth ? ", with depth" : "", segmentationMs, t.matchingMs,
-                  t.reconstructionMs, drawn ? t.renderingMs : 0.0);
+                  veins.hasDepth ? ", with depth" : "", segmentationMs,
+                  stage.left.hasShading() ? " (the skin scan's shading divided out)" : "",
+                  t.matchingMs, t.reconstructionMs, drawn ? t.renderingMs : 0.0);
     summary.lines.push_back(where + line);
     return {};
 }
@@ -355,14 +377,18 @@ Status run(const ProcessOptions& options, Summary& summary) {
     }
     PendingOutputs out;
     std::shared_ptr<const sl::SkinModel> skin;
+    bool calibrationHolds = true; // or not checked
     if (capture->gray)
-        if (auto s = addSkinOutputs(*capture, options, out, summary, skin); !s)
+        if (auto s = addSkinOutputs(*capture, options, out, summary, skin, calibrationHolds); !s)
             return s;
     if (nir) {
         VeinStage stage(options.segmentation, options.pipeline.threads);
         stage.rig = rig;
         stage.reconstructor = std::make_unique<stereo::VeinReconstructor>(rig, options.stereo);
         stage.reconstructor->setSkin(skin);
+        // As the daemon: a scan the calibration contradicts measured a wrong relief.
+        if (skin && options.segmentation.skinShading && calibrationHolds)
+            setSkinShading(*skin, rig, stage, summary);
         if (rig.hasProjector()) {
             auto p = render::VeinProjector::create(rig);
             if (!p)

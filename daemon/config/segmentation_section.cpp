@@ -9,6 +9,7 @@ void bindSegmentation(SectionSchema& s, segmentation::SegmentationParams& p) {
     s.add("log_intensity", p.logIntensity).doc("analyse the log of the intensity");
     s.add("downsample", p.downsample).range(1, 8).doc("work at 1/N of the input resolution");
     s.add("fov_border_px", p.fovBorderPx).range(0.0, 256.0).unit("px").doc("FOV erosion");
+    s.add("skin_shading", p.skinShading).doc("divide the scanned skin's shading out");
 
     auto& h = p.hand;
     s.add("hand_mask", h.enabled).doc("find the hand when no FOV mask is given");

@@ -10,6 +10,7 @@
 
 #include "hal/io/capture_dir.h"
 #include "pipeline/render/surface_warp.h"
+#include "pipeline/structured_light/skin_shading.h"
 
 namespace vl::service {
 
@@ -92,6 +93,7 @@ Runtime::Runtime(Backends backends, std::unique_ptr<OverlayPipeline> pipeline,
     const bool canProject = pipeline != nullptr;
     workingDistanceMm_ = config.pipeline.workingDistanceMm;
     scanThreads_ = std::clamp(config.pipeline.threads, 1, 2);
+    skinShading_ = config.segmentation.skinShading;
     if (config.metrics.recordScans)
         recordDir_ = (std::filesystem::path(config.metrics.stateDir) / "last-scan").string();
     if (backends_.calibrated) {
@@ -231,14 +233,28 @@ Expected<std::string> Runtime::decodeScan(const ScanImages& images) {
     const double warpMs =
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - warpStart)
             .count();
+    const auto shadingStart = std::chrono::steady_clock::now();
+    std::string shading = skinShading_ ? "" : " (off)";
+    for (int view = 0; view < 2 && skinShading_; ++view) {
+        auto map = structured_light::skinShading(**model, backends_.rig, view);
+        if (map)
+            state->shading[static_cast<size_t>(view)] = std::move(*map);
+        else
+            shading += "; " + map.error().message;
+    }
+    const double shadingMs =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - shadingStart)
+            .count();
     skin_.publish(state);
     const structured_light::ScanReport& rep = scanner_->report();
     return fmt::format("skin model of {} nodes from {} points (left decoded {}), skin under "
                        "{:.0f} % of the projector, median depth {:.1f} mm; decode {:.0f} ms "
-                       "(both views), reconstruct {:.0f} ms, model {:.0f} ms, warps {:.0f} ms{}",
+                       "(both views), reconstruct {:.0f} ms, model {:.0f} ms, warps {:.0f} ms, "
+                       "shading {:.0f} ms{}{}",
                        rep.modelNodes, scanner_->cloud().points.size(),
                        rep.reconstruction.leftDecoded, st.skinShare * 100.0, state->medianDepthMm,
-                       rep.decodeMs, rep.reconstructMs, rep.modelMs, warpMs, calibration);
+                       rep.decodeMs, rep.reconstructMs, rep.modelMs, warpMs, shadingMs, shading,
+                       calibration);
 }
 
 void Runtime::start() {

@@ -74,8 +74,9 @@ private:
     std::unique_ptr<structured_light::SkinScanner> scanner_;
     std::unique_ptr<CalibrationMonitor> calibrationMonitor_; // null: pipeline.check_calibration off
     double workingDistanceMm_ = 350.0;
-    int scanThreads_ = 1;   // a skin scan's threads: pipeline.threads, at most 2
-    std::string recordDir_; // where the last scan is kept as a capture; empty = not kept
+    int scanThreads_ = 1;     // a skin scan's threads: pipeline.threads, at most 2
+    bool skinShading_ = true; // segmentation.skin_shading: each scan builds the views' maps
+    std::string recordDir_;   // where the last scan is kept as a capture; empty = not kept
     SpscRing<hal::FrameSlot> leftRing_, rightRing_;
     SpscRing<OverlayFrame> overlayRing_;
     std::unique_ptr<ScanProcessor> scans_;

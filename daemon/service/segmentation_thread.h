@@ -43,6 +43,9 @@ public:
     // the image is no longer read); inline, drops it unsegmented. For a caller that leaves the
     // frame early (an exception on its side) and is about to release the image.
     void abandon();
+    // The view's shading map for the frames from the next start() on (Segmenter::setShading);
+    // between frames only (not between start() and wait()).
+    void setShading(const cv::Mat1f& shading) { segmenter_.setShading(shading); }
     // Valid after a successful wait() until the next start().
     [[nodiscard]] const segmentation::SegmentationResult& result() const { return result_; }
 

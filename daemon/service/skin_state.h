@@ -6,6 +6,7 @@
 // where it was scanned; only then is the skin used.
 #pragma once
 
+#include <array>
 #include <atomic>
 #include <cstdint>
 #include <memory>
@@ -23,6 +24,10 @@ struct SkinState {
     std::shared_ptr<const render::PlaneWarp> surfaceWarp;
     std::shared_ptr<const render::PlaneWarp> planeWarp;
     double medianDepthMm = 0.0;
+    // Each view's shading by the scanned relief (left, right; empty where it could not be
+    // computed or segmentation.skin_shading is off), divided out of the NIR frames of the 3D
+    // path while the hand stays where it was scanned.
+    std::array<cv::Mat1f, 2> shading;
 };
 
 class SkinStore {

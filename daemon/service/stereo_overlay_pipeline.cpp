@@ -79,6 +79,10 @@ Expected<OverlayResult> StereoOverlayPipeline::process(const cv::Mat& left, cons
     try {
         if (!haveSkin_ || context.skin->scanId != skinScanId_) {
             reconstructor_.setSkin(context.skin->model); // once per scan (builds the prior)
+            // The scan's shading maps (empty ones clear the last scan's). The right view's
+            // thread is idle between frames.
+            leftSegmenter_.setShading(context.skin->shading[0]);
+            right_.setShading(context.skin->shading[1]);
             skinScanId_ = context.skin->scanId;
             haveSkin_ = true;
         }

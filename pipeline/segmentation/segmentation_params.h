@@ -139,6 +139,10 @@ struct SegmentationParams {
     int downsample = 4;       // working resolution = input / downsample (integer, 1..8)
     double fovBorderPx = 0.0; // a given FOV mask is eroded by this much (fundus masks include
                               // the dark rim of the illuminated field), px
+    // Where a skin scan is at hand (the daemon's 3D path, `veinlight process`), its relief's
+    // shading is divided out of each view's frames first (structured_light/skin_shading.h,
+    // Segmenter::setShading). The Segmenter itself only applies a map it is given.
+    bool skinShading = true;
     HandMaskParams hand;
     IuwtParams iuwt;
     HessianParams hessian;

@@ -22,12 +22,12 @@ veinlight_add_gtest(segmentation_data_test
     LABELS data slow
     TIMEOUT 900)
 veinlight_add_gtest(segmentation_sim_test
-    SOURCES sim_hand_test.cpp
+    SOURCES sim_hand_test.cpp scan_shading.cpp
     LIBS veinlight_segmentation_eval veinlight_core
     LABELS slow
     TIMEOUT 900)
 
-add_executable(segmentation_eval segmentation_eval.cpp)
+add_executable(segmentation_eval segmentation_eval.cpp scan_shading.cpp)
 veinlight_target(segmentation_eval)
 target_link_libraries(segmentation_eval PRIVATE veinlight_segmentation_eval veinlight_core)
 

@@ -15,7 +15,9 @@
 //   (>= 10 %) lone veins are lost, OFFSETS=1 how far the true centreline lies
 //   from ours, DIP=1 whether the image's own minimum lies on the truth or on our line where
 //   ours is 2-6 px off, BRANCHES=1 one line per branch,
-//   IUWT_TOP=q the plain IUWT threshold at the top q of the hand, ORACLE=1 how far the image
+//   IUWT_TOP=q the plain IUWT threshold at the top q of the hand, SHADING=1 each view's shading
+//   from the capture's own skin scan divided out (as the device does once the skin is
+//   scanned; captures need gray/), ORACLE=1 how far the image
 //   itself lets a centre estimator go on the strong lone veins (oracleCentres, below).
 #include <algorithm>
 #include <array>
@@ -36,6 +38,7 @@
 #include "pipeline/segmentation/line_profile.h"
 #include "pipeline/segmentation/segmenter.h"
 #include "tests/segmentation/eval_data.h"
+#include "tests/segmentation/scan_shading.h"
 #include "tests/segmentation/segmentation_metrics.h"
 #include "tests/support/test_support.h"
 
@@ -453,11 +456,21 @@ int main(int argc, char** argv) {
         for (const fs::path& d : dirs) {
             const auto views = vl::segmentation::eval::loadSimCapture(d.string());
             if (views.empty())
-                continue; // not a simulated capture
+                continue;                     // not a simulated capture
+            std::array<cv::Mat1f, 2> shading; // SHADING=1: the capture's own scan's maps
+            if (std::getenv("SHADING")) {
+                auto maps = vl::segmentation::eval::shadingFromScan(d);
+                if (!maps) {
+                    std::fprintf(stderr, "%s\n", maps.error().message.c_str());
+                    return 1;
+                }
+                shading = *maps;
+            }
             for (size_t v = 0; v < views.size(); ++v) {
                 const auto& sv = views[v];
                 SegmentationResult r;
                 seg.reset();
+                seg.setShading(shading[v]);
                 timespec c0{}, c1{};
                 clock_gettime(CLOCK_THREAD_CPUTIME_ID, &c0);
                 const auto st = seg.run(sv.nir, cv::Mat(), r);

@@ -5,11 +5,12 @@
 //
 // The issue's targets are Dice >= 0.70 and recall >= 0.85 in both views, calibrated on a
 // simulator where "a plain IUWT threshold scores about 0.55 / 0.74". On the simulator as
-// committed now a plain IUWT threshold scores far less (measured below, about 0.3 Dice), the
-// targets are not met, and IssueTargets is disabled; what runs is that the IAS pipeline beats
-// the plain IUWT threshold on both scores, measured on the same frames, and that its Dice
-// stays above 0.5 (measured 0.571 / 0.586 with the skin-mark test and the finger-root margin,
-// 0.34 / 0.33 without them; recall 0.413 / 0.426).
+// committed now a plain IUWT threshold scores far less (measured below, about 0.3 Dice). What
+// runs: the IAS pipeline beats the plain IUWT threshold on both scores, measured on the same
+// frames; its Dice stays above 0.5 on a frame alone (0.565 / 0.570, recall 0.378 / 0.381);
+// and as the device segments once the skin is scanned (its shading divided out) the Dice
+// target is met (0.789 / 0.793, recall 0.583 / 0.564). The recall target is not, and
+// IssueTargets is disabled.
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
@@ -23,6 +24,7 @@
 #include "pipeline/segmentation/iuwt.h"
 #include "pipeline/segmentation/segmenter.h"
 #include "tests/segmentation/eval_data.h"
+#include "tests/segmentation/scan_shading.h"
 #include "tests/segmentation/segmentation_metrics.h"
 #include "tests/support/test_support.h"
 
@@ -64,14 +66,17 @@ protected:
         for (uint64_t seed : {101u, 102u, 103u}) {
             sim::CaptureSpec spec;
             spec.seed = seed;
-            spec.writeGray = false;
             const fs::path dir = root / ("hand_" + std::to_string(seed));
             const Status s = sim::renderCapture(spec, dir);
             ASSERT_TRUE(s.ok()) << s.error().message;
             auto views = eval::loadSimCapture(dir.string());
             ASSERT_EQ(views.size(), 2u);
-            for (auto& v : views)
-                views_.push_back(std::move(v));
+            auto maps = eval::shadingFromScan(dir);
+            ASSERT_TRUE(maps.ok()) << maps.error().message;
+            for (size_t k = 0; k < 2; ++k) {
+                views_.push_back(std::move(views[k]));
+                shading_.push_back((*maps)[k]);
+            }
         }
         const auto cfg =
             config::loadConfig((test::sourceDir() / "config" / "veinlight.toml").string());
@@ -86,20 +91,31 @@ protected:
             const double dice = metrics::compare(r.mask, v.veins, v.hand).dice;
             const double rc = metrics::recallWithin(
                 v.centreline, metrics::drawCenterlines(r.graph, v.nir.size()), 2.0);
+            // As the device segments once the skin is scanned: its shading divided out.
+            SegmentationResult rs;
+            seg.reset();
+            seg.setShading(shading_[i]);
+            ASSERT_TRUE(seg.run(v.nir, cv::Mat(), rs).ok());
+            seg.setShading(cv::Mat1f());
+            const double diceS = metrics::compare(rs.mask, v.veins, v.hand).dice;
+            const double rcS = metrics::recallWithin(
+                v.centreline, metrics::drawCenterlines(rs.graph, v.nir.size()), 2.0);
             const ViewScores b = plainIuwt(v);
-            std::printf(
-                "%s: IAS dice %.3f recall@2px %.3f | plain IUWT dice %.3f recall@2px %.3f\n",
-                v.name.c_str(), dice, rc, b.dice, b.recall);
+            std::printf("%s: IAS dice %.3f recall@2px %.3f, with the skin scan's shading %.3f / "
+                        "%.3f | plain IUWT dice %.3f recall@2px %.3f\n",
+                        v.name.c_str(), dice, rc, diceS, rcS, b.dice, b.recall);
             s.dice += dice / 3;
             s.recall += rc / 3;
+            scanned_[i % 2].dice += diceS / 3;
+            scanned_[i % 2].recall += rcS / 3;
             base_[i % 2].dice += b.dice / 3;
             base_[i % 2].recall += b.recall / 3;
         }
         for (int k = 0; k < 2; ++k)
-            std::printf("simulated hands, %s view: IAS dice %.3f recall@2px %.3f | plain IUWT "
-                        "dice %.3f recall@2px %.3f\n",
-                        k == 0 ? "left" : "right", ias_[k].dice, ias_[k].recall, base_[k].dice,
-                        base_[k].recall);
+            std::printf("simulated hands, %s view: IAS dice %.3f recall@2px %.3f, with the skin "
+                        "scan's shading %.3f / %.3f | plain IUWT dice %.3f recall@2px %.3f\n",
+                        k == 0 ? "left" : "right", ias_[k].dice, ias_[k].recall, scanned_[k].dice,
+                        scanned_[k].recall, base_[k].dice, base_[k].recall);
     }
     static void TearDownTestSuite() {
         views_.clear();
@@ -109,10 +125,11 @@ protected:
 
     static inline fs::path root_;
     static std::vector<eval::SimView> views_;
-    static ViewScores ias_[2], base_[2];
+    static inline std::vector<cv::Mat1f> shading_; // per view, from its capture's skin scan
+    static ViewScores ias_[2], scanned_[2], base_[2];
 };
 std::vector<eval::SimView> SimulatedHand::views_;
-ViewScores SimulatedHand::ias_[2], SimulatedHand::base_[2];
+ViewScores SimulatedHand::ias_[2], SimulatedHand::scanned_[2], SimulatedHand::base_[2];
 
 TEST_F(SimulatedHand, BeatsAPlainIuwtThresholdInBothViews) {
     ASSERT_EQ(views_.size(), 6u);
@@ -128,10 +145,23 @@ TEST_F(SimulatedHand, DiceStaysAboveHalfInBothViews) {
         EXPECT_GE(ias_[k].dice, 0.50) << "view " << k;
 }
 
+// The device's path once the skin is scanned (every 3D overlay): the scan's shading divided
+// out of the frames (structured_light/skin_shading.h) lifts the Dice past the issue's 0.70
+// (measured 0.789 / 0.793 on these seeds, 0.767 / 0.775 on hands 11-40).
+TEST_F(SimulatedHand, WithTheSkinScansShadingDiceReachesTheIssuesTarget) {
+    ASSERT_EQ(views_.size(), 6u);
+    for (int k = 0; k < 2; ++k) {
+        EXPECT_GE(scanned_[k].dice, 0.70) << "view " << k;
+        EXPECT_GT(scanned_[k].dice, ias_[k].dice + 0.1) << "view " << k;
+        EXPECT_GT(scanned_[k].recall, ias_[k].recall + 0.1) << "view " << k;
+    }
+}
+
+// The recall target stays out of reach (0.58 / 0.56 with the shading, docs/segmentation.md).
 TEST_F(SimulatedHand, DISABLED_IssueTargets) {
     for (int k = 0; k < 2; ++k) {
-        EXPECT_GE(ias_[k].dice, 0.70) << "view " << k;
-        EXPECT_GE(ias_[k].recall, 0.85) << "view " << k;
+        EXPECT_GE(scanned_[k].dice, 0.70) << "view " << k;
+        EXPECT_GE(scanned_[k].recall, 0.85) << "view " << k;
     }
 }
 

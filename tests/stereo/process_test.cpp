@@ -184,6 +184,25 @@ TEST_F(ProcessVeins, StereoSectionOfTheConfigApplies) {
     EXPECT_TRUE(veins->veins.veins.empty());
 }
 
+// Once the capture's skin is scanned its shading is divided out of the NIR frames before they
+// are segmented (segmentation.skin_shading; the accuracy it brings: segmentation_sim_test).
+TEST_F(ProcessVeins, SegmentsWithTheSkinScansShadingUnlessTheConfigSaysNot) {
+    CliRun r = process({capture_.string(), "--out", out_.string()});
+    ASSERT_EQ(r.status, 0) << r.err;
+    EXPECT_NE(r.out.find("(the skin scan's shading divided out)"), std::string::npos) << r.out;
+    const cv::Mat shaded = cv::imread((out_ / "left_mask.png").string(), cv::IMREAD_GRAYSCALE);
+    fs::create_directories(dir_);
+    const fs::path config = dir_ / "no_shading.toml";
+    std::ofstream(config) << "[segmentation]\nskin_shading = false\n";
+    const fs::path plainOut = dir_ / "plain";
+    r = process({capture_.string(), "--out", plainOut.string(), "--config", config.string()});
+    ASSERT_EQ(r.status, 0) << r.err;
+    EXPECT_EQ(r.out.find("shading"), std::string::npos) << r.out;
+    const cv::Mat plain = cv::imread((plainOut / "left_mask.png").string(), cv::IMREAD_GRAYSCALE);
+    ASSERT_FALSE(shaded.empty() || plain.empty());
+    EXPECT_GT(cv::countNonZero(shaded != plain), 100);
+}
+
 TEST_F(ProcessVeins, WithoutProjectorNodesWarnsAndSkipsProjectorPng) {
     auto calib = io::readCalibFile(capture_ / "calib.yaml");
     ASSERT_TRUE(calib.ok());

@@ -3,6 +3,9 @@
 //
 //   stereo_eval CAPTURE [--frame N] [--prior plane|skinplane|skinsurface] [--skin scan|truth|none]
 //                       [--priors] [--dump DIR] [--repeat K]
+//   --set KEY=V tries a parameter (the matcher's, the fit's, and of the segmentation threshold,
+//   sideSigmas, minBranchContrast, fuzzyWidthFactor, skinShading = 0/1: the scan's shading
+//   divided out of the frames, as the daemon does when the skin is scanned).
 //   --priors compares the initial transfers (calibrated planes, skin, ORB/AKAZE/SIFT on the fused
 //   vein feature images) on the true correspondences; --dump writes debug images.
 //   RAYS=1 splits each reconstructed point's error into its parts along and across the left
@@ -34,6 +37,7 @@
 #include "pipeline/stereo/triangulator.h"
 #include "pipeline/stereo/vein_reconstructor.h"
 #include "pipeline/structured_light/skin_scanner.h"
+#include "pipeline/structured_light/skin_shading.h"
 #include "tests/stereo/stereo_metrics.h"
 #include "tests/stereo/truth_graphs.h"
 
@@ -174,6 +178,8 @@ int main(int argc, char** argv) {
             segParams.centerline.minBranchContrast = v;
         else if (k == "fuzzyWidthFactor")
             segParams.refine.fuzzyWidthFactor = v;
+        else if (k == "skinShading")
+            segParams.skinShading = v != 0;
         else
             return false;
         return true;
@@ -266,6 +272,17 @@ int main(int argc, char** argv) {
     // Segmentation.
     segmentation::Segmenter segL(segParams), segR(segParams);
     segmentation::SegmentationResult resL, resR;
+    if (skin && segParams.skinShading) { // as the daemon's 3D path and `veinlight process`
+        const auto t = Clock::now();
+        auto l = structured_light::skinShading(*skin, *rig, 0);
+        auto r = structured_light::skinShading(*skin, *rig, 1);
+        if (l)
+            segL.setShading(*l);
+        if (r)
+            segR.setShading(*r);
+        std::printf("skin shading: %.0f ms%s%s\n", msSince(t), l ? "" : ", none for the left view",
+                    r ? "" : ", none for the right view");
+    }
     double segMs = 0;
     for (int k = 0; k < repeat; ++k) {
         const auto t = Clock::now();

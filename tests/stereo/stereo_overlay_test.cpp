@@ -85,6 +85,36 @@ TEST(StereoOverlay, WithTheSkinAndEnoughMatchesTheVeinsAreDrawnFrom3d) {
     EXPECT_GT(cv::countNonZero(frame.reshape(1)), 500);
 }
 
+// The scan's shading maps reach the segmentation of both views (a map of another size than the
+// frames is the error that shows it), and a scan without them segments the frames as they are.
+TEST(StereoOverlay, TheScansShadingMapsReachBothViewsSegmentations) {
+    for (const int view : {0, 1}) {
+        Fixture f;
+        f.skin.shading[0] = cv::Mat1f(f.hand.rig.left.size, 1.f);
+        f.skin.shading[1] = cv::Mat1f(f.hand.rig.right.size, 1.f);
+        f.skin.shading[static_cast<size_t>(view)] = cv::Mat1f(10, 10, 1.f);
+        auto pipeline = f.pipeline(/*minPairs=*/12, 2);
+        OverlayContext ctx;
+        ctx.skin = &f.skin;
+        ctx.skinMatchesHand = true;
+        ctx.budgetMs = 1000;
+        cv::Mat frame;
+        const auto r = pipeline->process(f.left, f.right, ctx, frame);
+        ASSERT_FALSE(r.ok());
+        EXPECT_NE(r.error().message.find(view == 0 ? "left view" : "right view"), std::string::npos)
+            << r.error().message;
+        EXPECT_NE(r.error().message.find("shading map is 10x10"), std::string::npos)
+            << r.error().message;
+        // The next scan, with maps of the frames' size (ones: the frames as they are), draws.
+        f.skin.scanId = 2;
+        f.skin.shading[static_cast<size_t>(view)] =
+            cv::Mat1f(view == 0 ? f.hand.rig.left.size : f.hand.rig.right.size, 1.f);
+        const auto again = pipeline->process(f.left, f.right, ctx, frame);
+        ASSERT_TRUE(again.ok()) << again.error().message;
+        EXPECT_TRUE(again->stereo) << again->fallbackReason;
+    }
+}
+
 // With the calibration off, only the warp through the scanned skin may be used: it maps each
 // projector pixel to the left pixel that decoded it, whatever the calibration's error.
 TEST(StereoOverlay, ACalibrationFoundOffShowsOnlyThe2dOverlayThroughTheScannedSkin) {
