@@ -14,6 +14,11 @@
 // of their n . l is n . (the sum of their l), and that points at the ring's centre to within a
 // few degrees; the map uses that one direction. The beam's falloff and the vignetting are smooth
 // over the hand and are left to the segmentation's own band-pass (IUWT, the Hessian's scales).
+//
+// The skin model is a grid over the left image, so the left map reads it at each sample; the
+// right map splats the left grid's points into the right image (a projection each, where a
+// ray through the model per sample took four times as long). Both maps of a 1280x1024 rig take
+// about 50 ms (stereo_eval's "skin shading" line).
 #pragma once
 
 #include <optional>

@@ -131,7 +131,7 @@ void classifyOffsets(const cv::Mat1b& nir, const cv::Mat1b& lines, const cv::Mat
 // half each) it ends within 2 px; [2] the image's darkest point along the normal within
 // +-width/2 (Gaussian 1.5 px) lies within 2 px; [3] the midpoint of the steepest descent and
 // ascent across the line (the edges) lies within 2 px; [4] the points counted.
-void oracleCentres(const cv::Mat1b& nir, const cv::Mat1b& visible,
+void oracleCentres(const cv::Mat& nir, const cv::Mat1b& visible,
                    const std::vector<vl::sim::TrueVein>& veins,
                    const vl::sim::ViewCentrelines& truth, std::array<double, 5>& counts) {
     cv::Mat1f smooth;
@@ -578,8 +578,16 @@ int main(int argc, char** argv) {
                 if (std::getenv("ORACLE")) {
                     const auto veins = vl::sim::readVeinsJson(d / "gt" / "veins.json");
                     const auto c2d = vl::sim::readCentrelinesJson(d / "gt" / "centrelines_2d.json");
-                    if (veins && c2d)
-                        oracleCentres(sv.nir, sv.veins, *veins, (*c2d)[v], oracle);
+                    if (veins && c2d) {
+                        // With SHADING=1, on the frame the segmenter saw (the shading out).
+                        cv::Mat seen = sv.nir;
+                        if (!shading[v].empty()) {
+                            cv::Mat1f f;
+                            sv.nir.convertTo(f, CV_32F, 1.0 / 255.0);
+                            seen = f / shading[v];
+                        }
+                        oracleCentres(seen, sv.veins, *veins, (*c2d)[v], oracle);
+                    }
                 }
                 if (std::getenv("OFFSETS")) {
                     // How far the true centreline lies from ours where ours is near (< 10 px).

@@ -15,11 +15,9 @@ const cv::Vec3d kCentre(5, 0, 400); // a sphere as large as a hand's dorsum is c
 constexpr double kRadius = 60;
 
 std::optional<cv::Vec3d> sphereHit(const cv::Vec3d& o, const cv::Vec3d& d) {
-    const cv::Vec3d oc = o - kCentre;
-    const double b = oc.dot(d), c = oc.dot(oc) - kRadius * kRadius, disc = b * b - c;
-    if (disc < 0)
-        return std::nullopt;
-    return o + (-b - std::sqrt(disc)) * d;
+    static const test::Surface sphere = test::sphereSurface(kCentre, kRadius);
+    const auto hit = sphere.intersect(o, d);
+    return hit ? std::optional<cv::Vec3d>(o + hit->distance * d) : std::nullopt;
 }
 
 // The sphere as the left camera's scan sees it: one point per pixel.
