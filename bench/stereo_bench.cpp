@@ -3,8 +3,9 @@
 // The pair is the first NIR frame of a simulated hand capture (hal/sim, seed 1, 1280x1024,
 // 1280x720 projector), rendered once with its Gray-code set into a temporary directory that is
 // removed after loading. The skin model is scanned from the Gray codes once, before any timing:
-// the device scans in an idle window, not per frame. OpenCV is held to one thread; the issue's
-// budget is per core.
+// the device scans in an idle window, not per frame; its shading maps (skin_shading.h) are
+// divided out of both views' frames, as the daemon does once the skin is scanned. OpenCV is
+// held to one thread; the budget is per core.
 //   BM_SegmentBothViews        both views, left then right, as the daemon's stereo overlay
 //                              segments them on one core (graph-only)
 //   BM_Reconstruct             VeinReconstructor::reconstruct on the two centreline graphs:
@@ -51,6 +52,7 @@
 #include "pipeline/segmentation/segmenter.h"
 #include "pipeline/stereo/vein_reconstructor.h"
 #include "pipeline/structured_light/skin_scanner.h"
+#include "pipeline/structured_light/skin_shading.h"
 
 namespace {
 
@@ -136,6 +138,14 @@ struct Stream {
         const auto t = Clock::now();
         reconstructor.setSkin(s.skin);
         setSkinMs = msSince(t);
+        // As the daemon once the skin is scanned: its shading divided out of both views.
+        for (int view = 0; view < 2; ++view)
+            if (auto map = vl::structured_light::skinShading(*s.skin, s.rig, view)) {
+                if (view == 0)
+                    left.setShading(*map);
+                else
+                    right.setShading(*map);
+            }
     }
     seg::Segmenter left;
     seg::SegmentationResult leftResult;
