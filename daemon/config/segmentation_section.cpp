@@ -63,6 +63,9 @@ void bindSegmentation(SectionSchema& s, segmentation::SegmentationParams& p) {
     s.add("min_branch_contrast", c.minBranchContrast)
         .range(0.0, 1.0)
         .doc("fainter branches (mean IUWT response) left out of the mask");
+    s.add("min_branch_contrast_shaded", c.minBranchContrastShaded)
+        .range(0.0, 1.0)
+        .doc("the same with the skin scan's shading divided out");
 
     auto& r = p.refine;
     s.add("refine", r.enabled).doc("cluster-based refinement of the mask");

@@ -67,6 +67,9 @@ void bindStereo(SectionSchema& s, stereo::StereoParams& p) {
     s.add("faint_min_conditioning", m.faintMinConditioning)
         .range(0.0, 1.0)
         .doc("faint runs along the epipolar lines dropped");
+    s.add("faint_branch_contrast", m.faintBranchContrast)
+        .range(0.0, 1.0)
+        .doc("branches faint for that rule");
 
     auto& f = p.fit;
     s.add("segment_mm", f.segmentMm).range(0.5, 100.0).unit("mm").doc("spline segment");

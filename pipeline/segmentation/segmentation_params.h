@@ -101,6 +101,10 @@ struct CenterlineParams {
     // ridges, faint shading lines) are shallower than the veins. Log-intensity units when
     // log_intensity (about the fraction of the light lost); 0 = no test.
     double minBranchContrast = 0.04;
+    // The same gate for a frame whose skin-scan shading is divided out (Segmenter::setShading):
+    // with the tendons' relief gone the valleys between them no longer look like veins, and a
+    // lower gate keeps more of the faint veins.
+    double minBranchContrastShaded = 0.02;
 
     bool operator==(const CenterlineParams&) const = default;
 };

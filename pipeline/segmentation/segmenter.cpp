@@ -482,7 +482,8 @@ Status Segmenter::runOn(const cv::Mat& image, const cv::Mat& fov, SegmentationRe
         }
         return m;
     };
-    const float minContrast = static_cast<float>(p.centerline.minBranchContrast);
+    const float minContrast = static_cast<float>(hasShading() ? p.centerline.minBranchContrastShaded
+                                                              : p.centerline.minBranchContrast);
     for (const SkeletonBranch& b : skeleton_.branches) {
         if (b.startNode == b.endNode && b.count < 3)
             continue; // a speck of a loop at a junction

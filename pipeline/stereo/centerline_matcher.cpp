@@ -54,6 +54,8 @@ CenterlineMatcher::CenterlineMatcher(const StereoGeometry& geometry, const Match
     fitDisparity_.reserve(kPoints);
     fitWeight_.reserve(kPoints);
     votes_.reserve(1024);
+    faintLeft_.reserve(1024);
+    faintRight_.reserve(1024);
 }
 
 void CenterlineMatcher::rectifyView(const CenterlineGraph& g, Side side, View& v) {
@@ -562,13 +564,29 @@ void CenterlineMatcher::releaseDeadRuns() {
     }
 }
 
+namespace {
+
+// flags[b] = whether branch b of g is faint: flagged by its segmenter or, when minContrast > 0,
+// of a lower mean contrast.
+void markFaint(const CenterlineGraph& g, double minContrast, std::vector<uint8_t>& flags) {
+    flags.resize(g.branches.size());
+    for (size_t b = 0; b < g.branches.size(); ++b) {
+        const segmentation::CenterlineBranch& br = g.branches[b];
+        flags[b] = br.faint || (minContrast > 0 && g.meanContrast(br) < minContrast) ? 1 : 0;
+    }
+}
+
+} // namespace
+
 void CenterlineMatcher::dropUnconfirmedFaintRuns(const CenterlineGraph& left,
                                                  const CenterlineGraph& right) {
     faintRuns_ = 0;
     if (params_.faintMinConditioning <= 0)
         return;
+    markFaint(left, params_.faintBranchContrast, faintLeft_);
+    markFaint(right, params_.faintBranchContrast, faintRight_);
     for (size_t r = 0; r < runs_.size(); ++r) {
-        if (!runs_[r].alive || !isUnconfirmedFaint(left, right, static_cast<int32_t>(r)))
+        if (!runs_[r].alive || !isUnconfirmedFaint(static_cast<int32_t>(r)))
             continue;
         runs_[r].alive = false;
         ++faintRuns_;
@@ -577,8 +595,7 @@ void CenterlineMatcher::dropUnconfirmedFaintRuns(const CenterlineGraph& left,
         releaseDeadRuns();
 }
 
-bool CenterlineMatcher::isUnconfirmedFaint(const CenterlineGraph& left,
-                                           const CenterlineGraph& right, int32_t r) {
+bool CenterlineMatcher::isUnconfirmedFaint(int32_t r) {
     const Run& run = runs_[static_cast<size_t>(r)];
     int chosen = 0, onFaintRight = 0;
     conditioning_.clear();
@@ -589,11 +606,11 @@ bool CenterlineMatcher::isUnconfirmedFaint(const CenterlineGraph& left,
         const Candidate& cd = cands_[static_cast<size_t>(c)];
         ++chosen;
         const int32_t rb = right_.branch[static_cast<size_t>(cd.segment)];
-        onFaintRight += right.branches[static_cast<size_t>(rb)].faint ? 1 : 0;
+        onFaintRight += faintRight_[static_cast<size_t>(rb)];
         conditioning_.push_back(conditioningOf(i, cd));
     }
     const bool faint =
-        left.branches[static_cast<size_t>(run.branch)].faint || onFaintRight * 2 > chosen;
+        faintLeft_[static_cast<size_t>(run.branch)] != 0 || onFaintRight * 2 > chosen;
     if (!faint || conditioning_.empty())
         return false;
     const auto mid = conditioning_.begin() + static_cast<long>(conditioning_.size() / 2);

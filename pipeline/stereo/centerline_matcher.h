@@ -171,10 +171,9 @@ private:
     // Sine of the angle between the vein and its epipolar line at the chosen crossing of left
     // point i (the smaller of the two views).
     [[nodiscard]] double conditioningOf(int32_t i, const Candidate& c) const;
-    // Whether run r lies on a faint branch (in either view) and its crossings' median
-    // conditioning is below MatchParams::faintMinConditioning.
-    [[nodiscard]] bool isUnconfirmedFaint(const segmentation::CenterlineGraph& left,
-                                          const segmentation::CenterlineGraph& right, int32_t r);
+    // Whether run r lies on a faint branch (faintLeft_ / faintRight_) and its crossings'
+    // median conditioning is below MatchParams::faintMinConditioning.
+    [[nodiscard]] bool isUnconfirmedFaint(int32_t r);
     // Whether a right centreline passes within `tolerance` of a rectified right point.
     [[nodiscard]] bool rightSupports(cv::Point2d rectified, double tolerance) const;
     void buildMatches(const segmentation::CenterlineGraph& left,
@@ -196,6 +195,8 @@ private:
     int shortRuns_ = 0, conflictRuns_ = 0, shallowRuns_ = 0, faintRuns_ = 0;
     std::vector<double> depths_;
     std::vector<double> conditioning_; // one run's crossings, for their median
+    // Per branch of each view: faint for dropUnconfirmedFaintRuns() (flag or contrast).
+    std::vector<uint8_t> faintLeft_, faintRight_;
 
     // Right segments by rectified row.
     static constexpr double kBucketPx = 4.0;

@@ -135,6 +135,12 @@ struct MatchParams {
     // an 8 mm vein 0.9 mm off (faint in the right view), and on the held-out hands 41-60 one
     // vein, 2.6 mm off.
     double faintMinConditioning = 0.5;
+    // ... and for that rule a branch also counts as faint when its mean contrast
+    // (CenterlineGraph::meanContrast) is below this, whatever the segmenter's own one-view gate
+    // (CenterlineParams::minBranchContrast, lower once the skin scan's shading is divided out:
+    // a vein the mask may show still needs its crossings to confirm a depth); 0 = the
+    // segmenter's flag alone.
+    double faintBranchContrast = 0.04;
 
     bool operator==(const MatchParams&) const = default;
 };

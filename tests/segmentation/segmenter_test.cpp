@@ -29,6 +29,7 @@ SegmentationParams syntheticParams() {
     p.refine.closingRadiusPx = 2;
     p.refine.minComponentAreaPx2 = 100;
     p.centerline.minBranchContrast = 0.0;
+    p.centerline.minBranchContrastShaded = 0.0;
     return p;
 }
 
@@ -197,6 +198,23 @@ TEST(Segmenter, AFaintBranchStaysInTheGraphButNotInTheMask) {
     EXPECT_EQ(cv::countNonZero(gated.mask.rowRange(130, 200)), 0);
     EXPECT_EQ(cv::countNonZero(gated.mask.rowRange(60, 100)),
               cv::countNonZero(all.mask.rowRange(60, 100)));
+
+    // With a shading map (here flat, so the image is unchanged) the shaded gate applies
+    // instead: 0 keeps both veins, the same gate marks the faint one again.
+    seg.setShading(cv::Mat1f(s.size, 1.f));
+    SegmentationResult shaded;
+    ASSERT_TRUE(seg.run(r.image, cv::Mat(), shaded, {true, false}).ok());
+    ASSERT_EQ(shaded.graph.branches.size(), 2u);
+    for (const auto& b : shaded.graph.branches)
+        EXPECT_FALSE(b.faint) << "min_branch_contrast_shaded is 0";
+    p.centerline.minBranchContrastShaded = p.centerline.minBranchContrast;
+    p.centerline.minBranchContrast = 0.0;
+    Segmenter shadedGate(p);
+    shadedGate.setShading(cv::Mat1f(s.size, 1.f));
+    ASSERT_TRUE(shadedGate.run(r.image, cv::Mat(), shaded, {true, false}).ok());
+    ASSERT_EQ(shaded.graph.branches.size(), 2u);
+    for (const auto& b : shaded.graph.branches)
+        EXPECT_EQ(b.faint, rowOf(shaded.graph, b) > 120);
 }
 
 TEST(Segmenter, MapsRenderedAfterAGraphOnlyRunEqualTheFullRunsMaps) {

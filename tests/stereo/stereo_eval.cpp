@@ -166,6 +166,8 @@ int main(int argc, char** argv) {
             m.depthPriorMm = v;
         else if (k == "faintMinConditioning")
             m.faintMinConditioning = v;
+        else if (k == "faintBranchContrast")
+            m.faintBranchContrast = v;
         else if (k == "veinDepthMm")
             params.prior.veinDepthMm = v;
         else if (k == "maxGrazingDeg")
@@ -176,6 +178,8 @@ int main(int argc, char** argv) {
             segParams.hessian.sideSigmas = v;
         else if (k == "minBranchContrast")
             segParams.centerline.minBranchContrast = v;
+        else if (k == "minBranchContrastShaded")
+            segParams.centerline.minBranchContrastShaded = v;
         else if (k == "fuzzyWidthFactor")
             segParams.refine.fuzzyWidthFactor = v;
         else if (k == "skinShading")

@@ -344,6 +344,28 @@ TEST_P(OracleHand, AFaintBranchStandsOnlyWhereItsCrossingsMeasureDepth) {
     for (const int32_t b : alongEpipolar)
         EXPECT_FALSE(has(b)) << "left branch " << b << " runs along its epipolar lines";
     EXPECT_GE(out.report.match.faintRuns, static_cast<int>(alongEpipolar.size()));
+
+    // The matcher's own contrast test counts a branch the segmenter kept (its gate lower
+    // once the skin's shading is out) as faint as well: unflagged branches of low contrast
+    // go the same way; with the test off they stay.
+    for (auto& b : left.branches)
+        b.faint = false;
+    for (auto& q : left.points)
+        q.contrast = 0.01f;
+    VeinReconstructor byContrast(hand.rig);
+    byContrast.setSkin(hand.skin);
+    VeinFrame low;
+    ASSERT_TRUE(byContrast.reconstruct({&left, &right}, low).ok());
+    EXPECT_EQ(low.report.match.faintRuns, out.report.match.faintRuns);
+    EXPECT_EQ(low.veins.veins.size(), out.veins.veins.size());
+    StereoParams noTest;
+    noTest.match.faintBranchContrast = 0;
+    VeinReconstructor flagOnly(hand.rig, noTest);
+    flagOnly.setSkin(hand.skin);
+    VeinFrame all;
+    ASSERT_TRUE(flagOnly.reconstruct({&left, &right}, all).ok());
+    EXPECT_EQ(all.report.match.faintRuns, 0);
+    EXPECT_EQ(all.veins.veins.size(), base.veins.veins.size());
 }
 
 // A fitted vein lying less deep than FitParams::minVeinDepthMm is dropped with its matches: set

@@ -64,6 +64,7 @@ graphFromTruth(const std::vector<sim::TrueVein>& veins, const sim::ViewCentrelin
                     q.width = static_cast<float>((w[seg] + t * (w[seg + 1] - w[seg])) *
                                                  (1.0 + noise.widthFraction * gauss(rng)));
                     q.strength = 1.f;
+                    q.contrast = 1.f; // no branch of the truth is faint to the matcher
                     g.points.push_back(q);
                 }
                 b.pointCount = static_cast<uint32_t>(g.points.size()) - b.firstPoint;
