@@ -11,14 +11,16 @@
 //   --dump DIR writes mask / soft map per image (sim: an overlay of the true centreline,
 //   ours and the rough segmentation); --quiet prints only the means.
 //   sim diagnostics (environment): CONTRAST=1 centreline recall by the true vein's contrast,
-//   and by crowding (another vein within 1 mm), STRONG=1 (with CONTRAST=1) where the strong
+//   by the distance from the nearest junction and by crowding (another vein within 1 mm), STRONG=1
+//   (with CONTRAST=1) where the strong
 //   (>= 10 %) lone veins are lost, OFFSETS=1 how far the true centreline lies
 //   from ours, DIP=1 whether the image's own minimum lies on the truth or on our line where
 //   ours is 2-6 px off, BRANCHES=1 one line per branch,
 //   IUWT_TOP=q the plain IUWT threshold at the top q of the hand, SHADING=1 each view's shading
 //   from the capture's own skin scan divided out (as the device does once the skin is
 //   scanned; captures need gray/), ORACLE=1 how far the image
-//   itself lets a centre estimator go on the strong lone veins (oracleCentres, below).
+//   itself lets a centre estimator go on the strong lone veins (oracleCentres, below; also by
+//   the distance from the nearest junction).
 #include <algorithm>
 #include <array>
 #include <chrono>
@@ -64,6 +66,21 @@ bool crowdedAt(const std::vector<vl::sim::TrueVein>& veins, size_t vi, size_t k,
     }
     return false;
 }
+
+// Distance (mm) from vein vi's point k to the nearest junction (a branch's first point, on
+// its parent), and the band of it the diagnostics report: 0-3, 3-6, 6-10, >= 10 mm.
+double junctionDistanceMm(const std::vector<vl::sim::TrueVein>& veins, size_t vi, size_t k) {
+    const cv::Vec3d p = veins[vi].points[k];
+    double best = std::numeric_limits<double>::infinity();
+    for (const auto& v : veins)
+        if (v.parent >= 0 && !v.points.empty())
+            best = std::min(best, cv::norm(p - v.points.front()));
+    return best;
+}
+int junctionBand(double mm) {
+    return mm < 3 ? 0 : mm < 6 ? 1 : mm < 10 ? 2 : 3;
+}
+constexpr const char* kJunctionBands[] = {"0-3 mm", "3-6 mm", "6-10 mm", ">= 10 mm"};
 
 // DIP=1: where our centreline runs 2-6 px from the true one, is that the segmenter's error or
 // the image's? Along the true normal (+-8 px) the image's own minimum (Gaussian sigma 1.5 px)
@@ -124,16 +141,17 @@ void classifyOffsets(const cv::Mat1b& nir, const cv::Mat1b& lines, const cv::Mat
 }
 
 // ORACLE=1: how far the image itself lets the segmenter's centre estimators go, on the strong
-// (>= 10 %) lone veins, given the truth's place. At every such true centreline point, with the
-// vein's width across it in the visible-vein mask: [0] the profile fit (fitLineCentre with the
+// (>= 10 %) lone veins, given the truth's place and width. At every such true centreline point:
+// [0] the profile fit (fitLineCentre with the
 // segmenter's settings for that width, averaged over 2 * ORACLE_ALONG + 1 px along the line,
 // default 2) started on the truth stays within 2 px of it; [1] started 3 px off (either side,
 // half each) it ends within 2 px; [2] the image's darkest point along the normal within
 // +-width/2 (Gaussian 1.5 px) lies within 2 px; [3] the midpoint of the steepest descent and
-// ascent across the line (the edges) lies within 2 px; [4] the points counted.
-void oracleCentres(const cv::Mat& nir, const cv::Mat1b& visible,
-                   const std::vector<vl::sim::TrueVein>& veins,
-                   const vl::sim::ViewCentrelines& truth, std::array<double, 5>& counts) {
+// ascent across the line (the edges) lies within 2 px; [4] the points counted; [5 + b] of them
+// in junction band b (junctionBand), [9 + b] of those where [0] holds.
+using OracleCounts = std::array<double, 13>;
+void oracleCentres(const cv::Mat& nir, const std::vector<vl::sim::TrueVein>& veins,
+                   const vl::sim::ViewCentrelines& truth, OracleCounts& counts) {
     cv::Mat1f smooth;
     nir.convertTo(smooth, CV_32F);
     cv::GaussianBlur(smooth, smooth, cv::Size(), 1.5);
@@ -156,15 +174,15 @@ void oracleCentres(const cv::Mat& nir, const cv::Mat1b& visible,
                 continue;
             const cv::Point2d nrm(-t.y / len, t.x / len);
             const auto at = [&](double s) { return q + s * nrm; };
-            const auto isVein = [&](double s) {
-                return inside(at(s)) && visible(cvRound(at(s).y), cvRound(at(s).x)) != 0;
-            };
-            double lo = 0, hi = 0; // the visible mask's run across q
-            while (lo > -40 && isVein(lo - 1))
-                lo -= 1;
-            while (hi < 40 && isVein(hi + 1))
-                hi += 1;
-            const float width = static_cast<float>(std::max(4.0, hi - lo + 1));
+            // The vein's true diameter in px (its radius at the local scale of its projection):
+            // the visible mask's run across q, used until 2026-12-24, spans both veins near a
+            // junction, and a dip fitted that wide is pulled to the branch beside (0.75 -> 0.80
+            // of these points within 2 px on hands 11-16, with the shading).
+            const double mm = cv::norm(veins[vi].points[k + 2] - veins[vi].points[k - 2]);
+            if (mm < 1e-9)
+                continue;
+            const float width =
+                static_cast<float>(std::max(4.0, 2.0 * veins[vi].radiusMm[k] * len / mm));
             LineCentreSettings cs; // as Segmenter::fitCentres sets it for a point of this width
             cs.maxShift = 6.f;
             cs.alongHalf = alongHalf;
@@ -174,8 +192,12 @@ void oracleCentres(const cv::Mat& nir, const cv::Mat1b& visible,
             const cv::Point2f nf(static_cast<float>(nrm.x), static_cast<float>(nrm.y));
             float sh = 0.f;
             counts[4] += 1;
-            if (fitLineCentre(nir, qf, nf, sigma, cs, sh) && std::abs(sh) <= 2.f)
+            const int band = junctionBand(junctionDistanceMm(veins, vi, k));
+            counts[5 + band] += 1;
+            if (fitLineCentre(nir, qf, nf, sigma, cs, sh) && std::abs(sh) <= 2.f) {
                 counts[0] += 1;
+                counts[9 + band] += 1;
+            }
             for (const float start : {-3.f, 3.f})
                 if (fitLineCentre(nir, qf + start * nf, nf, sigma, cs, sh) &&
                     std::abs(start + sh) <= 2.f)
@@ -445,12 +467,13 @@ int main(int argc, char** argv) {
         double stageRec[2][3] = {};
         double baseDice[2] = {}, baseRec[2] = {}, baseRecThin[2] = {};
         double contrastCount[5] = {}, contrastHit[5] = {}, contrastHit5[5] = {};
+        double junctionCount[4] = {}, junctionHit[4] = {};
         // ... and by crowding: [0] a vein alone, [1] another vein's surface within 1 mm of its
         // surface (away from their junctions), where the scattering blur merges the two.
         double crowdCount[2] = {}, crowdHit[2] = {};
         double strongClass[6] = {};
         std::array<double, 4> dipClass{};
-        std::array<double, 5> oracle{};
+        OracleCounts oracle{};
         int n = 0;
         Segmenter seg(params);
         for (const fs::path& d : dirs) {
@@ -530,6 +553,9 @@ int main(int argc, char** argv) {
                                 while (b + 2 < std::size(edges) && c >= edges[b + 1])
                                     ++b;
                                 contrastCount[b] += 1;
+                                const int jb = junctionBand(junctionDistanceMm(*veins, vi, k));
+                                junctionCount[jb] += 1;
+                                junctionHit[jb] += dl(y, x) <= 2 ? 1 : 0;
                                 contrastHit[b] += dl(y, x) <= 2 ? 1 : 0;
                                 contrastHit5[b] += dl(y, x) <= 5 ? 1 : 0;
                                 const int crowd = crowdedAt(*veins, vi, k, 1.0) ? 1 : 0;
@@ -586,7 +612,7 @@ int main(int argc, char** argv) {
                             sv.nir.convertTo(f, CV_32F, 1.0 / 255.0);
                             seen = f / shading[v];
                         }
-                        oracleCentres(seen, sv.veins, *veins, (*c2d)[v], oracle);
+                        oracleCentres(seen, *veins, (*c2d)[v], oracle);
                     }
                 }
                 if (std::getenv("OFFSETS")) {
@@ -742,8 +768,18 @@ int main(int argc, char** argv) {
                         "darkest point %.3f; the edges' midpoint %.3f\n",
                         oracle[4], oracle[0] / total, oracle[1] / total, oracle[2] / total,
                         oracle[3] / total);
+            for (int b = 0; b < 4; ++b)
+                std::printf("    %-8s from the nearest junction: %5.0f points, the profile fit "
+                            "started on the truth %.3f\n",
+                            kJunctionBands[b], oracle[5 + b],
+                            oracle[9 + b] / std::max(1.0, oracle[5 + b]));
         }
         if (std::getenv("CONTRAST")) {
+            for (int b = 0; b < 4; ++b)
+                std::printf(
+                    "  from the nearest junction %-8s: %5.0f true points, recall@2px %.3f\n",
+                    kJunctionBands[b], junctionCount[b],
+                    junctionHit[b] / std::max(1.0, junctionCount[b]));
             const char* bands[] = {"2-3 %", "3-4.5 %", "4.5-7 %", "7-10 %", ">= 10 %"};
             for (int b = 0; b < 5; ++b)
                 std::printf("  contrast %-8s: %5.0f true points, recall@2px %.3f @5px %.3f\n",
