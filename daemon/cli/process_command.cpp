@@ -205,10 +205,14 @@ struct VeinStage {
 
 // The scanned skin's shading of each view, divided out of its NIR frames before segmentation
 // (skin_shading.h); a view it cannot be computed for is segmented as it is, with a warning.
-void setSkinShading(const sl::SkinModel& skin, const geometry::Rig& rig, VeinStage& stage,
+void setSkinShading(const sl::SkinModel& skin, const geometry::Rig& rig,
+                    const segmentation::SegmentationParams& params, VeinStage& stage,
                     Summary& summary) {
+    sl::SkinShadingParams shading;
+    const auto& ring = params.ledRingOffsetMm;
+    shading.lightOffsetMm = cv::Vec3d(ring[0], ring[1], ring[2]);
     for (int view = 0; view < 2; ++view) {
-        auto map = sl::skinShading(skin, rig, view);
+        auto map = sl::skinShading(skin, rig, view, shading);
         if (!map) {
             summary.warnings.push_back(map.error().message + ": that view is segmented without it");
             continue;
@@ -388,7 +392,7 @@ Status run(const ProcessOptions& options, Summary& summary) {
         stage.reconstructor->setSkin(skin);
         // As the daemon: a scan the calibration contradicts measured a wrong relief.
         if (skin && options.segmentation.skinShading && calibrationHolds)
-            setSkinShading(*skin, rig, stage, summary);
+            setSkinShading(*skin, rig, options.segmentation, stage, summary);
         if (rig.hasProjector()) {
             auto p = render::VeinProjector::create(rig);
             if (!p)

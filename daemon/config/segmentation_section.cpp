@@ -10,6 +10,18 @@ void bindSegmentation(SectionSchema& s, segmentation::SegmentationParams& p) {
     s.add("downsample", p.downsample).range(1, 8).doc("work at 1/N of the input resolution");
     s.add("fov_border_px", p.fovBorderPx).range(0.0, 256.0).unit("px").doc("FOV erosion");
     s.add("skin_shading", p.skinShading).doc("divide the scanned skin's shading out");
+    s.add("led_ring_offset_x_mm", p.ledRingOffsetMm[0])
+        .range(-500.0, 500.0)
+        .unit("mm")
+        .doc("LED ring centre from the cameras' midpoint, right");
+    s.add("led_ring_offset_y_mm", p.ledRingOffsetMm[1])
+        .range(-500.0, 500.0)
+        .unit("mm")
+        .doc("LED ring centre from the cameras' midpoint, down");
+    s.add("led_ring_offset_z_mm", p.ledRingOffsetMm[2])
+        .range(-500.0, 500.0)
+        .unit("mm")
+        .doc("LED ring centre from the cameras' midpoint, towards the hand");
 
     auto& h = p.hand;
     s.add("hand_mask", h.enabled).doc("find the hand when no FOV mask is given");

@@ -94,6 +94,8 @@ Runtime::Runtime(Backends backends, std::unique_ptr<OverlayPipeline> pipeline,
     workingDistanceMm_ = config.pipeline.workingDistanceMm;
     scanThreads_ = std::clamp(config.pipeline.threads, 1, 2);
     skinShading_ = config.segmentation.skinShading;
+    const auto& ring = config.segmentation.ledRingOffsetMm;
+    shadingParams_.lightOffsetMm = cv::Vec3d(ring[0], ring[1], ring[2]);
     if (config.metrics.recordScans)
         recordDir_ = (std::filesystem::path(config.metrics.stateDir) / "last-scan").string();
     if (backends_.calibrated) {
@@ -236,7 +238,7 @@ Expected<std::string> Runtime::decodeScan(const ScanImages& images) {
     const auto shadingStart = std::chrono::steady_clock::now();
     std::string shading = skinShading_ ? "" : " (off)";
     for (int view = 0; view < 2 && skinShading_; ++view) {
-        auto map = structured_light::skinShading(**model, backends_.rig, view);
+        auto map = structured_light::skinShading(**model, backends_.rig, view, shadingParams_);
         if (map)
             state->shading[static_cast<size_t>(view)] = std::move(*map);
         else

@@ -23,6 +23,7 @@
 #include "daemon/service/skin_state.h"
 #include "daemon/service/worker.h"
 #include "pipeline/structured_light/skin_scanner.h"
+#include "pipeline/structured_light/skin_shading.h"
 
 namespace vl::service {
 
@@ -76,7 +77,9 @@ private:
     double workingDistanceMm_ = 350.0;
     int scanThreads_ = 1;     // a skin scan's threads: pipeline.threads, at most 2
     bool skinShading_ = true; // segmentation.skin_shading: each scan builds the views' maps
-    std::string recordDir_;   // where the last scan is kept as a capture; empty = not kept
+    // The maps' LED ring: segmentation.led_ring_offset_{x,y,z}_mm.
+    structured_light::SkinShadingParams shadingParams_;
+    std::string recordDir_; // where the last scan is kept as a capture; empty = not kept
     SpscRing<hal::FrameSlot> leftRing_, rightRing_;
     SpscRing<OverlayFrame> overlayRing_;
     std::unique_ptr<ScanProcessor> scans_;

@@ -8,6 +8,8 @@
 // daemon/config/segmentation_section.cpp and config/veinlight.toml documents them.
 #pragma once
 
+#include <array>
+
 namespace vl::segmentation {
 
 // Hand (or field-of-view) mask from the NIR image itself: the lit hand against the dark
@@ -147,6 +149,11 @@ struct SegmentationParams {
     // shading is divided out of each view's frames first (structured_light/skin_shading.h,
     // Segmenter::setShading). The Segmenter itself only applies a map it is given.
     bool skinShading = true;
+    // The LED ring's centre relative to the point halfway between the cameras, in the left
+    // camera's frame (x right, y down, z forward), mm: the direction the shading takes the
+    // light from (structured_light::SkinShadingParams::lightOffsetMm). 0 for a ring around the
+    // rig's axis, as on the reference rig.
+    std::array<double, 3> ledRingOffsetMm{0.0, 0.0, 0.0};
     HandMaskParams hand;
     IuwtParams iuwt;
     HessianParams hessian;

@@ -51,7 +51,8 @@ Expected<cv::Mat1f> skinShading(const SkinModel& skin, const geometry::Rig& rig,
         return Error::badInput("skin shading: view must be 0 (left) or 1 (right)");
     const geometry::CameraModel& camera = view == 0 ? rig.left : rig.right;
     const int step = std::clamp(params.stepPx, 1, 64);
-    const cv::Vec3d light = params.lightMm.value_or(0.5 * rig.leftToRight.centre());
+    const cv::Vec3d light =
+        params.lightMm.value_or(0.5 * rig.leftToRight.centre() + params.lightOffsetMm);
     const cv::Size samples((camera.size.width + step - 1) / step + 1,
                            (camera.size.height + step - 1) / step + 1);
     const auto cosine = [&](const SurfacePoint& s) {

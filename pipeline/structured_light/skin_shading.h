@@ -33,8 +33,9 @@ namespace vl::structured_light {
 
 struct SkinShadingParams {
     // The LED ring's centre, left camera frame, mm; unset = halfway between the two cameras
-    // (the ring sits around the rig's axis).
+    // (the ring sits around the rig's axis) moved by lightOffsetMm.
     std::optional<cv::Vec3d> lightMm;
+    cv::Vec3d lightOffsetMm{0.0, 0.0, 0.0};
     // Pixels between the map's samples (the skin model's nodes are 4 px apart).
     int stepPx = 4;
     // The cosine is not taken below this: a grazing patch would be amplified without bound,

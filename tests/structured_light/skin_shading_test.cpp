@@ -126,5 +126,18 @@ TEST_F(SkinShadingTest, RefusesAnEmptyModelAndAnUnknownView) {
     EXPECT_GT(cv::norm(*a, *b, cv::NORM_INF), 0.1);
 }
 
+// The ring's offset from the cameras' midpoint (segmentation.led_ring_offset_*_mm) moves the
+// light by just that much: the same map as the light given there explicitly.
+TEST_F(SkinShadingTest, TheRingsOffsetMovesTheLightFromTheCamerasMidpoint) {
+    SkinShadingParams offset, placed;
+    offset.lightOffsetMm = cv::Vec3d(120, -40, 10);
+    placed.lightMm = 0.5 * rig_.leftToRight.centre() + offset.lightOffsetMm;
+    const auto centred = skinShading(skin_, rig_, 1);
+    const auto a = skinShading(skin_, rig_, 1, offset), b = skinShading(skin_, rig_, 1, placed);
+    ASSERT_TRUE(centred.ok() && a.ok() && b.ok());
+    EXPECT_EQ(cv::norm(*a, *b, cv::NORM_INF), 0.0);
+    EXPECT_GT(cv::norm(*a, *centred, cv::NORM_INF), 0.02);
+}
+
 } // namespace
 } // namespace vl::structured_light
