@@ -468,7 +468,7 @@ int main(int argc, char** argv) {
         double stageRec[2][3] = {};
         double baseDice[2] = {}, baseRec[2] = {}, baseRecThin[2] = {};
         double contrastCount[5] = {}, contrastHit[5] = {}, contrastHit5[5] = {};
-        double junctionCount[4] = {}, junctionHit[4] = {};
+        double junctionCount[4] = {}, junctionHit[4] = {}, junctionHit5[4] = {};
         // ... and by crowding: [0] a vein alone, [1] another vein's surface within 1 mm of its
         // surface (away from their junctions), where the scattering blur merges the two.
         double crowdCount[2] = {}, crowdHit[2] = {};
@@ -557,6 +557,7 @@ int main(int argc, char** argv) {
                                 const int jb = junctionBand(junctionDistanceMm(*veins, vi, k));
                                 junctionCount[jb] += 1;
                                 junctionHit[jb] += dl(y, x) <= 2 ? 1 : 0;
+                                junctionHit5[jb] += dl(y, x) <= 5 ? 1 : 0;
                                 contrastHit[b] += dl(y, x) <= 2 ? 1 : 0;
                                 contrastHit5[b] += dl(y, x) <= 5 ? 1 : 0;
                                 const int crowd = crowdedAt(*veins, vi, k, 1.0) ? 1 : 0;
@@ -777,10 +778,11 @@ int main(int argc, char** argv) {
         }
         if (std::getenv("CONTRAST")) {
             for (int b = 0; b < 4; ++b)
-                std::printf(
-                    "  from the nearest junction %-8s: %5.0f true points, recall@2px %.3f\n",
-                    kJunctionBands[b], junctionCount[b],
-                    junctionHit[b] / std::max(1.0, junctionCount[b]));
+                std::printf("  from the nearest junction %-8s: %5.0f true points, recall@2px %.3f "
+                            "@5px %.3f\n",
+                            kJunctionBands[b], junctionCount[b],
+                            junctionHit[b] / std::max(1.0, junctionCount[b]),
+                            junctionHit5[b] / std::max(1.0, junctionCount[b]));
             const char* bands[] = {"2-3 %", "3-4.5 %", "4.5-7 %", "7-10 %", ">= 10 %"};
             for (int b = 0; b < 5; ++b)
                 std::printf("  contrast %-8s: %5.0f true points, recall@2px %.3f @5px %.3f\n",
