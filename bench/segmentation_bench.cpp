@@ -26,14 +26,12 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "hal/io/capture_dir.h"
 #include "hal/sim/capture_renderer.h"
 #include "pipeline/segmentation/gaussian_matched_filter.h"
 #include "pipeline/segmentation/pixel_features.h"
 #include "pipeline/segmentation/segmenter.h"
 #include "pipeline/segmentation/vessel_classifier.h"
-#include "pipeline/structured_light/skin_scanner.h"
-#include "pipeline/structured_light/skin_shading.h"
+#include "tests/segmentation/scan_shading.h"
 
 namespace {
 
@@ -61,31 +59,23 @@ const cv::Mat& frame() {
 }
 
 // The same frame's skin-scan shading map (left view), from the capture rendered with its Gray
-// codes; empty when anything fails (said on stderr).
+// codes and scanned as the device does (tests/segmentation/scan_shading.h); empty when
+// anything fails (said on stderr).
 const cv::Mat1f& shadingMap() {
     static const cv::Mat1f map = [] {
-        namespace sl = vl::structured_light;
         const fs::path dir =
             fs::temp_directory_path() / ("veinlight-seg-bench-scan-" + std::to_string(::getpid()));
         vl::sim::CaptureSpec spec;
         spec.seed = 1;
         spec.writeGroundTruth = false;
         cv::Mat1f out;
-        if (auto s = vl::sim::renderCapture(spec, dir); !s) {
+        if (auto s = vl::sim::renderCapture(spec, dir); !s)
             std::fprintf(stderr, "simulator: %s\n", s.error().message.c_str());
-        } else if (auto capture = vl::io::openCapture(dir); capture && capture->gray) {
-            auto rig = capture->calib.rig((dir / "calib.yaml").string());
-            auto l = vl::io::loadGray(*capture, vl::io::View::Left);
-            auto r = vl::io::loadGray(*capture, vl::io::View::Right);
-            if (rig && l && r) {
-                sl::SkinScanner scanner(*rig, *capture->gray, {});
-                if (auto skin = scanner.scan(*l, *r))
-                    if (auto m = sl::skinShading(**skin, *rig, 0))
-                        out = *m;
-            }
-        }
-        if (out.empty())
-            std::fprintf(stderr, "no shading map from the skin scan\n");
+        else if (auto maps = vl::segmentation::eval::shadingFromScan(dir); !maps)
+            std::fprintf(stderr, "no shading map from the skin scan: %s\n",
+                         maps.error().message.c_str());
+        else
+            out = (*maps)[0];
         std::error_code ec;
         fs::remove_all(dir, ec);
         return out;

@@ -209,8 +209,7 @@ void setSkinShading(const sl::SkinModel& skin, const geometry::Rig& rig,
                     const segmentation::SegmentationParams& params, VeinStage& stage,
                     Summary& summary) {
     sl::SkinShadingParams shading;
-    const auto& ring = params.ledRingOffsetMm;
-    shading.lightOffsetMm = cv::Vec3d(ring[0], ring[1], ring[2]);
+    shading.lightOffsetMm = params.ledRingOffsetMm;
     for (int view = 0; view < 2; ++view) {
         auto map = sl::skinShading(skin, rig, view, shading);
         if (!map) {

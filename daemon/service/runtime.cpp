@@ -94,8 +94,7 @@ Runtime::Runtime(Backends backends, std::unique_ptr<OverlayPipeline> pipeline,
     workingDistanceMm_ = config.pipeline.workingDistanceMm;
     scanThreads_ = std::clamp(config.pipeline.threads, 1, 2);
     skinShading_ = config.segmentation.skinShading;
-    const auto& ring = config.segmentation.ledRingOffsetMm;
-    shadingParams_.lightOffsetMm = cv::Vec3d(ring[0], ring[1], ring[2]);
+    shadingParams_.lightOffsetMm = config.segmentation.ledRingOffsetMm;
     if (config.metrics.recordScans)
         recordDir_ = (std::filesystem::path(config.metrics.stateDir) / "last-scan").string();
     if (backends_.calibrated) {

@@ -8,7 +8,7 @@
 // daemon/config/segmentation_section.cpp and config/veinlight.toml documents them.
 #pragma once
 
-#include <array>
+#include <opencv2/core/matx.hpp>
 
 namespace vl::segmentation {
 
@@ -153,7 +153,7 @@ struct SegmentationParams {
     // camera's frame (x right, y down, z forward), mm: the direction the shading takes the
     // light from (structured_light::SkinShadingParams::lightOffsetMm). 0 for a ring around the
     // rig's axis, as on the reference rig.
-    std::array<double, 3> ledRingOffsetMm{0.0, 0.0, 0.0};
+    cv::Vec3d ledRingOffsetMm{0.0, 0.0, 0.0};
     HandMaskParams hand;
     IuwtParams iuwt;
     HessianParams hessian;

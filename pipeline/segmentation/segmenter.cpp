@@ -262,33 +262,28 @@ void Segmenter::fitCentres(const cv::Mat& image, SegmentationResult& out) {
 namespace {
 // dst = src / shading, src scaled to 0..1 as the segmenter reads it (8-bit / 255, 16-bit /
 // 65535, float as it is).
-void divideShading(const cv::Mat& src, const cv::Mat1f& shading, cv::Mat1f& dst) {
-    dst.create(src.size());
-    const float scale = src.depth() == CV_8U    ? 1.f / 255.f
-                        : src.depth() == CV_16U ? 1.f / 65535.f
-                                                : 1.f;
+template <typename T>
+void divideShadingAs(const cv::Mat& src, const cv::Mat1f& shading, float scale, cv::Mat1f& dst) {
     for (int y = 0; y < src.rows; ++y) {
+        const T* __restrict in = src.ptr<T>(y);
         const float* __restrict s = shading.ptr<float>(y);
         float* __restrict d = dst.ptr<float>(y);
-        switch (src.depth()) {
-        case CV_8U: {
-            const uint8_t* __restrict in = src.ptr<uint8_t>(y);
-            for (int x = 0; x < src.cols; ++x)
-                d[x] = static_cast<float>(in[x]) * scale / s[x];
-            break;
-        }
-        case CV_16U: {
-            const uint16_t* __restrict in = src.ptr<uint16_t>(y);
-            for (int x = 0; x < src.cols; ++x)
-                d[x] = static_cast<float>(in[x]) * scale / s[x];
-            break;
-        }
-        default: {
-            const float* __restrict in = src.ptr<float>(y);
-            for (int x = 0; x < src.cols; ++x)
-                d[x] = in[x] / s[x];
-        }
-        }
+        for (int x = 0; x < src.cols; ++x)
+            d[x] = static_cast<float>(in[x]) * scale / s[x];
+    }
+}
+
+void divideShading(const cv::Mat& src, const cv::Mat1f& shading, cv::Mat1f& dst) {
+    dst.create(src.size());
+    switch (src.depth()) {
+    case CV_8U:
+        divideShadingAs<uint8_t>(src, shading, 1.f / 255.f, dst);
+        break;
+    case CV_16U:
+        divideShadingAs<uint16_t>(src, shading, 1.f / 65535.f, dst);
+        break;
+    default:
+        divideShadingAs<float>(src, shading, 1.f, dst);
     }
 }
 } // namespace

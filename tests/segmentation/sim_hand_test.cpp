@@ -9,7 +9,7 @@
 // runs: the IAS pipeline beats the plain IUWT threshold on both scores, measured on the same
 // frames; its Dice stays above 0.5 on a frame alone (0.565 / 0.570, recall 0.378 / 0.381);
 // and as the device segments once the skin is scanned (its shading divided out) the Dice
-// target is met (0.789 / 0.791, recall 0.584 / 0.563). The recall target is not, and
+// target is met (0.789 / 0.784, recall 0.587 / 0.577). The recall target is not, and
 // IssueTargets is disabled.
 #include <algorithm>
 #include <cstdio>
@@ -147,7 +147,7 @@ TEST_F(SimulatedHand, DiceStaysAboveHalfInBothViews) {
 
 // The device's path once the skin is scanned (every 3D overlay): the scan's shading divided
 // out of the frames (structured_light/skin_shading.h) lifts the Dice past the issue's 0.70
-// (measured 0.789 / 0.791 on these seeds, 0.770 / 0.773 on hands 11-40).
+// (measured 0.789 / 0.784 on these seeds, 0.776 / 0.774 on hands 11-40).
 TEST_F(SimulatedHand, WithTheSkinScansShadingDiceReachesTheIssuesTarget) {
     ASSERT_EQ(views_.size(), 6u);
     for (int k = 0; k < 2; ++k) {
@@ -157,7 +157,7 @@ TEST_F(SimulatedHand, WithTheSkinScansShadingDiceReachesTheIssuesTarget) {
     }
 }
 
-// The recall target stays out of reach (0.58 / 0.56 with the shading, docs/segmentation.md).
+// The recall target stays out of reach (0.59 / 0.58 with the shading, docs/segmentation.md).
 TEST_F(SimulatedHand, DISABLED_IssueTargets) {
     for (int k = 0; k < 2; ++k) {
         EXPECT_GE(scanned_[k].dice, 0.70) << "view " << k;

@@ -47,16 +47,22 @@ struct Fixture {
         EXPECT_TRUE(p.ok()) << p.error().message;
         return std::move(*p);
     }
+    // A frame of the hand still where `skin` was scanned, with the time for a full
+    // reconstruction (not the tracker).
+    OverlayContext stillOnTheScan() const {
+        OverlayContext ctx;
+        ctx.skin = &skin;
+        ctx.skinMatchesHand = true;
+        ctx.budgetMs = 1000;
+        return ctx;
+    }
 };
 
 TEST(StereoOverlay, TooFewMatchesFallBackToThe2dOverlayOfTheSameSegmentation) {
     const Fixture f;
     for (const int threads : {1, 2}) {
         auto pipeline = f.pipeline(/*minPairs=*/1000000, threads);
-        OverlayContext ctx;
-        ctx.skin = &f.skin;
-        ctx.skinMatchesHand = true;
-        ctx.budgetMs = 1000; // a full reconstruction, not the tracker
+        OverlayContext ctx = f.stillOnTheScan();
         cv::Mat frame;
         const auto r = pipeline->process(f.left, f.right, ctx, frame);
         ASSERT_TRUE(r.ok()) << r.error().message;
@@ -72,10 +78,7 @@ TEST(StereoOverlay, TooFewMatchesFallBackToThe2dOverlayOfTheSameSegmentation) {
 TEST(StereoOverlay, WithTheSkinAndEnoughMatchesTheVeinsAreDrawnFrom3d) {
     const Fixture f;
     auto pipeline = f.pipeline(/*minPairs=*/12, 2);
-    OverlayContext ctx;
-    ctx.skin = &f.skin;
-    ctx.skinMatchesHand = true;
-    ctx.budgetMs = 1000;
+    OverlayContext ctx = f.stillOnTheScan();
     cv::Mat frame;
     const auto r = pipeline->process(f.left, f.right, ctx, frame);
     ASSERT_TRUE(r.ok()) << r.error().message;
@@ -94,10 +97,7 @@ TEST(StereoOverlay, TheScansShadingMapsReachBothViewsSegmentations) {
         f.skin.shading[1] = cv::Mat1f(f.hand.rig.right.size, 1.f);
         f.skin.shading[static_cast<size_t>(view)] = cv::Mat1f(10, 10, 1.f);
         auto pipeline = f.pipeline(/*minPairs=*/12, 2);
-        OverlayContext ctx;
-        ctx.skin = &f.skin;
-        ctx.skinMatchesHand = true;
-        ctx.budgetMs = 1000;
+        OverlayContext ctx = f.stillOnTheScan();
         cv::Mat frame;
         const auto r = pipeline->process(f.left, f.right, ctx, frame);
         ASSERT_FALSE(r.ok());
@@ -123,11 +123,8 @@ TEST(StereoOverlay, ACalibrationFoundOffShowsOnlyThe2dOverlayThroughTheScannedSk
     ASSERT_TRUE(surface.ok()) << surface.error().message;
     f.skin.surfaceWarp = std::make_shared<const render::PlaneWarp>(std::move(*surface));
     auto pipeline = f.pipeline(/*minPairs=*/12, 1);
-    OverlayContext ctx;
-    ctx.skin = &f.skin;
-    ctx.skinMatchesHand = true;
+    OverlayContext ctx = f.stillOnTheScan();
     ctx.calibrationHolds = false;
-    ctx.budgetMs = 1000;
     cv::Mat frame;
     auto r = pipeline->process(f.left, f.right, ctx, frame);
     ASSERT_TRUE(r.ok()) << r.error().message;
