@@ -59,7 +59,9 @@ if [ "$only" != 3d ]; then
 fi
 if [ "$only" != 2d ]; then
     echo "== 3D, stereo_eval --skin scan $*"
-    # A hand with no vein reconstructed counts in the completeness only.
+    # A hand with no vein reconstructed counts in the completeness only. "pooled": the share
+    # within 1 mm over all the hands' reconstructed samples together (a hand with few veins
+    # weighs less than in the mean over hands).
     for s in $(seq "$first" "$last"); do
         "$build/tests/stereo/stereo_eval" "$split/hand_$s" --skin scan "$@" 2>&1 |
             grep -E '^(veins|accuracy|projector):' | tr '\n' ' '
@@ -70,13 +72,16 @@ if [ "$only" != 2d ]; then
             complete += f[6]; hands++
             if ($0 ~ /^veins: 0,/) next
             within += f[4]; n++
+            if (match($0, /^veins: [0-9]+, [0-9]+ samples/)) {
+                split(substr($0, RSTART, RLENGTH), v, /[ ,]+/); pooled += f[4] * v[3]; samples += v[3]
+            }
             if (match($0, /within 1 px of the footprint [0-9.]+/)) {
                 split(substr($0, RSTART, RLENGTH), g, " "); projector += g[7]; np++
             }
         }
         END {
             if (hands == 0) { print "no hand scored"; exit 1 }
-            printf "%d hands (%d with veins): within 1 mm %.3f, completeness %.3f, projector pixels within 1 px %.3f\n",
-                   hands, n, n ? within / n : 0, complete / hands, np ? projector / np : 0
+            printf "%d hands (%d with veins): within 1 mm %.3f (pooled %.3f), completeness %.3f, projector pixels within 1 px %.3f\n",
+                   hands, n, n ? within / n : 0, samples ? pooled / samples : 0, complete / hands, np ? projector / np : 0
         }'
 fi

@@ -72,6 +72,10 @@ void bindSegmentation(SectionSchema& s, segmentation::SegmentationParams& p) {
         .range(0.0, 16.0)
         .unit("px")
         .doc("centreline to the fitted profile centre");
+    s.add("profile_fit_along_px", c.profileFitAlongPx)
+        .range(0, 16)
+        .unit("px")
+        .doc("half-length along the line the fitted profile is averaged over");
     s.add("min_branch_contrast", c.minBranchContrast)
         .range(0.0, 1.0)
         .doc("fainter branches (mean IUWT response) left out of the mask");

@@ -96,6 +96,13 @@ struct CenterlineParams {
     // The output centreline is moved to the centre of the line's profile in the input image,
     // fitted with a sloping background (line_profile.h), by at most this much, px; 0 = not.
     double profileFitMaxShiftPx = 6.0;
+    // The profile for that fit is averaged over +-profileFitAlongPx along the line (input px):
+    // a longer average holds the fit against the skin's texture and the sensor's noise. 5
+    // against the 2 before (2026-12-24): 30 simulated hands' centreline recall@2px +0.003, and
+    // the 3D veins of 38 / 20 hands complete 0.467 -> 0.488 / 0.447 -> 0.477 at the same share
+    // within 1 mm (over all their samples 0.880 -> 0.881 / 0.850 -> 0.859); 8 loses the held-out
+    // hands' accuracy (0.867 -> 0.837 mean over the hands). 0 .. 16.
+    int profileFitAlongPx = 5;
     // A fitted branch whose mean contrast (CenterlinePoint::contrast, the IUWT response at its
     // centre) is below this is marked faint (CenterlineBranch::faint): not in the refined
     // mask, the soft map or the 2D overlay, which have one view only; the stereo matcher may

@@ -207,6 +207,7 @@ void Segmenter::fitCentres(const cv::Mat& image, SegmentationResult& out) {
     LineCentreSettings cs;
     cs.maxShift = static_cast<float>(params_.centerline.profileFitMaxShiftPx);
     cs.dark = params_.darkVessels;
+    cs.alongHalf = params_.centerline.profileFitAlongPx;
     for (const CenterlineBranch& b : out.graph.branches) {
         CenterlinePoint* pts = out.graph.points.data() + b.firstPoint;
         const int n = static_cast<int>(b.pointCount);

@@ -143,13 +143,13 @@ void classifyOffsets(const cv::Mat1b& nir, const cv::Mat1b& lines, const cv::Mat
 
 // ORACLE=1: how far the image itself lets the segmenter's centre estimators go, on the strong
 // (>= 10 %) lone veins, given the truth's place and width. At every such true centreline point:
-// [0] the profile fit (fitLineCentre with the
-// segmenter's settings for that width, averaged over 2 * ORACLE_ALONG + 1 px along the line,
-// default 2) started on the truth stays within 2 px of it; [1] started 3 px off (either side,
-// half each) it ends within 2 px; [2] the image's darkest point along the normal within
-// +-width/2 (Gaussian 1.5 px) lies within 2 px; [3] the midpoint of the steepest descent and
-// ascent across the line (the edges) lies within 2 px; [4] the points counted; [5 + b] of them
-// in junction band b (junctionBand), [9 + b] of those where [0] holds.
+// [0] the profile fit (fitLineCentre with the segmenter's settings for that width, averaged over
+// 2 * ORACLE_ALONG + 1 px along the line, default the segmenter's profile_fit_along_px) started
+// on the truth stays within 2 px of it; [1] started 3 px off (either side, half each) it ends
+// within 2 px; [2] the image's darkest point along the normal within +-width/2 (Gaussian 1.5 px)
+// lies within 2 px; [3] the midpoint of the steepest descent and ascent across the line (the
+// edges) lies within 2 px; [4] the points counted; [5 + b] of them in junction band b
+// (junctionBand), [9 + b] of those where [0] holds.
 using OracleCounts = std::array<double, 13>;
 void oracleCentres(const cv::Mat& nir, const std::vector<vl::sim::TrueVein>& veins,
                    const vl::sim::ViewCentrelines& truth, OracleCounts& counts) {
@@ -161,7 +161,9 @@ void oracleCentres(const cv::Mat& nir, const std::vector<vl::sim::TrueVein>& vei
     };
     const auto value = [&](cv::Point2d p) { return smooth(cvRound(p.y), cvRound(p.x)); };
     const char* along = std::getenv("ORACLE_ALONG");
-    const int alongHalf = along ? std::clamp(std::atoi(along), 0, 16) : 2;
+    const int alongHalf = along
+                              ? std::clamp(std::atoi(along), 0, 16)
+                              : vl::segmentation::SegmentationParams{}.centerline.profileFitAlongPx;
     for (size_t vi = 0; vi < truth.size() && vi < veins.size(); ++vi) {
         const auto& line = truth[vi];
         for (size_t k = 2; k + 2 < line.size(); ++k) {
@@ -472,7 +474,7 @@ int main(int argc, char** argv) {
         // ... and by crowding: [0] a vein alone, [1] another vein's surface within 1 mm of its
         // surface (away from their junctions), where the scattering blur merges the two.
         double crowdCount[2] = {}, crowdHit[2] = {};
-        double strongClass[6] = {};
+        double strongClass[6] = {}, midClass[6] = {};
         std::array<double, 4> dipClass{};
         OracleCounts oracle{};
         int n = 0;
@@ -561,7 +563,7 @@ int main(int argc, char** argv) {
                                 contrastHit[b] += dl(y, x) <= 2 ? 1 : 0;
                                 contrastHit5[b] += dl(y, x) <= 5 ? 1 : 0;
                                 const int crowd = crowdedAt(*veins, vi, k, 1.0) ? 1 : 0;
-                                if (std::getenv("STRONG") && c >= 0.1 && !crowd) {
+                                if (std::getenv("STRONG") && (c >= 0.1 ? !crowd : c >= 0.045)) {
                                     // Where the strong, lone veins are lost ("weak": above
                                     // the gap repair's low threshold, below the rough one).
                                     const auto lowThreshold =
@@ -588,7 +590,7 @@ int main(int argc, char** argv) {
                                                     : rough                ? 3
                                                     : ratio > lowThreshold ? 4
                                                                            : 5;
-                                    strongClass[cls] += 1;
+                                    (c >= 0.1 ? strongClass : midClass)[cls] += 1;
                                 }
                                 crowdCount[crowd] += 1;
                                 crowdHit[crowd] += dl(y, x) <= 2 ? 1 : 0;
@@ -795,9 +797,14 @@ int main(int argc, char** argv) {
                 double total = 0;
                 for (double c : strongClass)
                     total += c;
+                double midTotal = 0;
+                for (double c : midClass)
+                    midTotal += c;
                 for (int c = 0; c < 6; ++c)
-                    std::printf("  strong lone veins, %-17s: %.3f\n", what[c],
-                                strongClass[c] / std::max(1.0, total));
+                    std::printf(
+                        "  strong lone veins, %-17s: %.3f   veins of 4.5-10 %% contrast %.3f\n",
+                        what[c], strongClass[c] / std::max(1.0, total),
+                        midClass[c] / std::max(1.0, midTotal));
             }
             for (int c = 0; c < 2; ++c)
                 std::printf("  %-17s: %5.0f true points, recall@2px %.3f\n",

@@ -690,6 +690,41 @@ TEST(LineCentre, FittedWithItsSlopingBackgroundTheCentreIsNotBiased) {
     EXPECT_FALSE(fitLineCentre(ramp, start, n, 6.f, s, shift));
 }
 
+TEST(LineCentre, ALongerAverageAlongTheLineHoldsTheCentreInTheNoise) {
+    // A faint blurred vein at y = 60.4 under noise of about its own depth (the skin's texture
+    // and the sensor at a vein's 5 % contrast): fitted at points along it, the centre strays
+    // less when the profile is averaged over +-5 px along the line (the segmenter's
+    // profile_fit_along_px) than over +-2.
+    cv::Mat1f img(120, 400);
+    cv::RNG rng(7);
+    for (int y = 0; y < img.rows; ++y)
+        for (int x = 0; x < img.cols; ++x) {
+            const float d = static_cast<float>(y) - 60.4f;
+            img(y, x) = 100.f - 5.f * std::exp(-0.5f * d * d / 36.f) +
+                        static_cast<float>(rng.gaussian(5.0));
+        }
+    const auto meanError = [&](int alongHalf) {
+        LineCentreSettings s;
+        s.reach = 16;
+        s.alongHalf = alongHalf;
+        double sum = 0;
+        int n = 0;
+        for (int x = 20; x < img.cols - 20; x += 4) {
+            const cv::Point2f start(static_cast<float>(x), 61.f);
+            float shift = 0;
+            // A failed fit counts as the largest error the search allows.
+            sum += fitLineCentre(img, start, {0.f, 1.f}, 6.f, s, shift)
+                       ? std::abs(start.y + shift - 60.4f)
+                       : s.maxShift;
+            ++n;
+        }
+        return sum / n;
+    };
+    const double shortAverage = meanError(2), longAverage = meanError(5);
+    EXPECT_LT(longAverage, 0.8 * shortAverage) << shortAverage << " px -> " << longAverage;
+    EXPECT_LT(longAverage, 1.5);
+}
+
 TEST(LineSharpness, NoLineOrNoRoomGivesNoAnswer) {
     LineProfileSettings s;
     EXPECT_LT(lineHalfWidth(cv::Mat1b(80, 80, uint8_t{200}), {40.f, 40.f}, {0.f, 1.f}, s), 0.f);
