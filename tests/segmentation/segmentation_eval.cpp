@@ -11,16 +11,15 @@
 //   --dump DIR writes mask / soft map per image (sim: an overlay of the true centreline,
 //   ours and the rough segmentation); --quiet prints only the means.
 //   sim diagnostics (environment): CONTRAST=1 centreline recall by the true vein's contrast,
-//   by the distance from the nearest junction and by crowding (another vein within 1 mm), STRONG=1
-//   (with CONTRAST=1) where the strong
-//   (>= 10 %) lone veins are lost, OFFSETS=1 how far the true centreline lies
-//   from ours, DIP=1 whether the image's own minimum lies on the truth or on our line where
-//   ours is 2-6 px off, BRANCHES=1 one line per branch,
-//   IUWT_TOP=q the plain IUWT threshold at the top q of the hand, SHADING=1 each view's shading
-//   from the capture's own skin scan divided out (as the device does once the skin is
-//   scanned; captures need gray/), ORACLE=1 how far the image
-//   itself lets a centre estimator go on the strong lone veins (oracleCentres, below; also by
-//   the distance from the nearest junction).
+//   by the distance from the nearest junction and by crowding (another vein within 1 mm),
+//   STRONG=1 (with CONTRAST=1) where the strong (>= 10 %) lone veins and the 4.5-10 % ones are
+//   lost, OFFSETS=1 how far the true centreline lies from ours, DIP=1 whether the image's own
+//   minimum lies on the truth or on our line where ours is 2-6 px off, BRANCHES=1 one line per
+//   branch, IUWT_TOP=q the plain IUWT threshold at the top q of the hand, SHADING=1 each view's
+//   shading from the capture's own skin scan divided out (as the device does once the skin is
+//   scanned; captures need gray/), ORACLE=1 how far the image itself lets a centre estimator go
+//   on the strong lone veins (oracleCentres, below; also by the distance from the nearest
+//   junction).
 #include <algorithm>
 #include <array>
 #include <chrono>
@@ -564,8 +563,9 @@ int main(int argc, char** argv) {
                                 contrastHit5[b] += dl(y, x) <= 5 ? 1 : 0;
                                 const int crowd = crowdedAt(*veins, vi, k, 1.0) ? 1 : 0;
                                 if (std::getenv("STRONG") && (c >= 0.1 ? !crowd : c >= 0.045)) {
-                                    // Where the strong, lone veins are lost ("weak": above
-                                    // the gap repair's low threshold, below the rough one).
+                                    // Where the strong, lone veins and the 4.5-10 % ones are
+                                    // lost ("weak": above the gap repair's low threshold,
+                                    // below the rough one).
                                     const auto lowThreshold =
                                         static_cast<float>(params.hessian.lowThreshold);
                                     const int f = params.downsample;
