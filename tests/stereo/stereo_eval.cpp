@@ -4,8 +4,9 @@
 //   stereo_eval CAPTURE [--frame N] [--prior plane|skinplane|skinsurface] [--skin scan|truth|none]
 //                       [--priors] [--dump DIR] [--repeat K]
 //   --set KEY=V tries a parameter (the matcher's, the fit's, and of the segmentation threshold,
-//   sideSigmas, minBranchContrast, fuzzyWidthFactor, profileFitAlongPx, skinShading = 0/1: the
-//   scan's shading divided out of the frames, as the daemon does when the skin is scanned).
+//   sideSigmas, minBranchContrast, fuzzyWidthFactor, profileFitAlongPx, profileFitMaxShiftPx,
+//   skinShading = 0/1: the scan's shading divided out of the frames, as the daemon does when the
+//   skin is scanned).
 //   --priors compares the initial transfers (calibrated planes, skin, ORB/AKAZE/SIFT on the fused
 //   vein feature images) on the true correspondences; --dump writes debug images.
 //   RAYS=1 splits each reconstructed point's error into its parts along and across the left
@@ -184,6 +185,8 @@ int main(int argc, char** argv) {
             segParams.refine.fuzzyWidthFactor = v;
         else if (k == "profileFitAlongPx")
             segParams.centerline.profileFitAlongPx = static_cast<int>(v);
+        else if (k == "profileFitMaxShiftPx")
+            segParams.centerline.profileFitMaxShiftPx = v;
         else if (k == "skinShading")
             segParams.skinShading = v != 0;
         else
