@@ -142,8 +142,8 @@ void classifyOffsets(const cv::Mat1b& nir, const cv::Mat1b& lines, const cv::Mat
 
 // ORACLE=1: how far the image itself lets the segmenter's centre estimators go, on the strong
 // (>= 10 %) lone veins, given the truth's place and width. At every such true centreline point:
-// [0] the profile fit (fitLineCentre with the segmenter's settings for that width, averaged over
-// 2 * ORACLE_ALONG + 1 px along the line, default the segmenter's profile_fit_along_px) started
+// [0] the profile fit (fitLineCentre with the segmenter's settings `c` for that width, averaged
+// over 2 * ORACLE_ALONG + 1 px along the line, default its profile_fit_along_px) started
 // on the truth stays within 2 px of it; [1] started 3 px off (either side, half each) it ends
 // within 2 px; [2] the image's darkest point along the normal within +-width/2 (Gaussian 1.5 px)
 // lies within 2 px; [3] the midpoint of the steepest descent and ascent across the line (the
@@ -151,7 +151,8 @@ void classifyOffsets(const cv::Mat1b& nir, const cv::Mat1b& lines, const cv::Mat
 // (junctionBand), [9 + b] of those where [0] holds.
 using OracleCounts = std::array<double, 13>;
 void oracleCentres(const cv::Mat& nir, const std::vector<vl::sim::TrueVein>& veins,
-                   const vl::sim::ViewCentrelines& truth, OracleCounts& counts) {
+                   const vl::sim::ViewCentrelines& truth,
+                   const vl::segmentation::CenterlineParams& c, OracleCounts& counts) {
     cv::Mat1f smooth;
     nir.convertTo(smooth, CV_32F);
     cv::GaussianBlur(smooth, smooth, cv::Size(), 1.5);
@@ -160,9 +161,7 @@ void oracleCentres(const cv::Mat& nir, const std::vector<vl::sim::TrueVein>& vei
     };
     const auto value = [&](cv::Point2d p) { return smooth(cvRound(p.y), cvRound(p.x)); };
     const char* along = std::getenv("ORACLE_ALONG");
-    const int alongHalf = along
-                              ? std::clamp(std::atoi(along), 0, 16)
-                              : vl::segmentation::SegmentationParams{}.centerline.profileFitAlongPx;
+    const int alongHalf = along ? std::clamp(std::atoi(along), 0, 16) : c.profileFitAlongPx;
     for (size_t vi = 0; vi < truth.size() && vi < veins.size(); ++vi) {
         const auto& line = truth[vi];
         for (size_t k = 2; k + 2 < line.size(); ++k) {
@@ -186,7 +185,7 @@ void oracleCentres(const cv::Mat& nir, const std::vector<vl::sim::TrueVein>& vei
             const float width =
                 static_cast<float>(std::max(4.0, 2.0 * veins[vi].radiusMm[k] * len / mm));
             LineCentreSettings cs; // as Segmenter::fitCentres sets it for a point of this width
-            cs.maxShift = 6.f;
+            cs.maxShift = static_cast<float>(c.profileFitMaxShiftPx);
             cs.alongHalf = alongHalf;
             cs.reach = std::clamp(static_cast<int>(std::lround(1.5f * width)), 8, 32);
             const float sigma = std::max(1.5f, width / 2.355f);
@@ -616,7 +615,7 @@ int main(int argc, char** argv) {
                             sv.nir.convertTo(f, CV_32F, 1.0 / 255.0);
                             seen = f / shading[v];
                         }
-                        oracleCentres(seen, *veins, (*c2d)[v], oracle);
+                        oracleCentres(seen, *veins, (*c2d)[v], params.centerline, oracle);
                     }
                 }
                 if (std::getenv("OFFSETS")) {

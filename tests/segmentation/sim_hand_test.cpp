@@ -9,7 +9,7 @@
 // runs: the IAS pipeline beats the plain IUWT threshold on both scores, measured on the same
 // frames; its Dice stays above 0.5 on a frame alone (0.565 / 0.570, recall 0.378 / 0.381);
 // and as the device segments once the skin is scanned (its shading divided out) the Dice
-// target is met (0.789 / 0.784, recall 0.587 / 0.577). The recall target is not, and
+// target is met (0.789 / 0.784, recall 0.584 / 0.576). The recall target is not, and
 // IssueTargets is disabled.
 #include <algorithm>
 #include <cstdio>
@@ -157,7 +157,7 @@ TEST_F(SimulatedHand, WithTheSkinScansShadingDiceReachesTheIssuesTarget) {
     }
 }
 
-// The recall target stays out of reach (0.59 / 0.58 with the shading, docs/segmentation.md).
+// The recall target stays out of reach (0.58 / 0.58 with the shading, docs/segmentation.md).
 TEST_F(SimulatedHand, DISABLED_IssueTargets) {
     for (int k = 0; k < 2; ++k) {
         EXPECT_GE(scanned_[k].dice, 0.70) << "view " << k;
