@@ -61,6 +61,8 @@ int runSimulate(int argc, char** argv) {
         .option("projector-size", "projector image size WIDTHxHEIGHT (default 1280x720)")
         .option("without", "hand: leave parts of the scene out, to measure what they cost a "
                            "method: tendons, marks, texture (comma-separated; docs/simulator.md)")
+        .option("hand-turn", "hand: turn the hand further about the rig's axis, degrees (90 "
+                             "= across the baseline; docs/simulator.md)")
         .flag("no-gray", "hand/plane: no gray/ set")
         .flag("no-nir", "hand/plane: no nir/ frames")
         .flag("no-gt", "no ground truth (gt/)");
@@ -91,8 +93,9 @@ int runSimulate(int argc, char** argv) {
     for (const char* o : {"tilt", "tilt-azimuth"})
         if (auto s = onlyFor(*args, o, plane, "plane"); !s)
             return fail("simulate", s.error());
-    if (auto s = onlyFor(*args, "without", spec.kind == sim::CaptureKind::Hand, "hand"); !s)
-        return fail("simulate", s.error());
+    for (const char* o : {"without", "hand-turn"})
+        if (auto s = onlyFor(*args, o, spec.kind == sim::CaptureKind::Hand, "hand"); !s)
+            return fail("simulate", s.error());
     for (const char* o : {"poses", "camera-calib"})
         if (auto s = onlyFor(*args, o, calib, "calib"); !s)
             return fail("simulate", s.error());
@@ -103,12 +106,14 @@ int runSimulate(int argc, char** argv) {
     auto fps = args->getDouble("fps", 30.0, 0.1, 1000);
     auto tilt = args->getDouble("tilt", 0, 0, 70);
     auto azimuth = args->getDouble("tilt-azimuth", 0, -360, 360);
+    auto handTurn = args->getDouble("hand-turn", 0, -360, 360);
     auto poses = args->getInt("poses", 8, 3, 50);
     auto ppc = args->getInt("pixels-per-code", 2, 1, 64);
     for (const Error* e : {seed ? nullptr : &seed.error(), frames ? nullptr : &frames.error(),
                            amplitude ? nullptr : &amplitude.error(), fps ? nullptr : &fps.error(),
                            tilt ? nullptr : &tilt.error(), azimuth ? nullptr : &azimuth.error(),
-                           poses ? nullptr : &poses.error(), ppc ? nullptr : &ppc.error()})
+                           handTurn ? nullptr : &handTurn.error(), poses ? nullptr : &poses.error(),
+                           ppc ? nullptr : &ppc.error()})
         if (e)
             return fail("simulate", *e);
     spec.seed = static_cast<uint64_t>(*seed);
@@ -118,6 +123,7 @@ int runSimulate(int argc, char** argv) {
     spec.fps = *fps;
     spec.tiltDeg = *tilt;
     spec.tiltAzimuthDeg = *azimuth;
+    spec.handTurnDeg = *handTurn;
     spec.poses = *poses;
     spec.calibIncludeCameras = args->has("camera-calib");
     spec.pixelsPerCode = *ppc;

@@ -3,6 +3,7 @@
 #include "hal/sim/capture_renderer.h"
 
 #include <algorithm>
+#include <cmath>
 #include <condition_variable>
 #include <cstdio>
 #include <deque>
@@ -192,6 +193,8 @@ json sceneJson(const CaptureSpec& spec, const Scene& scene) {
     j["pixels_per_code"] = spec.pixelsPerCode;
     if (spec.without.any()) // absent for every capture with nothing left out
         j["without"] = sceneAblationNames(spec.without);
+    if (spec.handTurnDeg != 0) // absent for every capture of a hand as the seed turns it
+        j["hand_turn_deg"] = spec.handTurnDeg;
     j["visibility_floor"] = scene.veins.optics().visibilityFloor;
     j["object_to_world_rest"] = transformToJson(scene.objectToWorld);
     return j;
@@ -204,6 +207,7 @@ Status renderHandOrPlane(const CaptureSpec& spec, const fs::path& dir) {
     so.planeTiltDeg = spec.tiltDeg;
     so.planeAzimuthDeg = spec.tiltAzimuthDeg;
     so.without = spec.without;
+    so.handTurnDeg = spec.handTurnDeg;
     const Scene scene = spec.kind == CaptureKind::Hand ? makeHandScene(spec.seed, so)
                                                        : makePlaneScene(spec.seed, so);
     MotionOptions mo;
@@ -539,6 +543,10 @@ Status validateCaptureSpec(const CaptureSpec& s) {
     if (s.kind != CaptureKind::Hand && s.without.any())
         return Error::badInput("--without " + sceneAblationNames(s.without) +
                                ": only a hand has parts to leave out");
+    if (s.kind != CaptureKind::Hand && s.handTurnDeg != 0)
+        return Error::badInput("--hand-turn: only a hand is turned");
+    if (!(std::abs(s.handTurnDeg) <= 360))
+        return Error::badInput("--hand-turn must be within -360 .. 360 degrees");
     if (s.kind != CaptureKind::Calib && !s.writeNir && !s.writeGray)
         return Error::badInput("a capture needs nir/ or gray/ (or both)");
     MotionOptions mo;

@@ -41,10 +41,11 @@ struct CaptureSpec {
     // only the sizes, so that the cameras get calibrated from the board images too).
     int poses = 8;
     bool calibIncludeCameras = false;
-    int pixelsPerCode = 2; // Gray-code stripe width (gray/patterns.yaml)
-    SceneAblation without; // hand: parts of the scene left out (scene_ablation.h)
-    bool writeNir = true;  // hand / plane
-    bool writeGray = true; // hand / plane
+    int pixelsPerCode = 2;  // Gray-code stripe width (gray/patterns.yaml)
+    SceneAblation without;  // hand: parts of the scene left out (scene_ablation.h)
+    double handTurnDeg = 0; // hand: turned further about the rig's axis (SceneOptions)
+    bool writeNir = true;   // hand / plane
+    bool writeGray = true;  // hand / plane
     bool writeGroundTruth = true;
     cv::Size cameraSize{1280, 1024};
     cv::Size projectorSize{1280, 720};

@@ -94,6 +94,8 @@ Expected<GroundTruth> GroundTruth::load(const fs::path& capture) {
                 return without.error().in(file);
             so.without = *without;
         }
+        if (j.contains("hand_turn_deg"))
+            so.handTurnDeg = j.at("hand_turn_deg").get<double>();
         gt.without_ = so.without;
         auto scene = std::make_shared<Scene>(
             gt.kind_ == CaptureKind::Hand    ? makeHandScene(gt.seed_, so)

@@ -84,7 +84,7 @@ Scene makeHandScene(uint64_t seed, const SceneOptions& options) {
     const cv::Vec3d z = rotationAbout(right, tiltX) * (rotationAbout(down, tiltY) * forward);
     const double turn = rng.uniform(-20, 20) * kDeg;
     const double flip = rng.chance(0.5) ? std::numbers::pi : 0.0;
-    const cv::Vec3d u = rotationAbout(z, turn + flip) * right;
+    const cv::Vec3d u = rotationAbout(z, turn + flip + options.handTurnDeg * kDeg) * right;
     const double dx = rng.uniform(-10, 10);
     const double dy = rng.uniform(-10, 10);
     const cv::Vec3d origin = s.layout.aim + s.hand.topHeight() * forward + dx * right + dy * down;

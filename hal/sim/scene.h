@@ -53,6 +53,10 @@ struct SceneOptions {
     double planeTiltDeg = 0;    // plane kind: angle between its normal and the rig's axis
     double planeAzimuthDeg = 0; // plane kind: direction of the tilt axis (0 = the baseline)
     SceneAblation without;      // hand kind: parts left out (nothing for every real use)
+    // hand kind: turned by this much more about the rig's axis than the seed turns it, degrees
+    // (0 for every real use: the hand lies along the baseline; 90 puts it across, so that its
+    // veins cross the epipolar lines, to measure what the rig's orientation costs the stereo).
+    double handTurnDeg = 0;
 };
 
 struct Scene {

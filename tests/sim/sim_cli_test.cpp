@@ -51,6 +51,8 @@ TEST(SimulateCommand, BadInputExitsWithTwo) {
     EXPECT_EQ(simulate({"--kind", "hand", "--out", out, "--without", "veins"}), 2);
     EXPECT_EQ(simulate({"--kind", "hand", "--out", out, "--without", "tendons,"}), 2);
     EXPECT_EQ(simulate({"--kind", "plane", "--out", out, "--without", "tendons"}), 2); // hand only
+    EXPECT_EQ(simulate({"--kind", "plane", "--out", out, "--hand-turn", "90"}), 2);    // hand only
+    EXPECT_EQ(simulate({"--kind", "hand", "--out", out, "--hand-turn", "400"}), 2);
     EXPECT_FALSE(std::filesystem::exists(outPath));
 }
 

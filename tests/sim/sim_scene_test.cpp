@@ -315,5 +315,46 @@ TEST(SimCapture, ACaptureWithPartsLeftOutKeepsThemInItsGroundTruth) {
         << plane.error().message;
 }
 
+// --hand-turn 90 lays the seed's hand across the baseline: the same hand, its axis turned by a
+// quarter turn about the rig's axis, and a capture of it answers with that turned scene.
+TEST(SimCapture, AHandTurnedAcrossTheBaselineKeepsItsTurnInItsGroundTruth) {
+    SceneOptions turned = smallOptions();
+    turned.handTurnDeg = 90;
+    const Scene a = makeHandScene(4, smallOptions());
+    const Scene b = makeHandScene(4, turned);
+    const cv::Vec3d axisA = a.objectToWorld.R * cv::Vec3d(1, 0, 0);
+    const cv::Vec3d axisB = b.objectToWorld.R * cv::Vec3d(1, 0, 0);
+    EXPECT_NEAR(axisA.dot(axisB), 0.0, 1e-9); // a quarter turn apart
+    EXPECT_NEAR(cv::norm(a.objectToWorld.t - b.objectToWorld.t), 0.0, 1e-9);
+    EXPECT_EQ(a.hand.tendons().size(), b.hand.tendons().size()); // the seed's own hand
+
+    CaptureSpec spec = test::smallHandSpec(4);
+    spec.cameraSize = {320, 256};
+    spec.projectorSize = {320, 180};
+    spec.writeGray = false;
+    spec.handTurnDeg = 90;
+    const fs::path dir = vl::test::scratchDir("sim_turned") / "capture";
+    const Status s = renderCapture(spec, dir);
+    ASSERT_TRUE(s.ok()) << s.error().message;
+    auto gt = GroundTruth::load(dir);
+    ASSERT_TRUE(gt.ok()) << gt.error().message;
+    int points = 0, off = 0;
+    for (const TrueVein& v : gt->veins(0))
+        for (size_t k = 0; k < v.points.size(); k += 4) {
+            const auto skin = gt->closestSkinPoint(v.points[k]);
+            ASSERT_TRUE(skin.has_value());
+            ++points;
+            off += std::abs(skin->distance - v.depthMm[k]) > 0.05 ? 1 : 0;
+        }
+    EXPECT_GT(points, 50);
+    EXPECT_EQ(off, 0);
+    // Only a hand is turned.
+    spec.kind = CaptureKind::Plane;
+    const Status plane = renderCapture(spec, vl::test::scratchDir("sim_turned") / "plane");
+    ASSERT_FALSE(plane.ok());
+    EXPECT_NE(plane.error().message.find("--hand-turn"), std::string::npos)
+        << plane.error().message;
+}
+
 } // namespace
 } // namespace vl::sim

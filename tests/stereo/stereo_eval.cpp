@@ -12,7 +12,11 @@
 //   RAYS=1 splits each reconstructed point's error into its parts along and across the left
 //   camera's ray (the depth the disparity gives, and the left centreline's own offset).
 //   COVER=1 says where the completeness is lost: true points both segmentations found and the
-//   3D veins do not cover, across and along the epipolar lines.
+//   3D veins do not cover, across and along the epipolar lines, and why (a sample 1-3 mm off,
+//   or the nearest left point unmatched).
+//   DISP=1 splits the measured matches' disparity error into each view's centre error along
+//   its rectified row (DISP=all: one line per match); PROV=1 scores samples by the kind of
+//   their nearest match (measured or interpolated).
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -444,6 +448,93 @@ int main(int argc, char** argv) {
                     n[1], n[1] ? static_cast<double>(within[1]) / n[1] : 0.0, n[0],
                     n[0] ? static_cast<double>(within[0]) / n[0] : 0.0);
     }
+    if (std::getenv("DISP")) {
+        // Where a measured match's disparity error comes from: each view's centre error along
+        // its rectified row (against the true centreline of the same vein, crossed at that row).
+        const auto& g = recon.geometry();
+        const auto crossing = [&](const std::vector<std::optional<cv::Point2d>>& line,
+                                  stereo::Side side, double y, double x, double& bestX) {
+            double best = 1e9;
+            for (size_t k = 0; k + 1 < line.size(); ++k) {
+                if (!line[k] || !line[k + 1])
+                    continue;
+                const cv::Point2d a = g.rectify(side, *line[k]), b = g.rectify(side, *line[k + 1]);
+                if ((a.y - y) * (b.y - y) > 0 || a.y == b.y)
+                    continue;
+                const double cx = a.x + (b.x - a.x) * (y - a.y) / (b.y - a.y);
+                if (std::abs(cx - x) < std::abs(best - x))
+                    best = cx;
+            }
+            bestX = best;
+            return std::abs(best - x);
+        };
+        std::vector<double> eL, eR, eD, sL, sR, cond;
+        double sLR = 0, sLL = 0, sRR = 0;
+        for (const auto& m : recon.matches().matches) {
+            if (!m.measured)
+                continue;
+            double bestV = 1e9, xl = 0, xr = 0;
+            size_t vBest = 0;
+            for (size_t v = 0; v < truth.veins().size(); ++v) {
+                double a = 0, b = 0;
+                const double dl =
+                    crossing(lv->centrelines[v], stereo::Side::Left, m.leftRect.y, m.leftRect.x, a);
+                const double dr = crossing(rv->centrelines[v], stereo::Side::Right, m.rightRect.y,
+                                           m.rightRect.x, b);
+                if (dl + dr < bestV) {
+                    bestV = dl + dr;
+                    vBest = v;
+                    xl = a;
+                    xr = b;
+                }
+            }
+            if (bestV > 20)
+                continue;
+            const double el = m.leftRect.x - xl, er = m.rightRect.x - xr;
+            eL.push_back(std::abs(el));
+            eR.push_back(std::abs(er));
+            eD.push_back(std::abs(el - er));
+            sL.push_back(el);
+            sR.push_back(er);
+            sLR += el * er;
+            sLL += el * el;
+            sRR += er * er;
+            cond.push_back(m.conditioning);
+            if (std::string(std::getenv("DISP")) == "all") {
+                // Distance to the nearest junction node and to the nearest end node of the left
+                // graph, and to the nearest other true vein in the left view, px.
+                double junction = 1e9, end = 1e9, other = 1e9;
+                for (const auto& nd : resL.graph.nodes) {
+                    const double dd = cv::norm(nd.position - m.leftPixel);
+                    if (nd.kind == segmentation::NodeKind::End)
+                        end = std::min(end, dd);
+                    else
+                        junction = std::min(junction, dd);
+                }
+                for (size_t v = 0; v < truth.veins().size(); ++v) {
+                    if (v == vBest)
+                        continue;
+                    for (const auto& q : lv->centrelines[v])
+                        if (q)
+                            other = std::min(other, cv::norm(*q - cv::Point2d(m.leftPixel)));
+                }
+                std::printf("dispm %.3f %.3f %.3f %.3f %.2f %.1f %.1f %.1f\n", m.conditioning, el,
+                            er, m.priorShiftMm, m.leftWidth, junction, end, other);
+            }
+        }
+        int over1 = 0;
+        for (const double d : eD)
+            over1 += d > 1.0;
+        std::printf("disp: %zu measured; row error left median %.3f p90 %.3f, right %.3f / %.3f, "
+                    "disparity %.3f / %.3f, over 1 px %.3f; bias left %+.3f right %+.3f; corr "
+                    "%.3f\n",
+                    eD.size(), stereo_test::quantile(eL, 0.5), stereo_test::quantile(eL, 0.9),
+                    stereo_test::quantile(eR, 0.5), stereo_test::quantile(eR, 0.9),
+                    stereo_test::quantile(eD, 0.5), stereo_test::quantile(eD, 0.9),
+                    eD.empty() ? 0.0 : static_cast<double>(over1) / eD.size(),
+                    stereo_test::quantile(sL, 0.5), stereo_test::quantile(sR, 0.5),
+                    sLR / std::sqrt(sLL * sRR + 1e-12));
+    }
     if (std::getenv("COVER")) {
         // Where the completeness is lost: the true points visible in both views, whether both
         // segmentations found them (within 5 px), and whether the 3D veins cover them (1 mm),
@@ -453,6 +544,7 @@ int main(int argc, char** argv) {
         const auto& g = recon.geometry();
         int n = 0, covered = 0;
         int found[2] = {0, 0}, foundCovered[2] = {0, 0}; // [0] across, [1] along epipolar lines
+        int lost[4] = {0, 0, 0, 0};
         for (size_t v = 0; v < truth.veins().size(); ++v) {
             const auto& P = truth.veins()[v].points;
             const auto& L = lv->centrelines[v];
@@ -471,6 +563,34 @@ int main(int argc, char** argv) {
                 const int along = std::abs(t.y) < sinMin * std::hypot(t.x, t.y) ? 1 : 0;
                 ++found[along];
                 foundCovered[along] += c;
+                if (!c && along == 0) {
+                    // Why not covered: a sample near (1-3 mm: inaccurate), or none; then
+                    // whether the nearest left graph point was matched (measured or not).
+                    double nearest = 1e9;
+                    for (const auto& smp : out.veins.samples)
+                        nearest = std::min(nearest, cv::norm(cv::Vec3d(smp.position) - P[k]));
+                    int kind = 0; // 0 no sample near, not matched; 1 matched interpolated;
+                                  // 2 matched measured; 3 a sample within 3 mm
+                    if (nearest <= 3.0) {
+                        kind = 3;
+                    } else {
+                        double best = 1e18;
+                        size_t bi = 0;
+                        for (size_t q = 0; q < resL.graph.points.size(); ++q) {
+                            const cv::Point2f a = resL.graph.points[q].position;
+                            const double d2 = (a.x - L[k]->x) * (a.x - L[k]->x) +
+                                              (a.y - L[k]->y) * (a.y - L[k]->y);
+                            if (d2 < best) {
+                                best = d2;
+                                bi = q;
+                            }
+                        }
+                        for (const auto& m : recon.matches().matches)
+                            if (static_cast<size_t>(m.leftPoint) == bi)
+                                kind = std::max(kind, m.measured ? 2 : 1);
+                    }
+                    ++lost[kind];
+                }
             }
         }
         const auto share = [](int a, int b) { return b ? static_cast<double>(a) / b : 0.0; };
@@ -478,6 +598,9 @@ int main(int argc, char** argv) {
                     "across epipolar lines %.3f, covered %.3f; along them %.3f, covered %.3f\n",
                     n, share(covered, n), share(found[0], n), share(foundCovered[0], found[0]),
                     share(found[1], n), share(foundCovered[1], found[1]));
+        std::printf("cover lost across: %d found not covered: %d a sample 1-3 mm off, %d no "
+                    "sample and unmatched, %d matched interpolated, %d matched measured\n",
+                    lost[0] + lost[1] + lost[2] + lost[3], lost[3], lost[0], lost[1], lost[2]);
     }
     const auto af = stereo_test::evaluate(truth, out.veins, &recon);
     std::printf("accuracy: median %.3f mm, p95 %.3f mm, within 1 mm %.4f; completeness %.3f "
