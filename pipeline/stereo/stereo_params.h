@@ -45,8 +45,12 @@ struct MatchParams {
     // assumed depth, and the scan's error, at about 2 px per mm.
     double skinMaxDifferencePx = 12.0;
     // Later rounds: D is limited to max(minDifferencePx, differenceSigmas x the robust spread
-    // of the refined transfer's residuals).
-    double minDifferencePx = 6.0;
+    // of the refined transfer's residuals). A vein 1-2 mm deeper or shallower than the frame's
+    // others is 2-4 px of disparity off the refined transfer, and a poorly conditioned crossing
+    // adds its centrelines' disagreement over the sine: on 38 simulated hands 6 / 8 / 9 / 12 px
+    // gave within 1 mm 0.874 / 0.874 / 0.875 / 0.869 at completeness 0.488 / 0.494 / 0.496 /
+    // 0.497; on the held-out 41-60, 6 / 9: 0.859 / 0.861, 0.477 / 0.482 (2026-12-24).
+    double minDifferencePx = 9.0;
     double differenceSigmas = 4.0;
     // Without a skin prior the initial transfer is swept over +-sweepRangePx of disparity in
     // steps of sweepStepPx (at most the D limit, so that the steps overlap), px. 0 = no sweep.

@@ -151,6 +151,14 @@ int main(int argc, char** argv) {
             m.minRunDepthMm = v;
         else if (k == "skinSmoothPx")
             m.skinSmoothPx = v;
+        else if (k == "minDifferencePx")
+            m.minDifferencePx = v;
+        else if (k == "differenceSigmas")
+            m.differenceSigmas = v;
+        else if (k == "skinMaxDifferencePx")
+            m.skinMaxDifferencePx = v;
+        else if (k == "branchSwitchCost")
+            m.branchSwitchCost = v;
         else if (k == "minRunPx")
             m.minRunPx = v;
         else if (k == "runStartCost")
@@ -545,6 +553,7 @@ int main(int argc, char** argv) {
         int n = 0, covered = 0;
         int found[2] = {0, 0}, foundCovered[2] = {0, 0}; // [0] across, [1] along epipolar lines
         int lost[4] = {0, 0, 0, 0};
+        int unmatchedDepth[3] = {0, 0, 0}, unmatchedPrior[3] = {0, 0, 0};
         for (size_t v = 0; v < truth.veins().size(); ++v) {
             const auto& P = truth.veins()[v].points;
             const auto& L = lv->centrelines[v];
@@ -590,6 +599,22 @@ int main(int argc, char** argv) {
                                 kind = std::max(kind, m.measured ? 2 : 1);
                     }
                     ++lost[kind];
+                    if (kind == 0 && skin) {
+                        // Unmatched: how deep the true point lies along its left ray, and how far
+                        // its true disparity is from the skin prior's.
+                        if (const auto sp = skin->atPixel(*L[k])) {
+                            const double alongRay = cv::norm(P[k]) - cv::norm(sp->point);
+                            const cv::Vec3d pv = sp->point - params.prior.veinDepthMm * sp->normal;
+                            const double fb = g.focal() * g.baseline();
+                            const double dTrue = g.rectify(stereo::Side::Left, *L[k]).x -
+                                                 g.rectify(stereo::Side::Right, *R[k]).x;
+                            const double dPrior = fb / g.rectifiedDepth(pv);
+                            ++unmatchedDepth[alongRay < 0.5 ? 0 : alongRay <= 5.0 ? 1 : 2];
+                            ++unmatchedPrior[std::abs(dTrue - dPrior) < 3   ? 0
+                                             : std::abs(dTrue - dPrior) < 6 ? 1
+                                                                            : 2];
+                        }
+                    }
                 }
             }
         }
@@ -601,6 +626,10 @@ int main(int argc, char** argv) {
         std::printf("cover lost across: %d found not covered: %d a sample 1-3 mm off, %d no "
                     "sample and unmatched, %d matched interpolated, %d matched measured\n",
                     lost[0] + lost[1] + lost[2] + lost[3], lost[3], lost[0], lost[1], lost[2]);
+        std::printf("cover unmatched: true depth along the ray < 0.5 mm %d, 0.5-5 mm %d, > 5 mm "
+                    "%d; true disparity from the skin prior's < 3 px %d, 3-6 px %d, >= 6 px %d\n",
+                    unmatchedDepth[0], unmatchedDepth[1], unmatchedDepth[2], unmatchedPrior[0],
+                    unmatchedPrior[1], unmatchedPrior[2]);
     }
     const auto af = stereo_test::evaluate(truth, out.veins, &recon);
     std::printf("accuracy: median %.3f mm, p95 %.3f mm, within 1 mm %.4f; completeness %.3f "
