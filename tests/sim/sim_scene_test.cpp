@@ -283,8 +283,22 @@ TEST(SimScene, AHandWithoutTendonsMarksAndTextureHasOneAlbedo) {
     EXPECT_EQ(minB, maxB);               // the ablated one does not
 }
 
-// The ground truth of a capture rendered without a part is that scene's: the depth of every
-// true vein point below the skin the truth answers with is the depth the capture recorded.
+// The truth's surface queries answer for the scene the capture was rendered from: the depth of
+// every true vein point below the skin they give is the depth the capture recorded.
+void expectTruthDepthsAreItsSkins(const GroundTruth& gt) {
+    int points = 0, off = 0;
+    for (const TrueVein& v : gt.veins(0))
+        for (size_t k = 0; k < v.points.size(); k += 4) {
+            const auto skin = gt.closestSkinPoint(v.points[k]);
+            ASSERT_TRUE(skin.has_value());
+            ++points;
+            off += std::abs(skin->distance - v.depthMm[k]) > 0.05 ? 1 : 0;
+        }
+    EXPECT_GT(points, 50);
+    EXPECT_EQ(off, 0);
+}
+
+// The ground truth of a capture rendered without a part is that scene's.
 TEST(SimCapture, ACaptureWithPartsLeftOutKeepsThemInItsGroundTruth) {
     CaptureSpec spec = test::smallHandSpec(4);
     spec.cameraSize = {320, 256};
@@ -297,16 +311,7 @@ TEST(SimCapture, ACaptureWithPartsLeftOutKeepsThemInItsGroundTruth) {
     auto gt = GroundTruth::load(dir);
     ASSERT_TRUE(gt.ok()) << gt.error().message;
     EXPECT_EQ(gt->without(), spec.without);
-    int points = 0, off = 0;
-    for (const TrueVein& v : gt->veins(0))
-        for (size_t k = 0; k < v.points.size(); k += 4) {
-            const auto skin = gt->closestSkinPoint(v.points[k]);
-            ASSERT_TRUE(skin.has_value());
-            ++points;
-            off += std::abs(skin->distance - v.depthMm[k]) > 0.05 ? 1 : 0;
-        }
-    EXPECT_GT(points, 50);
-    EXPECT_EQ(off, 0);
+    expectTruthDepthsAreItsSkins(*gt);
     // A plane has no parts to leave out.
     spec.kind = CaptureKind::Plane;
     const Status plane = renderCapture(spec, vl::test::scratchDir("sim_without") / "plane");
@@ -338,16 +343,7 @@ TEST(SimCapture, AHandTurnedAcrossTheBaselineKeepsItsTurnInItsGroundTruth) {
     ASSERT_TRUE(s.ok()) << s.error().message;
     auto gt = GroundTruth::load(dir);
     ASSERT_TRUE(gt.ok()) << gt.error().message;
-    int points = 0, off = 0;
-    for (const TrueVein& v : gt->veins(0))
-        for (size_t k = 0; k < v.points.size(); k += 4) {
-            const auto skin = gt->closestSkinPoint(v.points[k]);
-            ASSERT_TRUE(skin.has_value());
-            ++points;
-            off += std::abs(skin->distance - v.depthMm[k]) > 0.05 ? 1 : 0;
-        }
-    EXPECT_GT(points, 50);
-    EXPECT_EQ(off, 0);
+    expectTruthDepthsAreItsSkins(*gt);
     // Only a hand is turned.
     spec.kind = CaptureKind::Plane;
     const Status plane = renderCapture(spec, vl::test::scratchDir("sim_turned") / "plane");

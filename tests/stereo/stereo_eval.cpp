@@ -476,7 +476,8 @@ int main(int argc, char** argv) {
             bestX = best;
             return std::abs(best - x);
         };
-        std::vector<double> eL, eR, eD, sL, sR, cond;
+        const bool everyMatch = std::string(std::getenv("DISP")) == "all";
+        std::vector<double> eL, eR, eD, sL, sR;
         double sLR = 0, sLL = 0, sRR = 0;
         for (const auto& m : recon.matches().matches) {
             if (!m.measured)
@@ -507,8 +508,7 @@ int main(int argc, char** argv) {
             sLR += el * er;
             sLL += el * el;
             sRR += er * er;
-            cond.push_back(m.conditioning);
-            if (std::string(std::getenv("DISP")) == "all") {
+            if (everyMatch) {
                 // Distance to the nearest junction node and to the nearest end node of the left
                 // graph, and to the nearest other true vein in the left view, px.
                 double junction = 1e9, end = 1e9, other = 1e9;
@@ -575,12 +575,9 @@ int main(int argc, char** argv) {
                 if (!c && along == 0) {
                     // Why not covered: a sample near (1-3 mm: inaccurate), or none; then
                     // whether the nearest left graph point was matched (measured or not).
-                    double nearest = 1e9;
-                    for (const auto& smp : out.veins.samples)
-                        nearest = std::min(nearest, cv::norm(cv::Vec3d(smp.position) - P[k]));
                     int kind = 0; // 0 no sample near, not matched; 1 matched interpolated;
                                   // 2 matched measured; 3 a sample within 3 mm
-                    if (nearest <= 3.0) {
+                    if (stereo_test::coveredBy(out.veins, P[k], 3.0)) {
                         kind = 3;
                     } else {
                         double best = 1e18;
@@ -605,10 +602,9 @@ int main(int argc, char** argv) {
                         if (const auto sp = skin->atPixel(*L[k])) {
                             const double alongRay = cv::norm(P[k]) - cv::norm(sp->point);
                             const cv::Vec3d pv = sp->point - params.prior.veinDepthMm * sp->normal;
-                            const double fb = g.focal() * g.baseline();
                             const double dTrue = g.rectify(stereo::Side::Left, *L[k]).x -
                                                  g.rectify(stereo::Side::Right, *R[k]).x;
-                            const double dPrior = fb / g.rectifiedDepth(pv);
+                            const double dPrior = g.focal() * g.baseline() / g.rectifiedDepth(pv);
                             ++unmatchedDepth[alongRay < 0.5 ? 0 : alongRay <= 5.0 ? 1 : 2];
                             ++unmatchedPrior[std::abs(dTrue - dPrior) < 3   ? 0
                                              : std::abs(dTrue - dPrior) < 6 ? 1
