@@ -47,6 +47,11 @@ void bindStereo(SectionSchema& s, stereo::StereoParams& p) {
     s.add("max_gap_px", m.maxGapPx).range(0.0, 10000.0).unit("px").doc("bridged gap");
     s.add("max_extend_px", m.maxExtendPx).range(0.0, 10000.0).unit("px").doc("end extension");
     s.add("support_px", m.supportPx).range(0.0, 100.0).unit("px").doc("extension support");
+    s.add("max_node_extend_px", m.maxNodeExtendPx)
+        .range(0.0, 10000.0)
+        .unit("px")
+        .doc("extension across a node");
+    s.add("node_reach_px", m.nodeReachPx).range(0.0, 1000.0).unit("px").doc("near a node");
     s.add("min_depth_mm", m.minDepthMm).range(0.0, 50.0).unit("mm").doc("candidate depth, least");
     s.add("max_depth_mm", m.maxDepthMm).range(0.0, 50.0).unit("mm").doc("candidate depth, most");
     s.add("min_run_depth_mm", m.minRunDepthMm).range(0.0, 50.0).unit("mm").doc("run depth");

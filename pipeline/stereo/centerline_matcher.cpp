@@ -628,6 +628,7 @@ double CenterlineMatcher::conditioningOf(int32_t i, const Candidate& c) const {
 void CenterlineMatcher::applyDepthPrior() {
     const MatchParams& p = params_;
     shift_.assign(choice_.size(), 0.f);
+    frameVeinDepth_ = p.depthPriorMm;
     const double c0 = p.depthPriorConditioning;
     if (c0 <= 0)
         return;
@@ -651,6 +652,7 @@ void CenterlineMatcher::applyDepthPrior() {
         std::nth_element(depths_.begin(), mid, depths_.end());
         d0 = *mid;
     }
+    frameVeinDepth_ = d0;
     // Each crossing's depth moves towards d0 by its variance against the prior's: a lateral
     // error e of the centrelines becomes e / c of disparity, so the weight of the measurement
     // is c^2 / (c^2 + c0^2).
@@ -863,6 +865,92 @@ void CenterlineMatcher::buildMatches(const CenterlineGraph& left, const Centerli
     out.stats.runs = static_cast<int>(out.runs.size());
 }
 
+void CenterlineMatcher::extendAcrossNodes(const CenterlineGraph& left, MatchResult& out) {
+    const MatchParams& p = params_;
+    if (p.maxNodeExtendPx <= 0 || range_.empty())
+        return;
+    // The nodes a run ends at (within nodeReachPx of its branch's end), and the branches
+    // some run lies on.
+    branchReached_.assign(left.branches.size(), 0);
+    nodeReached_.assign(left.nodes.size(), 0);
+    const auto reach = [&](int32_t node, float distance) {
+        if (node >= 0 && distance <= p.nodeReachPx)
+            nodeReached_[static_cast<size_t>(node)] = 1;
+    };
+    for (const MatchRun& run : out.runs) {
+        const auto& br = left.branches[static_cast<size_t>(run.leftBranch)];
+        branchReached_[static_cast<size_t>(run.leftBranch)] = 1;
+        const float firstArc = left_.arc[br.firstPoint];
+        const float lastArc = left_.arc[br.firstPoint + br.pointCount - 1];
+        reach(br.startNode, out.matches[run.first].leftArc - firstArc);
+        reach(br.endNode, lastArc - out.matches[run.first + run.count - 1].leftArc);
+    }
+    const double fb = geometry_->focal() * geometry_->baseline();
+    const auto disparityAt = [&](size_t q) {
+        const cv::Point2d n = left_.norm[q];
+        const cv::Vec3d X = (static_cast<double>(range_[q]) + frameVeinDepth_) *
+                            cv::normalize(cv::Vec3d(n.x, n.y, 1.0));
+        return fb / geometry_->rectifiedDepth(X);
+    };
+    for (size_t b = 0; b < left.branches.size(); ++b) {
+        const auto& br = left.branches[b];
+        if (branchReached_[b] || faintLeft_[b] || br.startNode == br.endNode)
+            continue;
+        const int32_t first = static_cast<int32_t>(br.firstPoint);
+        const int32_t last = first + static_cast<int32_t>(br.pointCount) - 1;
+        int32_t takenFromStart = first - 1; // the last point the start's extension took
+        for (int side = 0; side < 2; ++side) {
+            const int32_t node = side == 0 ? br.startNode : br.endNode;
+            if (node < 0 || !nodeReached_[static_cast<size_t>(node)])
+                continue;
+            // Walk in from the node while the branch runs along its epipolar lines (past its
+            // first nodeReachPx, where it bends into the junction) and the right view shows a
+            // centreline where the point would be at the frame's vein depth.
+            const int32_t step = side == 0 ? 1 : -1;
+            const int32_t from = side == 0 ? first : last;
+            const int32_t stop = side == 0 ? last + 1 : takenFromStart;
+            const float arc0 = left_.arc[static_cast<size_t>(from)];
+            int32_t q = from;
+            for (; q != stop; q += step) {
+                const size_t qi = static_cast<size_t>(q);
+                const float fromNode = std::abs(left_.arc[qi] - arc0);
+                if (!(range_[qi] == range_[qi]) || fromNode > p.maxNodeExtendPx ||
+                    (!parallelPoint_[qi] && fromNode > p.nodeReachPx))
+                    break;
+                if (!rightSupports({left_.rect[qi].x - disparityAt(qi), left_.rect[qi].y},
+                                   p.supportPx))
+                    break;
+            }
+            if (q == from)
+                continue;
+            if (side == 0)
+                takenFromStart = q - 1;
+            MatchRun run;
+            run.first = static_cast<uint32_t>(out.matches.size());
+            run.leftBranch = static_cast<int32_t>(b);
+            const int32_t lo = side == 0 ? from : q + 1, hi = side == 0 ? q - 1 : from;
+            for (int32_t k = lo; k <= hi; ++k) {
+                const size_t ki = static_cast<size_t>(k);
+                PointMatch m;
+                m.leftPoint = k;
+                m.leftPixel = left.points[ki].position;
+                m.leftWidth = left.points[ki].width;
+                m.leftRect = left_.rect[ki];
+                m.leftArc = left_.arc[ki];
+                m.disparity = disparityAt(ki);
+                m.rightRect = {m.leftRect.x - m.disparity, m.leftRect.y};
+                m.rightPixel = cv::Point2f(geometry_->rectifiedToPixel(Side::Right, m.rightRect));
+                out.matches.push_back(m);
+            }
+            run.count = static_cast<uint32_t>(out.matches.size()) - run.first;
+            out.stats.interpolated += static_cast<int>(run.count);
+            ++out.stats.nodeExtensions;
+            out.runs.push_back(run);
+        }
+    }
+    out.stats.runs = static_cast<int>(out.runs.size());
+}
+
 Status CenterlineMatcher::match(const CenterlineGraph& left, const CenterlineGraph& right,
                                 const MatchPrior& prior, MatchResult& out) {
     out.clear();
@@ -962,6 +1050,7 @@ Status CenterlineMatcher::match(const CenterlineGraph& left, const CenterlineGra
     out.stats.faintRuns = faintRuns_;
     applyDepthPrior();
     buildMatches(left, right, out);
+    extendAcrossNodes(left, out);
     return {};
 }
 

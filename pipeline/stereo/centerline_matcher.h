@@ -75,10 +75,11 @@ struct MatchStats {
     int measured = 0;
     int interpolated = 0;
     int runs = 0;
-    int shortRuns = 0;    // dropped as too short
-    int conflictRuns = 0; // dropped for claiming right points of a better run
-    int shallowRuns = 0;  // dropped as lying on the skin (with a skin model)
-    int faintRuns = 0;    // dropped as faint and along the epipolar lines (unconfirmed)
+    int shortRuns = 0;      // dropped as too short
+    int conflictRuns = 0;   // dropped for claiming right points of a better run
+    int shallowRuns = 0;    // dropped as lying on the skin (with a skin model)
+    int faintRuns = 0;      // dropped as faint and along the epipolar lines (unconfirmed)
+    int nodeExtensions = 0; // runs continued across a node onto a branch no run reached
     int rounds = 0;
     int excludedPoints = 0;     // grazing skin
     int skinPriorPoints = 0;    // with a per-point disparity from the skin
@@ -178,6 +179,9 @@ private:
     [[nodiscard]] bool rightSupports(cv::Point2d rectified, double tolerance) const;
     void buildMatches(const segmentation::CenterlineGraph& left,
                       const segmentation::CenterlineGraph& right, MatchResult& out);
+    // After buildMatches: the branches no run reached continue, from the nodes where runs end,
+    // over their stretch along the epipolar lines (MatchParams::maxNodeExtendPx).
+    void extendAcrossNodes(const segmentation::CenterlineGraph& left, MatchResult& out);
     [[nodiscard]] bool branchesMeet(const segmentation::CenterlineGraph& g, int a, int b) const;
     [[nodiscard]] double candidateDisparity(int leftPoint, const Candidate& c) const {
         return left_.rect[static_cast<size_t>(leftPoint)].x - c.x;
@@ -188,6 +192,8 @@ private:
     View left_, right_;
     double maxDifference_ = 0; // D limit of the current round, px
     double residualSigma_ = 0;
+    // The frame's vein depth along the rays (applyDepthPrior's d0), mm.
+    double frameVeinDepth_ = 0;
     TransferModel transfer_;   // the current full transfer
     TransferModel residual_;   // the current correction of the per-point prior (invalid: none)
     std::vector<float> range_; // skin ranges smoothed along each branch (NaN: none)
@@ -229,6 +235,9 @@ private:
     std::vector<cv::Point2d> fitPoints_, basePoints_;
     std::vector<double> fitDisparity_, fitWeight_, baseResidual_;
     std::vector<int32_t> votes_;
+    // Node extension scratch: per left branch whether a run lies on it, per node whether a
+    // run ends there.
+    std::vector<uint8_t> branchReached_, nodeReached_;
 };
 
 } // namespace vl::stereo

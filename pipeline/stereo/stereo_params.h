@@ -97,6 +97,20 @@ struct MatchParams {
     // about 1 % on the oracle hands.
     double maxExtendPx = 45.0;
     double supportPx = 3.0;
+    // A branch no run reached that leaves a node where a run ends (within nodeReachPx of the
+    // node) is reconstructed over its stretch along the epipolar lines from that node, by at
+    // most this, while the right view shows a centreline within supportPx of where the point
+    // would be at the frame's vein depth (the depth prior's d0: no crossing measures one
+    // there), px; 0 = not. Its first nodeReachPx may bend across the lines into the junction.
+    // Needs the skin model. The frame's vein depth, not the run's at the node: a branch leaving
+    // a junction does not keep its parent's depth (on 38 simulated hands the parent's depth
+    // put most of these branches 0.5-1.2 mm too deep along the ray, and within 1 mm fell by
+    // 0.004).
+    // On 38 hands 0 / 45 / 90 / 150 px gave completeness 0.496 / 0.511 / 0.515 / 0.516 at
+    // within 1 mm 0.875 / 0.874 / 0.874 / 0.874; on the held-out 41-60, 0 / 90: 0.482 / 0.495,
+    // 0.861 / 0.854 (docs/stereo.md, 2026-12-24).
+    double maxNodeExtendPx = 90.0;
+    double nodeReachPx = 20.0;
     // With a skin model: a candidate whose point lies outside [minDepthMm, maxDepthMm] below
     // the skin along the left ray is no match, mm. A vein is under the skin: what lies on it
     // (creases, hairs, freckles, tendon shading) triangulates onto the skin and is refused.

@@ -13,7 +13,9 @@
 //   camera's ray (the depth the disparity gives, and the left centreline's own offset).
 //   COVER=1 says where the completeness is lost: true points both segmentations found and the
 //   3D veins do not cover, across and along the epipolar lines, and why (a sample 1-3 mm off,
-//   or the nearest left point unmatched).
+//   the nearest left point unmatched; along them, whether its branch or a neighbour has runs).
+//   NODEEXT=1 scores each run the matcher continued across a node (MatchParams::
+//   maxNodeExtendPx): its left points' distance to the true centreline and its range error.
 //   DISP=1 splits the measured matches' disparity error into each view's centre error along
 //   its rectified row (DISP=all: one line per match); PROV=1 scores samples by the kind of
 //   their nearest match (measured or interpolated).
@@ -169,6 +171,10 @@ int main(int argc, char** argv) {
             m.smoothPx = v;
         else if (k == "maxExtendPx")
             m.maxExtendPx = v;
+        else if (k == "maxNodeExtendPx")
+            m.maxNodeExtendPx = v;
+        else if (k == "nodeReachPx")
+            m.nodeReachPx = v;
         else if (k == "maxGapPx")
             m.maxGapPx = v;
         else if (k == "depthPriorConditioning")
@@ -354,12 +360,13 @@ int main(int argc, char** argv) {
     }
     const auto& ms = out.report.match;
     const auto& tm = out.report.timing;
-    std::printf("matching: %d/%d left points with candidates (%d along epipolar lines), %d "
-                "measured + %d interpolated, %d runs (%d short, %d conflicting, %d shallow, %d "
-                "faint along epipolar lines dropped), residual %.2f px, D limit %.1f px\n",
-                ms.candidatePoints, ms.leftPoints, ms.parallelPoints, ms.measured, ms.interpolated,
-                ms.runs, ms.shortRuns, ms.conflictRuns, ms.shallowRuns, ms.faintRuns,
-                ms.residualSigmaPx, ms.maxDifferencePx);
+    std::printf(
+        "matching: %d/%d left points with candidates (%d along epipolar lines), %d "
+        "measured + %d interpolated, %d runs (%d short, %d conflicting, %d shallow, %d "
+        "faint along epipolar lines dropped, %d across nodes), residual %.2f px, D limit %.1f px\n",
+        ms.candidatePoints, ms.leftPoints, ms.parallelPoints, ms.measured, ms.interpolated, ms.runs,
+        ms.shortRuns, ms.conflictRuns, ms.shallowRuns, ms.faintRuns, ms.nodeExtensions,
+        ms.residualSigmaPx, ms.maxDifferencePx);
     std::printf("timing: matching %.2f ms, triangulation %.2f, fitting %.2f, depth %.2f, "
                 "tracker start %.2f\n",
                 tm.matchingMs, tm.triangulationMs, tm.fittingMs, tm.depthMs, tm.trackingMs);
@@ -543,6 +550,34 @@ int main(int argc, char** argv) {
                     stereo_test::quantile(sL, 0.5), stereo_test::quantile(sR, 0.5),
                     sLR / std::sqrt(sLL * sRR + 1e-12));
     }
+    if (std::getenv("NODEEXT")) {
+        // The node extensions are the matcher's last runs.
+        const auto& mr = recon.matches();
+        const size_t firstExtension = mr.runs.size() - static_cast<size_t>(mr.stats.nodeExtensions);
+        for (size_t r = firstExtension; r < mr.runs.size(); ++r) {
+            std::vector<double> lateral, rangeError;
+            for (uint32_t i = 0; i < mr.runs[r].count; ++i) {
+                const auto& m = mr.matches[mr.runs[r].first + i];
+                double best = 1e18;
+                cv::Vec3d P;
+                for (size_t v = 0; v < truth.veins().size(); ++v)
+                    for (size_t k = 0; k < lv->centrelines[v].size(); ++k)
+                        if (const auto& q = lv->centrelines[v][k];
+                            q && cv::norm(*q - cv::Point2d(m.leftPixel)) < best) {
+                            best = cv::norm(*q - cv::Point2d(m.leftPixel));
+                            P = truth.veins()[v].points[k];
+                        }
+                const cv::Vec3d X = recon.geometry().pointFromDisparity(m.leftRect, m.disparity);
+                lateral.push_back(best);
+                rangeError.push_back(cv::norm(X) - cv::norm(P));
+            }
+            std::printf("node extension: left branch %d, %u points, to the true centreline "
+                        "median %.2f px, range error median %+.2f mm\n",
+                        mr.runs[r].leftBranch, mr.runs[r].count,
+                        stereo_test::quantile(lateral, 0.5),
+                        stereo_test::quantile(rangeError, 0.5));
+        }
+    }
     if (std::getenv("COVER")) {
         // Where the completeness is lost: the true points visible in both views, whether both
         // segmentations found them (within 5 px), and whether the 3D veins cover them (1 mm),
@@ -554,6 +589,47 @@ int main(int argc, char** argv) {
         int found[2] = {0, 0}, foundCovered[2] = {0, 0}; // [0] across, [1] along epipolar lines
         int lost[4] = {0, 0, 0, 0};
         int unmatchedDepth[3] = {0, 0, 0}, unmatchedPrior[3] = {0, 0, 0};
+        // Along the epipolar lines: 0 a sample within 3 mm; the nearest left point 1 matched,
+        // 2 on a branch with matches elsewhere, 3 on a branch without, next to a branch
+        // with matches, 4 neither.
+        int alongLost[5] = {0, 0, 0, 0, 0};
+        std::vector<int32_t> branchOf(resL.graph.points.size(), -1);
+        std::vector<uint8_t> hasMatch(resL.graph.branches.size(), 0);
+        for (size_t b = 0; b < resL.graph.branches.size(); ++b)
+            for (uint32_t q = 0; q < resL.graph.branches[b].pointCount; ++q)
+                branchOf[resL.graph.branches[b].firstPoint + q] = static_cast<int32_t>(b);
+        std::vector<uint8_t> matchedPoint(resL.graph.points.size(), 0);
+        for (const auto& m : recon.matches().matches) {
+            matchedPoint[static_cast<size_t>(m.leftPoint)] = 1;
+            hasMatch[static_cast<size_t>(branchOf[static_cast<size_t>(m.leftPoint)])] = 1;
+        }
+        const auto alongReason = [&](cv::Point2d l, const cv::Vec3d& p) {
+            if (stereo_test::coveredBy(out.veins, p, 3.0))
+                return 0;
+            double best = 1e18;
+            size_t bi = 0;
+            for (size_t q = 0; q < resL.graph.points.size(); ++q) {
+                const cv::Point2f a = resL.graph.points[q].position;
+                const double d2 = (a.x - l.x) * (a.x - l.x) + (a.y - l.y) * (a.y - l.y);
+                if (d2 < best) {
+                    best = d2;
+                    bi = q;
+                }
+            }
+            if (matchedPoint[bi])
+                return 1;
+            const auto& br = resL.graph.branches[static_cast<size_t>(branchOf[bi])];
+            if (hasMatch[static_cast<size_t>(branchOf[bi])])
+                return 2;
+            for (size_t b = 0; b < resL.graph.branches.size(); ++b) {
+                const auto& o = resL.graph.branches[b];
+                const bool meets = o.startNode == br.startNode || o.startNode == br.endNode ||
+                                   o.endNode == br.startNode || o.endNode == br.endNode;
+                if (hasMatch[b] && meets)
+                    return 3;
+            }
+            return 4;
+        };
         for (size_t v = 0; v < truth.veins().size(); ++v) {
             const auto& P = truth.veins()[v].points;
             const auto& L = lv->centrelines[v];
@@ -572,6 +648,8 @@ int main(int argc, char** argv) {
                 const int along = std::abs(t.y) < sinMin * std::hypot(t.x, t.y) ? 1 : 0;
                 ++found[along];
                 foundCovered[along] += c;
+                if (!c && along == 1)
+                    alongLost[alongReason(*L[k], P[k])]++;
                 if (!c && along == 0) {
                     // Why not covered: a sample near (1-3 mm: inaccurate), or none; then
                     // whether the nearest left graph point was matched (measured or not).
@@ -622,6 +700,10 @@ int main(int argc, char** argv) {
         std::printf("cover lost across: %d found not covered: %d a sample 1-3 mm off, %d no "
                     "sample and unmatched, %d matched interpolated, %d matched measured\n",
                     lost[0] + lost[1] + lost[2] + lost[3], lost[3], lost[0], lost[1], lost[2]);
+        std::printf("cover lost along: %d found not covered: %d a sample 1-3 mm off, %d matched, "
+                    "%d on a matched branch, %d next to one, %d apart\n",
+                    alongLost[0] + alongLost[1] + alongLost[2] + alongLost[3] + alongLost[4],
+                    alongLost[0], alongLost[1], alongLost[2], alongLost[3], alongLost[4]);
         std::printf("cover unmatched: true depth along the ray < 0.5 mm %d, 0.5-5 mm %d, > 5 mm "
                     "%d; true disparity from the skin prior's < 3 px %d, 3-6 px %d, >= 6 px %d\n",
                     unmatchedDepth[0], unmatchedDepth[1], unmatchedDepth[2], unmatchedPrior[0],

@@ -3,6 +3,7 @@
 // are projected into both views (no rendering: tests/stereo/synthetic_hand.h). Fast.
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 #include <random>
 
 #include <gtest/gtest.h>
@@ -366,6 +367,165 @@ TEST_P(OracleHand, AFaintBranchStandsOnlyWhereItsCrossingsMeasureDepth) {
     ASSERT_TRUE(flagOnly.reconstruct({&left, &right}, all).ok());
     EXPECT_EQ(all.report.match.faintRuns, 0);
     EXPECT_EQ(all.veins.veins.size(), base.veins.veins.size());
+}
+
+// A branch that leaves a node along its epipolar lines has no crossing to measure its depth
+// by. Where a run ends at that node, the branch is reconstructed at the frame's vein depth over
+// the stretch the right view shows (MatchParams::maxNodeExtendPx); not where the right view
+// lacks the vein, not with the extension off, not when the branch is faint.
+TEST_P(OracleHand, ABranchAlongItsEpipolarLinesContinuesFromTheNodeWhereARunEnds) {
+    const stereo_test::SyntheticHand hand = stereo_test::makeSyntheticHand(GetParam());
+    auto left = stereo_test::graphFromTruth(hand.veins, hand.left, hand.rig.left, {});
+    const auto right = stereo_test::graphFromTruth(hand.veins, hand.right, hand.rig.right,
+                                                   hand.rig.leftToRight, {});
+    // The longest stretch of a branch along the epipolar lines (rectified rows), next to at
+    // least 40 points that cross them (enough for a run).
+    const StereoGeometry geometry(hand.rig);
+    const double sinMin = std::sin(MatchParams{}.minEpipolarAngleDeg * std::numbers::pi / 180);
+    const auto along = [&](uint32_t i) {
+        const auto& q = left.points;
+        const uint32_t a = i > 0 ? i - 1 : i, z = i + 1 < q.size() ? i + 1 : i;
+        const cv::Point2d d = geometry.rectify(Side::Left, cv::Point2d(q[z].position)) -
+                              geometry.rectify(Side::Left, cv::Point2d(q[a].position));
+        return std::abs(d.y) < sinMin * std::hypot(d.x, d.y);
+    };
+    size_t bestBranch = 0;
+    uint32_t bestFrom = 0, bestTo = 0; // [from, to) in the graph's points
+    for (size_t b = 0; b < left.branches.size(); ++b) {
+        const auto& br = left.branches[b];
+        const uint32_t end = br.firstPoint + br.pointCount;
+        for (uint32_t i = br.firstPoint; i < end;) {
+            uint32_t j = i;
+            while (j < end && along(j))
+                ++j;
+            if (j - i > bestTo - bestFrom && std::max(i - br.firstPoint, end - j) >= 40) {
+                bestBranch = b;
+                bestFrom = i;
+                bestTo = j;
+            }
+            i = j + 1;
+        }
+    }
+    ASSERT_GE(bestTo - bestFrom, 15u) << "no branch runs along its epipolar lines for 30 px";
+    // Split the branch around it: the stretch becomes a branch of its own, meeting the rest at
+    // nodes. Returns the new branch [cut, end of b).
+    const auto split = [&](size_t b, uint32_t cut) {
+        segmentation::CenterlineBranch& head = left.branches[b];
+        segmentation::CenterlineBranch tail = head;
+        segmentation::CenterlineNode joint;
+        joint.position = left.points[cut].position;
+        joint.kind = segmentation::NodeKind::Joint;
+        joint.degree = 2;
+        const int32_t node = static_cast<int32_t>(left.nodes.size());
+        left.nodes.push_back(joint);
+        tail.firstPoint = cut;
+        tail.pointCount = head.firstPoint + head.pointCount - cut;
+        tail.startNode = node;
+        head.pointCount = cut - head.firstPoint;
+        head.endNode = node;
+        left.branches.push_back(tail);
+        return left.branches.size() - 1;
+    };
+    const uint32_t branchEnd =
+        left.branches[bestBranch].firstPoint + left.branches[bestBranch].pointCount;
+    if (bestTo < branchEnd)
+        split(bestBranch, bestTo);
+    const int32_t stretchBranch = static_cast<int32_t>(
+        bestFrom > left.branches[bestBranch].firstPoint ? split(bestBranch, bestFrom) : bestBranch);
+    const auto& stretch = left.branches[static_cast<size_t>(stretchBranch)];
+    const uint32_t stretchPoints = stretch.pointCount;
+    // Which true vein it is: the nearest to its middle point.
+    const cv::Point2d middle(left.points[stretch.firstPoint + stretch.pointCount / 2].position);
+    size_t vein = 0;
+    double nearest = 1e9;
+    for (size_t v = 0; v < hand.left.size(); ++v)
+        for (const auto& q : hand.left[v])
+            if (q && cv::norm(*q - middle) < nearest) {
+                nearest = cv::norm(*q - middle);
+                vein = v;
+            }
+    const auto reconstructOn = [&](const segmentation::CenterlineGraph& l,
+                                   const segmentation::CenterlineGraph& r, double extendPx,
+                                   VeinFrame& out) {
+        StereoParams params;
+        params.match.maxNodeExtendPx = extendPx;
+        VeinReconstructor recon(hand.rig, params);
+        recon.setSkin(hand.skin);
+        EXPECT_TRUE(recon.reconstruct({&l, &r}, out).ok());
+        for (size_t v = 0; v < out.veins.veins.size(); ++v)
+            if (out.veins.veins[v].leftBranch == stretchBranch)
+                return static_cast<int>(v);
+        return -1;
+    };
+    VeinFrame on, off, hidden, faint;
+    const int extended = reconstructOn(left, right, MatchParams{}.maxNodeExtendPx, on);
+    ASSERT_GE(extended, 0) << "the stretch of " << stretchPoints << " points is not reconstructed";
+    EXPECT_GE(on.report.match.nodeExtensions, 1);
+    // Where it lies: at the frame's vein depth rather than its own, so off along the rays by
+    // as much as the vein dives or rises from the others (seed 3: the frame's 3 mm for a vein
+    // 3.7-4.4 mm deep, 0.9-1.4 mm off), and on the vein in the images.
+    const stereo_test::TruthIndex truth(hand.veins, hand.left, hand.right);
+    int onVein = 0, samples = 0;
+    for (const VeinSample& smp :
+         on.veins.samplesOf(on.veins.veins[static_cast<size_t>(extended)])) {
+        const auto n = truth.nearest(cv::Vec3d(smp.position));
+        ++samples;
+        onVein += n.distance < 1.5;
+    }
+    EXPECT_GE(onVein, samples * 9 / 10)
+        << onVein << " of " << samples << " samples within 1.5 mm of a true vein";
+    EXPECT_LT(reconstructOn(left, right, 0.0, off), 0) << "the extension is off";
+    // The right view without that stretch (its run on the rest of the vein stays): the right
+    // branches rebuilt around the points within 2 px of where the stretch's true points lie.
+    std::vector<cv::Point2d> hiddenAt;
+    for (size_t k = 0; k < hand.left[vein].size(); ++k) {
+        if (!hand.left[vein][k] || !hand.right[vein][k])
+            continue;
+        for (uint32_t i = stretch.firstPoint; i < stretch.firstPoint + stretchPoints; ++i)
+            if (cv::norm(*hand.left[vein][k] - cv::Point2d(left.points[i].position)) < 1.5) {
+                hiddenAt.push_back(*hand.right[vein][k]);
+                break;
+            }
+    }
+    ASSERT_FALSE(hiddenAt.empty());
+    segmentation::CenterlineGraph rightWithout = right;
+    rightWithout.branches.clear();
+    for (const auto& br : right.branches) {
+        uint32_t i = br.firstPoint;
+        const uint32_t end = br.firstPoint + br.pointCount;
+        const auto inHole = [&](uint32_t k) {
+            for (const auto& h : hiddenAt)
+                if (cv::norm(h - cv::Point2d(right.points[k].position)) < 2.0)
+                    return true;
+            return false;
+        };
+        while (i < end) {
+            while (i < end && inHole(i))
+                ++i;
+            uint32_t j = i;
+            while (j < end && !inHole(j))
+                ++j;
+            if (j - i >= 2) {
+                segmentation::CenterlineBranch piece = br;
+                piece.firstPoint = i;
+                piece.pointCount = j - i;
+                rightWithout.branches.push_back(piece);
+            }
+            i = j;
+        }
+    }
+    const auto pointsOnBranches = [](const segmentation::CenterlineGraph& g) {
+        uint32_t n = 0;
+        for (const auto& br : g.branches)
+            n += br.pointCount;
+        return n;
+    };
+    ASSERT_LT(pointsOnBranches(rightWithout), pointsOnBranches(right)) << "no hole cut";
+    EXPECT_LT(reconstructOn(left, rightWithout, MatchParams{}.maxNodeExtendPx, hidden), 0)
+        << "the right view lacks the stretch";
+    left.branches[static_cast<size_t>(stretchBranch)].faint = true;
+    EXPECT_LT(reconstructOn(left, right, MatchParams{}.maxNodeExtendPx, faint), 0)
+        << "the branch is faint";
 }
 
 // A fitted vein lying less deep than FitParams::minVeinDepthMm is dropped with its matches: set
