@@ -88,6 +88,17 @@ struct CenterlineGraph {
             sum += q.contrast;
         return b.pointCount ? static_cast<float>(sum / b.pointCount) : 0.f;
     }
+    // Whether branches a and b are one or share a node (false when either is -1).
+    [[nodiscard]] bool branchesMeet(int a, int b) const {
+        if (a == b)
+            return true;
+        if (a < 0 || b < 0)
+            return false;
+        const CenterlineBranch& A = branches[static_cast<size_t>(a)];
+        const CenterlineBranch& B = branches[static_cast<size_t>(b)];
+        return A.startNode == B.startNode || A.startNode == B.endNode || A.endNode == B.startNode ||
+               A.endNode == B.endNode;
+    }
     [[nodiscard]] double totalLength() const {
         double l = 0;
         for (const auto& b : branches)

@@ -321,17 +321,6 @@ bool CenterlineMatcher::refine(const MatchPrior& prior) {
     return true;
 }
 
-bool CenterlineMatcher::branchesMeet(const CenterlineGraph& g, int a, int b) const {
-    if (a == b)
-        return true;
-    if (a < 0 || b < 0)
-        return false;
-    const auto& A = g.branches[static_cast<size_t>(a)];
-    const auto& B = g.branches[static_cast<size_t>(b)];
-    return A.startNode == B.startNode || A.startNode == B.endNode || A.endNode == B.startNode ||
-           A.endNode == B.endNode;
-}
-
 void CenterlineMatcher::screenBranch(const CenterlineGraph& left, const CenterlineGraph& right,
                                      int branch) {
     const MatchParams& p = params_;
@@ -364,7 +353,7 @@ void CenterlineMatcher::screenBranch(const CenterlineGraph& left, const Centerli
             return p.runStartCost;
         const double sigma = p.smoothPx * std::max(1.0, span / 2.0);
         double cost = std::min(p.runStartCost, (delta / sigma) * (delta / sigma));
-        if (!branchesMeet(right, rightBranchOf(a), rightBranchOf(b)))
+        if (!right.branchesMeet(rightBranchOf(a), rightBranchOf(b)))
             cost += p.branchSwitchCost;
         return cost;
     };
@@ -664,14 +653,16 @@ void CenterlineMatcher::applyDepthPrior() {
         const double w = k * k / (k * k + c0 * c0);
         const double measured = depthAlongRay(i, c);
         const double depth = d0 + w * (measured - d0);
-        const cv::Point2d n = left_.norm[i];
-        const cv::Vec3d X =
-            (static_cast<double>(range_[i]) + depth) * cv::normalize(cv::Vec3d(n.x, n.y, 1.0));
-        const double disparity =
-            geometry_->focal() * geometry_->baseline() / geometry_->rectifiedDepth(X);
-        c.x = left_.rect[i].x - disparity;
+        c.x = left_.rect[i].x - disparityBeyondSkin(i, depth);
         shift_[i] = static_cast<float>(depth - measured);
     }
+}
+
+double CenterlineMatcher::disparityBeyondSkin(size_t i, double depth) const {
+    const cv::Point2d n = left_.norm[i];
+    const cv::Vec3d X =
+        (static_cast<double>(range_[i]) + depth) * cv::normalize(cv::Vec3d(n.x, n.y, 1.0));
+    return geometry_->focal() * geometry_->baseline() / geometry_->rectifiedDepth(X);
 }
 
 double CenterlineMatcher::arcFraction(int32_t q, int32_t a, int32_t b) const {
@@ -695,10 +686,7 @@ double CenterlineMatcher::bridged(int32_t q, int32_t a, int32_t b) const {
             return cv::norm(X) - range;
         };
         const double da = depthBelow(a, ra);
-        const double depth = da + t * (depthBelow(b, rb) - da);
-        const cv::Point2d nq = left_.norm[static_cast<size_t>(q)];
-        const cv::Vec3d X = (rq + depth) * cv::normalize(cv::Vec3d(nq.x, nq.y, 1.0));
-        return geometry_->focal() * geometry_->baseline() / geometry_->rectifiedDepth(X);
+        return disparityBeyondSkin(static_cast<size_t>(q), da + t * (depthBelow(b, rb) - da));
     }
     return disparityOf(a) + t * (disparityOf(b) - disparityOf(a));
 }
@@ -885,13 +873,6 @@ void CenterlineMatcher::extendAcrossNodes(const CenterlineGraph& left, MatchResu
         reach(br.startNode, out.matches[run.first].leftArc - firstArc);
         reach(br.endNode, lastArc - out.matches[run.first + run.count - 1].leftArc);
     }
-    const double fb = geometry_->focal() * geometry_->baseline();
-    const auto disparityAt = [&](size_t q) {
-        const cv::Point2d n = left_.norm[q];
-        const cv::Vec3d X = (static_cast<double>(range_[q]) + frameVeinDepth_) *
-                            cv::normalize(cv::Vec3d(n.x, n.y, 1.0));
-        return fb / geometry_->rectifiedDepth(X);
-    };
     for (size_t b = 0; b < left.branches.size(); ++b) {
         const auto& br = left.branches[b];
         if (branchReached_[b] || faintLeft_[b] || br.startNode == br.endNode)
@@ -917,7 +898,8 @@ void CenterlineMatcher::extendAcrossNodes(const CenterlineGraph& left, MatchResu
                 if (!(range_[qi] == range_[qi]) || fromNode > p.maxNodeExtendPx ||
                     (!parallelPoint_[qi] && fromNode > p.nodeReachPx))
                     break;
-                if (!rightSupports({left_.rect[qi].x - disparityAt(qi), left_.rect[qi].y},
+                if (!rightSupports({left_.rect[qi].x - disparityBeyondSkin(qi, frameVeinDepth_),
+                                    left_.rect[qi].y},
                                    p.supportPx))
                     break;
             }
@@ -937,7 +919,7 @@ void CenterlineMatcher::extendAcrossNodes(const CenterlineGraph& left, MatchResu
                 m.leftWidth = left.points[ki].width;
                 m.leftRect = left_.rect[ki];
                 m.leftArc = left_.arc[ki];
-                m.disparity = disparityAt(ki);
+                m.disparity = disparityBeyondSkin(ki, frameVeinDepth_);
                 m.rightRect = {m.leftRect.x - m.disparity, m.leftRect.y};
                 m.rightPixel = cv::Point2f(geometry_->rectifiedToPixel(Side::Right, m.rightRect));
                 out.matches.push_back(m);

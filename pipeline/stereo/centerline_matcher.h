@@ -165,6 +165,9 @@ private:
     // Moves the chosen crossings' depths towards the frame's vein depth by their conditioning
     // (MatchParams::depthPriorConditioning); shift_ keeps each one's move along its ray.
     void applyDepthPrior();
+    // Disparity of the point `depth` mm beyond the skin along left point i's ray (range_[i]
+    // from the camera, so range_[i] must be a number).
+    [[nodiscard]] double disparityBeyondSkin(size_t i, double depth) const;
     // Where left point q lies between points a and b along the branch, 0..1 (0 when a == b).
     [[nodiscard]] double arcFraction(int32_t q, int32_t a, int32_t b) const;
     // Disparity of left point q bridged between measured points a and b (a == b: extended).
@@ -182,7 +185,6 @@ private:
     // After buildMatches: the branches no run reached continue, from the nodes where runs end,
     // over their stretch along the epipolar lines (MatchParams::maxNodeExtendPx).
     void extendAcrossNodes(const segmentation::CenterlineGraph& left, MatchResult& out);
-    [[nodiscard]] bool branchesMeet(const segmentation::CenterlineGraph& g, int a, int b) const;
     [[nodiscard]] double candidateDisparity(int leftPoint, const Candidate& c) const {
         return left_.rect[static_cast<size_t>(leftPoint)].x - c.x;
     }

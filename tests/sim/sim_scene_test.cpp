@@ -298,12 +298,18 @@ void expectTruthDepthsAreItsSkins(const GroundTruth& gt) {
     EXPECT_EQ(off, 0);
 }
 
-// The ground truth of a capture rendered without a part is that scene's.
-TEST(SimCapture, ACaptureWithPartsLeftOutKeepsThemInItsGroundTruth) {
+// A small hand capture of NIR frames and its truth (no Gray codes): what the truth tests need.
+CaptureSpec smallTruthSpec() {
     CaptureSpec spec = test::smallHandSpec(4);
     spec.cameraSize = {320, 256};
     spec.projectorSize = {320, 180};
     spec.writeGray = false;
+    return spec;
+}
+
+// The ground truth of a capture rendered without a part is that scene's.
+TEST(SimCapture, ACaptureWithPartsLeftOutKeepsThemInItsGroundTruth) {
+    CaptureSpec spec = smallTruthSpec();
     spec.without.tendons = true;
     const fs::path dir = vl::test::scratchDir("sim_without") / "capture";
     const Status s = renderCapture(spec, dir);
@@ -333,10 +339,7 @@ TEST(SimCapture, AHandTurnedAcrossTheBaselineKeepsItsTurnInItsGroundTruth) {
     EXPECT_NEAR(cv::norm(a.objectToWorld.t - b.objectToWorld.t), 0.0, 1e-9);
     EXPECT_EQ(a.hand.tendons().size(), b.hand.tendons().size()); // the seed's own hand
 
-    CaptureSpec spec = test::smallHandSpec(4);
-    spec.cameraSize = {320, 256};
-    spec.projectorSize = {320, 180};
-    spec.writeGray = false;
+    CaptureSpec spec = smallTruthSpec();
     spec.handTurnDeg = 90;
     const fs::path dir = vl::test::scratchDir("sim_turned") / "capture";
     const Status s = renderCapture(spec, dir);

@@ -598,14 +598,14 @@ int main(int argc, char** argv) {
         for (size_t b = 0; b < resL.graph.branches.size(); ++b)
             for (uint32_t q = 0; q < resL.graph.branches[b].pointCount; ++q)
                 branchOf[resL.graph.branches[b].firstPoint + q] = static_cast<int32_t>(b);
-        std::vector<uint8_t> matchedPoint(resL.graph.points.size(), 0);
+        // Per left point: 0 unmatched, 1 matched interpolated, 2 matched measured.
+        std::vector<uint8_t> matchKind(resL.graph.points.size(), 0);
         for (const auto& m : recon.matches().matches) {
-            matchedPoint[static_cast<size_t>(m.leftPoint)] = 1;
-            hasMatch[static_cast<size_t>(branchOf[static_cast<size_t>(m.leftPoint)])] = 1;
+            const size_t q = static_cast<size_t>(m.leftPoint);
+            matchKind[q] = std::max<uint8_t>(matchKind[q], m.measured ? 2 : 1);
+            hasMatch[static_cast<size_t>(branchOf[q])] = 1;
         }
-        const auto alongReason = [&](cv::Point2d l, const cv::Vec3d& p) {
-            if (stereo_test::coveredBy(out.veins, p, 3.0))
-                return 0;
+        const auto nearestLeftPoint = [&](cv::Point2d l) {
             double best = 1e18;
             size_t bi = 0;
             for (size_t q = 0; q < resL.graph.points.size(); ++q) {
@@ -616,18 +616,20 @@ int main(int argc, char** argv) {
                     bi = q;
                 }
             }
-            if (matchedPoint[bi])
+            return bi;
+        };
+        const auto alongReason = [&](cv::Point2d l, const cv::Vec3d& p) {
+            if (stereo_test::coveredBy(out.veins, p, 3.0))
+                return 0;
+            const size_t bi = nearestLeftPoint(l);
+            if (matchKind[bi])
                 return 1;
-            const auto& br = resL.graph.branches[static_cast<size_t>(branchOf[bi])];
-            if (hasMatch[static_cast<size_t>(branchOf[bi])])
+            const int branch = branchOf[bi];
+            if (hasMatch[static_cast<size_t>(branch)])
                 return 2;
-            for (size_t b = 0; b < resL.graph.branches.size(); ++b) {
-                const auto& o = resL.graph.branches[b];
-                const bool meets = o.startNode == br.startNode || o.startNode == br.endNode ||
-                                   o.endNode == br.startNode || o.endNode == br.endNode;
-                if (hasMatch[b] && meets)
+            for (size_t b = 0; b < resL.graph.branches.size(); ++b)
+                if (hasMatch[b] && resL.graph.branchesMeet(branch, static_cast<int>(b)))
                     return 3;
-            }
             return 4;
         };
         for (size_t v = 0; v < truth.veins().size(); ++v) {
@@ -653,26 +655,11 @@ int main(int argc, char** argv) {
                 if (!c && along == 0) {
                     // Why not covered: a sample near (1-3 mm: inaccurate), or none; then
                     // whether the nearest left graph point was matched (measured or not).
-                    int kind = 0; // 0 no sample near, not matched; 1 matched interpolated;
-                                  // 2 matched measured; 3 a sample within 3 mm
-                    if (stereo_test::coveredBy(out.veins, P[k], 3.0)) {
-                        kind = 3;
-                    } else {
-                        double best = 1e18;
-                        size_t bi = 0;
-                        for (size_t q = 0; q < resL.graph.points.size(); ++q) {
-                            const cv::Point2f a = resL.graph.points[q].position;
-                            const double d2 = (a.x - L[k]->x) * (a.x - L[k]->x) +
-                                              (a.y - L[k]->y) * (a.y - L[k]->y);
-                            if (d2 < best) {
-                                best = d2;
-                                bi = q;
-                            }
-                        }
-                        for (const auto& m : recon.matches().matches)
-                            if (static_cast<size_t>(m.leftPoint) == bi)
-                                kind = std::max(kind, m.measured ? 2 : 1);
-                    }
+                    // 0 no sample near, not matched; 1 matched interpolated; 2 matched
+                    // measured; 3 a sample within 3 mm.
+                    const int kind = stereo_test::coveredBy(out.veins, P[k], 3.0)
+                                         ? 3
+                                         : matchKind[nearestLeftPoint(*L[k])];
                     ++lost[kind];
                     if (kind == 0 && skin) {
                         // Unmatched: how deep the true point lies along its left ray, and how far
