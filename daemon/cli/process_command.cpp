@@ -253,7 +253,8 @@ Status addVeinOutputs(VeinStage& stage, const NirPair& pair, const ProcessOption
     // The spec: projector.png when the projector is calibrated and veins were found.
     const bool drawn = stage.projector && !veins.veins.empty();
     if (drawn)
-        t.renderingMs = stage.projector->draw(veins, stage.projectorFrame).ms;
+        t.renderingMs =
+            stage.projector->draw(veins, stage.projectorFrame, &stage.frame.unmeasured).ms;
     const auto& ms = stage.frame.report.match;
     io::VeinsJsonExtras extras;
     extras.frameIndex = pair.frame;
@@ -261,7 +262,9 @@ Status addVeinOutputs(VeinStage& stage, const NirPair& pair, const ProcessOption
                     {"right_centreline_points", ms.rightPoints},
                     {"matched_points", ms.measured},
                     {"bridged_points", ms.interpolated},
-                    {"transfer_residual_px", ms.residualSigmaPx}};
+                    {"transfer_residual_px", ms.residualSigmaPx},
+                    {"unmeasured_stretches", ms.unmeasuredRuns}};
+    extras.unmeasured = &stage.frame.unmeasured;
     const std::string json = io::formatVeinsJson(veins, t, extras);
     const stereo::TubeMesh mesh = stereo::buildTubeMesh(
         veins, {}, [](const stereo::VeinSample& s) { return render::depthColour(s.depthMm); });

@@ -52,6 +52,17 @@ void bindStereo(SectionSchema& s, stereo::StereoParams& p) {
         .unit("px")
         .doc("extension across a node");
     s.add("node_reach_px", m.nodeReachPx).range(0.0, 1000.0).unit("px").doc("near a node");
+    s.add("unmeasured_min_px", m.unmeasuredMinPx)
+        .range(0.0, 10000.0)
+        .unit("px")
+        .doc("unmeasured stretch drawn");
+    s.add("unmeasured_clearance_px", m.unmeasuredClearancePx)
+        .range(0.0, 1000.0)
+        .unit("px")
+        .doc("from measured points");
+    s.add("unmeasured_max_contrast", m.unmeasuredMaxContrast)
+        .range(0.0, 1.0)
+        .doc("darker lines not drawn");
     s.add("min_depth_mm", m.minDepthMm).range(0.0, 50.0).unit("mm").doc("candidate depth, least");
     s.add("max_depth_mm", m.maxDepthMm).range(0.0, 50.0).unit("mm").doc("candidate depth, most");
     s.add("min_run_depth_mm", m.minRunDepthMm).range(0.0, 50.0).unit("mm").doc("run depth");

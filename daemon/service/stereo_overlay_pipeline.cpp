@@ -119,7 +119,8 @@ Expected<OverlayResult> StereoOverlayPipeline::process(const cv::Mat& left, cons
                 return fallBack("too few matched centreline points", true, left, right, context,
                                 projectorFrame);
         }
-        const render::ProjectionStats drawn = projector_.draw(frame_.veins, projectorFrame);
+        const render::ProjectionStats drawn =
+            projector_.draw(frame_.veins, projectorFrame, &frame_.unmeasured);
         r.veinsFound = drawn.veins > 0;
         r.stereo = true;
         r.tracked = tracked;

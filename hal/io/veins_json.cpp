@@ -18,16 +18,7 @@ double rounded(double v) {
     return std::round(v * 1e4) / 1e4;
 }
 
-} // namespace
-
-std::string formatVeinsJson(const stereo::VeinSet& veins, const VeinsJsonTiming& timing,
-                            const VeinsJsonExtras& extras) {
-    json j;
-    j["units"] = "mm";
-    j["frame"] = "left_camera";
-    j["source"] = "veinlight process";
-    if (extras.frameIndex >= 0)
-        j["frame_index"] = extras.frameIndex;
+json veinList(const stereo::VeinSet& veins) {
     json list = json::array();
     int id = 0;
     for (const stereo::VeinCurve& v : veins.veins) {
@@ -49,7 +40,22 @@ std::string formatVeinsJson(const stereo::VeinSet& veins, const VeinsJsonTiming&
         vein["length_mm"] = rounded(v.lengthMm);
         list.push_back(std::move(vein));
     }
-    j["veins"] = std::move(list);
+    return list;
+}
+
+} // namespace
+
+std::string formatVeinsJson(const stereo::VeinSet& veins, const VeinsJsonTiming& timing,
+                            const VeinsJsonExtras& extras) {
+    json j;
+    j["units"] = "mm";
+    j["frame"] = "left_camera";
+    j["source"] = "veinlight process";
+    if (extras.frameIndex >= 0)
+        j["frame_index"] = extras.frameIndex;
+    j["veins"] = veinList(veins);
+    if (extras.unmeasured)
+        j["unmeasured_veins"] = veinList(*extras.unmeasured);
     json t;
     t["segmentation"] = rounded(timing.segmentationMs);
     t["matching"] = rounded(timing.matchingMs);

@@ -2,7 +2,11 @@
 // with radius and (when a skin surface was available) depth, and the timings.
 //
 // Extra keys (allowed by the spec, ignored by its readers): "source", "frame_index",
-// per vein "length_mm", timing_ms "rendering" and "total", and a "stats" object.
+// per vein "length_mm", timing_ms "rendering" and "total", a "stats" object, and
+// "unmeasured_veins": what the left view saw and the right view supported but no stereo match
+// measured (stereo::VeinFrame::unmeasured), as the veins but without "depth_mm": their points
+// lie at the frame's vein depth along the left camera's rays, so where they are on the skin is
+// known and their depth is not.
 #pragma once
 
 #include <filesystem>
@@ -22,8 +26,9 @@ struct VeinsJsonTiming {
 };
 
 struct VeinsJsonExtras {
-    int frameIndex = -1;                 // < 0: not written
-    std::map<std::string, double> stats; // written as "stats": {...} when not empty
+    int frameIndex = -1;                         // < 0: not written
+    std::map<std::string, double> stats;         // written as "stats": {...} when not empty
+    const stereo::VeinSet* unmeasured = nullptr; // "unmeasured_veins" when given
 };
 
 std::string formatVeinsJson(const stereo::VeinSet& veins, const VeinsJsonTiming& timing,

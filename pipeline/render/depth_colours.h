@@ -8,7 +8,8 @@
 //      4 mm                yellow          deeper
 //      5.5 mm              orange          deep
 //   >= 7 mm                red             very deep / unsure
-//   unknown (no skin scan) white
+//   unknown                white           no skin scan, or seen but not measured
+//                                          (stereo::VeinFrame::unmeasured)
 //
 // (The legend of the README is this table.)
 #pragma once

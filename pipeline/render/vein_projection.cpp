@@ -71,14 +71,7 @@ void VeinProjector::drawPiece(cv::Point2d a, cv::Point2d b, double ra, double rb
     }
 }
 
-ProjectionStats VeinProjector::draw(const stereo::VeinSet& veins, cv::Mat& frame) {
-    const auto t0 = std::chrono::steady_clock::now();
-    ProjectionStats stats;
-    frame.create(projector_.size, CV_8UC3);
-    frame.setTo(cv::Scalar::all(0));
-    if (!dirty_.empty())
-        coverage_(dirty_).setTo(0);
-    dirty_ = {};
+void VeinProjector::drawSet(const stereo::VeinSet& veins, cv::Mat& frame, ProjectionStats& stats) {
     const double f = 0.5 * (projector_.fx() + projector_.fy());
     const auto colourOf = [&](const stereo::VeinSample& s) {
         return params_.depthColours ? depthColour(s.depthMm) : params_.colour;
@@ -116,6 +109,20 @@ ProjectionStats VeinProjector::draw(const stereo::VeinSet& veins, cv::Mat& frame
         if (dirty_ != before)
             ++stats.veins;
     }
+}
+
+ProjectionStats VeinProjector::draw(const stereo::VeinSet& veins, cv::Mat& frame,
+                                    const stereo::VeinSet* unmeasured) {
+    const auto t0 = std::chrono::steady_clock::now();
+    ProjectionStats stats;
+    frame.create(projector_.size, CV_8UC3);
+    frame.setTo(cv::Scalar::all(0));
+    if (!dirty_.empty())
+        coverage_(dirty_).setTo(0);
+    dirty_ = {};
+    drawSet(veins, frame, stats);
+    if (unmeasured)
+        drawSet(*unmeasured, frame, stats);
     // Colours were written at full strength where a piece covered a pixel best; scale them by
     // that coverage.
     if (!dirty_.empty())

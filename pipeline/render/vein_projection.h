@@ -48,8 +48,10 @@ public:
     [[nodiscard]] const VeinProjectionParams& params() const { return params_; }
 
     // Draws the veins into `frame` (CV_8UC3 BGR at the projector's size: (re)created otherwise),
-    // black elsewhere.
-    ProjectionStats draw(const stereo::VeinSet& veins, cv::Mat& frame);
+    // black elsewhere; and, when given, the veins seen but not measured in depth
+    // (VeinFrame::unmeasured) beside them, in the colour of an unknown depth.
+    ProjectionStats draw(const stereo::VeinSet& veins, cv::Mat& frame,
+                         const stereo::VeinSet* unmeasured = nullptr);
     // Where a left-camera-frame point lands in the projector, and its distance from it (mm);
     // false when behind it.
     bool project(const cv::Vec3f& point, cv::Point2d& pixel, double& depth) const;
@@ -59,6 +61,8 @@ public:
 private:
     VeinProjector(const geometry::CameraModel& projector, const geometry::RigidTransform& pose,
                   const VeinProjectionParams& params);
+    // One set's veins into coverage_ and `frame`; counts the veins drawn.
+    void drawSet(const stereo::VeinSet& veins, cv::Mat& frame, ProjectionStats& stats);
     void drawPiece(cv::Point2d a, cv::Point2d b, double ra, double rb, cv::Vec3b ca, cv::Vec3b cb,
                    cv::Mat& frame);
 

@@ -913,16 +913,8 @@ void CenterlineMatcher::extendAcrossNodes(const CenterlineGraph& left, MatchResu
             const int32_t lo = side == 0 ? from : q + 1, hi = side == 0 ? q - 1 : from;
             for (int32_t k = lo; k <= hi; ++k) {
                 const size_t ki = static_cast<size_t>(k);
-                PointMatch m;
-                m.leftPoint = k;
-                m.leftPixel = left.points[ki].position;
-                m.leftWidth = left.points[ki].width;
-                m.leftRect = left_.rect[ki];
-                m.leftArc = left_.arc[ki];
-                m.disparity = disparityBeyondSkin(ki, frameVeinDepth_);
-                m.rightRect = {m.leftRect.x - m.disparity, m.leftRect.y};
-                m.rightPixel = cv::Point2f(geometry_->rectifiedToPixel(Side::Right, m.rightRect));
-                out.matches.push_back(m);
+                out.matches.push_back(
+                    placedMatch(left, ki, disparityBeyondSkin(ki, frameVeinDepth_)));
             }
             run.count = static_cast<uint32_t>(out.matches.size()) - run.first;
             out.stats.interpolated += static_cast<int>(run.count);
@@ -931,6 +923,86 @@ void CenterlineMatcher::extendAcrossNodes(const CenterlineGraph& left, MatchResu
         }
     }
     out.stats.runs = static_cast<int>(out.runs.size());
+}
+
+PointMatch CenterlineMatcher::placedMatch(const CenterlineGraph& left, size_t i,
+                                          double disparity) const {
+    PointMatch m;
+    m.leftPoint = static_cast<int32_t>(i);
+    m.leftPixel = left.points[i].position;
+    m.leftWidth = left.points[i].width;
+    m.leftRect = left_.rect[i];
+    m.leftArc = left_.arc[i];
+    m.disparity = disparity;
+    m.rightRect = {m.leftRect.x - m.disparity, m.leftRect.y};
+    m.rightPixel = cv::Point2f(geometry_->rectifiedToPixel(Side::Right, m.rightRect));
+    return m;
+}
+
+void CenterlineMatcher::placeUnmeasured(const CenterlineGraph& left, const MatchPrior& prior,
+                                        MatchResult& out) {
+    const MatchParams& p = params_;
+    if (p.unmeasuredMinPx <= 0 || range_.empty())
+        return;
+    const size_t n = left.points.size();
+    // A point is placeable where no run lies on it or next to it (a parallel duplicate of a
+    // measured vein would be drawn twice), its skin is known and not grazing, and the right
+    // view shows a centreline where it would be at the frame's vein depth.
+    placeable_.assign(n, 1);
+    for (const PointMatch& m : out.matches)
+        placeable_[static_cast<size_t>(m.leftPoint)] = 0;
+    const double clearance2 = p.unmeasuredClearancePx * p.unmeasuredClearancePx;
+    for (size_t i = 0; i < n; ++i) {
+        if (!placeable_[i])
+            continue;
+        if (!(range_[i] == range_[i]) || (!prior.excluded.empty() && prior.excluded[i]) ||
+            !rightSupports(
+                {left_.rect[i].x - disparityBeyondSkin(i, frameVeinDepth_), left_.rect[i].y},
+                p.supportPx)) {
+            placeable_[i] = 0;
+            continue;
+        }
+        const cv::Point2f q = left.points[i].position;
+        for (const PointMatch& m : out.matches) {
+            const cv::Point2f d = m.leftPixel - q;
+            if (d.x * d.x + d.y * d.y <= clearance2) {
+                placeable_[i] = 0;
+                break;
+            }
+        }
+    }
+    // Each branch's longest-possible stretches of placeable points, kept when long enough and
+    // of a vein's contrast.
+    for (size_t b = 0; b < left.branches.size(); ++b) {
+        if (faintLeft_[b])
+            continue;
+        const auto& br = left.branches[b];
+        const size_t end = br.firstPoint + br.pointCount;
+        for (size_t a = br.firstPoint; a < end;) {
+            if (!placeable_[a]) {
+                ++a;
+                continue;
+            }
+            size_t z = a;
+            double contrast = 0;
+            while (z < end && placeable_[z])
+                contrast += left.points[z++].contrast;
+            const double mean = contrast / static_cast<double>(z - a);
+            if (left_.arc[z - 1] - left_.arc[a] >= p.unmeasuredMinPx &&
+                mean >= p.faintBranchContrast && mean <= p.unmeasuredMaxContrast) {
+                MatchRun run;
+                run.first = static_cast<uint32_t>(out.unmeasured.size());
+                run.count = static_cast<uint32_t>(z - a);
+                run.leftBranch = static_cast<int32_t>(b);
+                for (size_t k = a; k < z; ++k)
+                    out.unmeasured.push_back(
+                        placedMatch(left, k, disparityBeyondSkin(k, frameVeinDepth_)));
+                out.unmeasuredRuns.push_back(run);
+            }
+            a = z;
+        }
+    }
+    out.stats.unmeasuredRuns = static_cast<int>(out.unmeasuredRuns.size());
 }
 
 Status CenterlineMatcher::match(const CenterlineGraph& left, const CenterlineGraph& right,
@@ -1033,6 +1105,7 @@ Status CenterlineMatcher::match(const CenterlineGraph& left, const CenterlineGra
     applyDepthPrior();
     buildMatches(left, right, out);
     extendAcrossNodes(left, out);
+    placeUnmeasured(left, prior, out);
     return {};
 }
 

@@ -80,6 +80,7 @@ struct MatchStats {
     int shallowRuns = 0;    // dropped as lying on the skin (with a skin model)
     int faintRuns = 0;      // dropped as faint and along the epipolar lines (unconfirmed)
     int nodeExtensions = 0; // runs continued across a node onto a branch no run reached
+    int unmeasuredRuns = 0; // stretches placed at the frame's vein depth (MatchResult::unmeasured)
     int rounds = 0;
     int excludedPoints = 0;     // grazing skin
     int skinPriorPoints = 0;    // with a per-point disparity from the skin
@@ -109,12 +110,19 @@ struct MatchPrior {
 struct MatchResult {
     std::vector<PointMatch> matches;
     std::vector<MatchRun> runs;
+    // Left stretches no run measures, placed at the frame's vein depth along their rays where
+    // the right view supports that (MatchParams::unmeasuredMinPx); unmeasuredRuns index
+    // `unmeasured`. Drawn, not measured: they stay out of `matches` and of the 3D veins.
+    std::vector<PointMatch> unmeasured;
+    std::vector<MatchRun> unmeasuredRuns;
     TransferModel transfer; // the refined transfer of the last round
     MatchStats stats;
 
     void clear() {
         matches.clear();
         runs.clear();
+        unmeasured.clear();
+        unmeasuredRuns.clear();
         stats = {};
     }
 };
@@ -185,6 +193,13 @@ private:
     // After buildMatches: the branches no run reached continue, from the nodes where runs end,
     // over their stretch along the epipolar lines (MatchParams::maxNodeExtendPx).
     void extendAcrossNodes(const segmentation::CenterlineGraph& left, MatchResult& out);
+    // Last: the stretches no run measures that the right view supports at the frame's vein
+    // depth, into out.unmeasured (MatchParams::unmeasuredMinPx).
+    void placeUnmeasured(const segmentation::CenterlineGraph& left, const MatchPrior& prior,
+                         MatchResult& out);
+    // A match of left point i at disparity `disparity` (no right point measured).
+    [[nodiscard]] PointMatch placedMatch(const segmentation::CenterlineGraph& left, size_t i,
+                                         double disparity) const;
     [[nodiscard]] double candidateDisparity(int leftPoint, const Candidate& c) const {
         return left_.rect[static_cast<size_t>(leftPoint)].x - c.x;
     }
@@ -240,6 +255,7 @@ private:
     // Node extension scratch: per left branch whether a run lies on it, per node whether a
     // run ends there.
     std::vector<uint8_t> branchReached_, nodeReached_;
+    std::vector<uint8_t> placeable_; // placeUnmeasured: per left point
 };
 
 } // namespace vl::stereo

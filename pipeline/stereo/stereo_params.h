@@ -111,6 +111,23 @@ struct MatchParams {
     // 0.861 / 0.854 (docs/stereo.md, 2026-12-24).
     double maxNodeExtendPx = 90.0;
     double nodeReachPx = 20.0;
+    // What no run measures but the left view sees: a stretch of a left branch at least this long
+    // with no match on it, more than unmeasuredClearancePx from every matched left point, where
+    // the right view shows a centreline within supportPx of where the point would be at the
+    // frame's vein depth, is placed at that depth along its rays (MatchResult::unmeasured): the
+    // projector draws it where it is on the skin, in the colour of an unknown depth, and it is
+    // no 3D measurement (veins.json keeps it apart). Its mean contrast must lie between
+    // faintBranchContrast and unmeasuredMaxContrast (the hand's silhouette against the
+    // background is a far darker line than any vein), and faint branches are not placed.
+    // Needs the skin model; 0 = not, px. Placed along its left rays the stretch lands on the skin
+    // within a fraction of a projector pixel whatever its true depth (the projector sees the hand
+    // from beside the left camera), but in 3D only 0.65 of its points lie within 1 mm of a vein.
+    // On 38 simulated hands the true projector centreline drawn within 2 px rose 0.678 -> 0.764
+    // with 0.909 -> 0.902 of the drawn pixels within 1 px of the footprint; held-out 41-60:
+    // 0.664 -> 0.725, 0.904 -> 0.900 (docs/stereo.md, 2026-12-24).
+    double unmeasuredMinPx = 20.0;
+    double unmeasuredClearancePx = 3.0;
+    double unmeasuredMaxContrast = 0.25;
     // With a skin model: a candidate whose point lies outside [minDepthMm, maxDepthMm] below
     // the skin along the left ray is no match, mm. A vein is under the skin: what lies on it
     // (creases, hairs, freckles, tendon shading) triangulates onto the skin and is refused.

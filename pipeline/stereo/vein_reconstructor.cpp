@@ -161,6 +161,7 @@ int VeinReconstructor::dropShallowVeins(VeinSet& veins) {
 
 Status VeinReconstructor::reconstruct(const StereoFrame& frame, VeinFrame& out) {
     out.veins.clear();
+    out.unmeasured.clear();
     out.report = {};
     out.report.mode = FrameMode::Full;
     out.report.timing.segmentationMs = frame.segmentationMs;
@@ -258,6 +259,7 @@ Status VeinReconstructor::reconstruct(const StereoFrame& frame, VeinFrame& out) 
             if (inlier_[i])
                 veinOf_[i] = static_cast<int32_t>(before);
     }
+    fitUnmeasured(out.unmeasured);
     out.report.timing.fittingMs = msSince(t);
 
     // --- depth below the skin -------------------------------------------------------------
@@ -283,6 +285,7 @@ Status VeinReconstructor::reconstruct(const StereoFrame& frame, VeinFrame& out) 
         tracker_.stop();
     }
     last_ = out.veins; // vector assignment keeps last_'s capacity
+    lastUnmeasured_ = out.unmeasured;
     haveLast_ = true;
     update(fullMs_, frame.segmentationMs + msSince(t0));
     return {};
@@ -290,6 +293,7 @@ Status VeinReconstructor::reconstruct(const StereoFrame& frame, VeinFrame& out) 
 
 Status VeinReconstructor::track(const cv::Mat& left, const cv::Mat& right, VeinFrame& out) {
     out.veins.clear();
+    out.unmeasured.clear();
     out.report = {};
     out.report.mode = FrameMode::Tracked;
     if (!haveLast_ || !tracker_.active())
@@ -302,13 +306,36 @@ Status VeinReconstructor::track(const cv::Mat& left, const cv::Mat& right, VeinF
     if (!s)
         return s;
     out.veins = last_;
+    out.unmeasured = lastUnmeasured_;
     const cv::Matx33f R(motion.R);
     const cv::Vec3f tv(motion.t);
-    for (VeinSample& v : out.veins.samples) {
-        v.position = R * v.position + tv;
-        v.tangent = R * v.tangent;
-    }
+    for (VeinSet* set : {&out.veins, &out.unmeasured})
+        for (VeinSample& v : set->samples) {
+            v.position = R * v.position + tv;
+            v.tangent = R * v.tangent;
+        }
     return {};
+}
+
+void VeinReconstructor::fitUnmeasured(VeinSet& out) {
+    const size_t n = match_.unmeasured.size();
+    unmeasuredPoints_.resize(n);
+    unmeasuredFitted_.resize(n);
+    unmeasuredValid_.assign(n, 1);
+    unmeasuredInlier_.resize(n);
+    for (size_t i = 0; i < n; ++i) {
+        const PointMatch& m = match_.unmeasured[i];
+        unmeasuredPoints_[i] = geometry_->pointFromDisparity(m.leftRect, m.disparity);
+    }
+    for (const MatchRun& run : match_.unmeasuredRuns) {
+        const size_t a = run.first, c = run.count;
+        if (fitter_.fit(std::span<const PointMatch>(match_.unmeasured.data() + a, c),
+                        std::span<const cv::Vec3d>(unmeasuredPoints_.data() + a, c),
+                        std::span<const uint8_t>(unmeasuredValid_.data() + a, c), out,
+                        std::span<cv::Vec3d>(unmeasuredFitted_.data() + a, c),
+                        std::span<uint8_t>(unmeasuredInlier_.data() + a, c)))
+            out.veins.back().leftBranch = run.leftBranch;
+    }
 }
 
 } // namespace vl::stereo

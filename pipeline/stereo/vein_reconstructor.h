@@ -88,6 +88,11 @@ struct ReconstructionReport {
 // The output of one frame; keep one per worker and pass it every frame (no allocation).
 struct VeinFrame {
     VeinSet veins;
+    // What the left view sees and the right view supports but no stereo match measured
+    // (MatchResult::unmeasured), placed at the frame's vein depth along the left rays: drawn
+    // where it lies on the skin, without a depth (depthMm NaN, hasDepth false), and no part of
+    // the 3D veins.
+    VeinSet unmeasured;
     ReconstructionReport report;
 };
 
@@ -124,6 +129,8 @@ public:
 
 private:
     void computeDepths(VeinSet& veins, bool useSkin) const;
+    // MatchResult::unmeasured's runs, fitted like the measured ones, into `out` (no depths).
+    void fitUnmeasured(VeinSet& out);
     // Drops the veins whose median depth is less than FitParams::minVeinDepthMm, with their
     // matches (no longer inliers, so not tracked either); returns how many.
     int dropShallowVeins(VeinSet& veins);
@@ -150,7 +157,9 @@ private:
     std::vector<float> veinDepths_;  // one vein's depths, for their median
     std::vector<float> veinShifts_;  // one vein's depth-prior moves, for their median
     std::vector<tracking::TrackSeed> seeds_;
-    VeinSet last_; // the last full reconstruction, for tracked frames
+    std::vector<cv::Vec3d> unmeasuredPoints_, unmeasuredFitted_;
+    std::vector<uint8_t> unmeasuredValid_, unmeasuredInlier_;
+    VeinSet last_, lastUnmeasured_; // the last full reconstruction, for tracked frames
     bool haveLast_ = false;
     double fullMs_ = 0; // running estimate of a full frame's cost
     double trackMs_ = 0;

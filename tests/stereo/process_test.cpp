@@ -12,6 +12,7 @@
 #include <vector>
 
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgcodecs.hpp>
 
@@ -145,6 +146,14 @@ TEST_F(ProcessVeins, WritesEveryOutputOfTheSpec) {
     for (const char* key : {"\"units\": \"mm\"", "\"frame\": \"left_camera\"", "\"radius_mm\"",
                             "\"depth_mm\"", "\"timing_ms\"", "\"matching\"", "\"reconstruction\""})
         EXPECT_NE(text.find(key), std::string::npos) << key;
+    // Beside them, apart: what no stereo match measured, with points and radii but no depth.
+    const auto j = nlohmann::json::parse(text);
+    ASSERT_TRUE(j.contains("unmeasured_veins"));
+    ASSERT_TRUE(j["unmeasured_veins"].is_array());
+    for (const auto& v : j["unmeasured_veins"]) {
+        EXPECT_FALSE(v.contains("depth_mm"));
+        EXPECT_EQ(v["points"].size(), v["radius_mm"].size());
+    }
     for (const char* name : {"left_mask.png", "right_mask.png"}) {
         const cv::Mat mask = cv::imread((out_ / name).string(), cv::IMREAD_UNCHANGED);
         EXPECT_EQ(mask.size(), cv::Size(640, 512)) << name;

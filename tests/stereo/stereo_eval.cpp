@@ -175,6 +175,12 @@ int main(int argc, char** argv) {
             m.maxNodeExtendPx = v;
         else if (k == "nodeReachPx")
             m.nodeReachPx = v;
+        else if (k == "unmeasuredMinPx")
+            m.unmeasuredMinPx = v;
+        else if (k == "unmeasuredClearancePx")
+            m.unmeasuredClearancePx = v;
+        else if (k == "unmeasuredMaxContrast")
+            m.unmeasuredMaxContrast = v;
         else if (k == "maxGapPx")
             m.maxGapPx = v;
         else if (k == "depthPriorConditioning")
@@ -708,9 +714,17 @@ int main(int argc, char** argv) {
     std::printf("reprojection: %d matched points, within 1 px %.4f, within 2 px %.4f, median "
                 "%.3f px\n",
                 af.reprojected, af.reprojWithin1px, af.reprojWithin2px, af.reprojMedianPx);
+    if (!out.unmeasured.veins.empty()) {
+        // Placed at the frame's vein depth: judged on the skin (the projector line), not in 3D.
+        const auto uf = stereo_test::evaluate(truth, out.unmeasured);
+        std::printf("unmeasured: %zu stretches, %zu samples, %.0f mm; within 1 mm of a true vein "
+                    "in 3D %.4f (not in the figures above)\n",
+                    out.unmeasured.veins.size(), out.unmeasured.samples.size(),
+                    out.unmeasured.totalLengthMm(), uf.within1mm);
+    }
     cv::Mat projector;
     if (auto vp = render::VeinProjector::create(*rig)) {
-        const auto ps = vp->draw(out.veins, projector);
+        const auto ps = vp->draw(out.veins, projector, &out.unmeasured);
         const auto pf = stereo_test::evaluateProjector(*gt, truth, projector);
         std::printf("projector: %d px drawn in %.2f ms, within 1 px of the footprint %.4f; true "
                     "centreline drawn within 2 px %.4f (%d)\n",

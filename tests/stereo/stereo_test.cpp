@@ -369,15 +369,25 @@ TEST_P(OracleHand, AFaintBranchStandsOnlyWhereItsCrossingsMeasureDepth) {
     EXPECT_EQ(all.veins.veins.size(), base.veins.veins.size());
 }
 
-// A branch that leaves a node along its epipolar lines has no crossing to measure its depth
-// by. Where a run ends at that node, the branch is reconstructed at the frame's vein depth over
-// the stretch the right view shows (MatchParams::maxNodeExtendPx); not where the right view
-// lacks the vein, not with the extension off, not when the branch is faint.
-TEST_P(OracleHand, ABranchAlongItsEpipolarLinesContinuesFromTheNodeWhereARunEnds) {
-    const stereo_test::SyntheticHand hand = stereo_test::makeSyntheticHand(GetParam());
-    auto left = stereo_test::graphFromTruth(hand.veins, hand.left, hand.rig.left, {});
-    const auto right = stereo_test::graphFromTruth(hand.veins, hand.right, hand.rig.right,
-                                                   hand.rig.leftToRight, {});
+// The oracle hand's graphs with the longest stretch of a left branch along its epipolar lines
+// (next to at least 40 points that cross them) split off as a branch of its own, meeting the
+// rest at nodes; the true vein it lies on; and the right graph without that stretch.
+struct AlongEpipolarStretch {
+    stereo_test::SyntheticHand hand;
+    segmentation::CenterlineGraph left, right, rightWithout;
+    int32_t branch = -1;
+    uint32_t points = 0;
+    size_t vein = 0;
+};
+
+void splitOffAlongEpipolarStretch(int seed, AlongEpipolarStretch& out) {
+    out.hand = stereo_test::makeSyntheticHand(seed);
+    const stereo_test::SyntheticHand& hand = out.hand;
+    auto& left = out.left;
+    left = stereo_test::graphFromTruth(hand.veins, hand.left, hand.rig.left, {});
+    const auto& right = out.right;
+    out.right = stereo_test::graphFromTruth(hand.veins, hand.right, hand.rig.right,
+                                            hand.rig.leftToRight, {});
     // The longest stretch of a branch along the epipolar lines (rectified rows), next to at
     // least 40 points that cross them (enough for a run).
     const StereoGeometry geometry(hand.rig);
@@ -444,37 +454,9 @@ TEST_P(OracleHand, ABranchAlongItsEpipolarLinesContinuesFromTheNodeWhereARunEnds
                 nearest = cv::norm(*q - middle);
                 vein = v;
             }
-    const auto reconstructOn = [&](const segmentation::CenterlineGraph& l,
-                                   const segmentation::CenterlineGraph& r, double extendPx,
-                                   VeinFrame& out) {
-        StereoParams params;
-        params.match.maxNodeExtendPx = extendPx;
-        VeinReconstructor recon(hand.rig, params);
-        recon.setSkin(hand.skin);
-        EXPECT_TRUE(recon.reconstruct({&l, &r}, out).ok());
-        for (size_t v = 0; v < out.veins.veins.size(); ++v)
-            if (out.veins.veins[v].leftBranch == stretchBranch)
-                return static_cast<int>(v);
-        return -1;
-    };
-    VeinFrame on, off, hidden, faint;
-    const int extended = reconstructOn(left, right, MatchParams{}.maxNodeExtendPx, on);
-    ASSERT_GE(extended, 0) << "the stretch of " << stretchPoints << " points is not reconstructed";
-    EXPECT_GE(on.report.match.nodeExtensions, 1);
-    // Where it lies: at the frame's vein depth rather than its own, so off along the rays by
-    // as much as the vein dives or rises from the others (seed 3: the frame's 3 mm for a vein
-    // 3.7-4.4 mm deep, 0.9-1.4 mm off), and on the vein in the images.
-    const stereo_test::TruthIndex truth(hand.veins, hand.left, hand.right);
-    int onVein = 0, samples = 0;
-    for (const VeinSample& smp :
-         on.veins.samplesOf(on.veins.veins[static_cast<size_t>(extended)])) {
-        const auto n = truth.nearest(cv::Vec3d(smp.position));
-        ++samples;
-        onVein += n.distance < 1.5;
-    }
-    EXPECT_GE(onVein, samples * 9 / 10)
-        << onVein << " of " << samples << " samples within 1.5 mm of a true vein";
-    EXPECT_LT(reconstructOn(left, right, 0.0, off), 0) << "the extension is off";
+    out.branch = stretchBranch;
+    out.points = stretchPoints;
+    out.vein = vein;
     // The right view without that stretch (its run on the rest of the vein stays): the right
     // branches rebuilt around the points within 2 px of where the stretch's true points lie.
     std::vector<cv::Point2d> hiddenAt;
@@ -488,7 +470,8 @@ TEST_P(OracleHand, ABranchAlongItsEpipolarLinesContinuesFromTheNodeWhereARunEnds
             }
     }
     ASSERT_FALSE(hiddenAt.empty());
-    segmentation::CenterlineGraph rightWithout = right;
+    segmentation::CenterlineGraph& rightWithout = out.rightWithout;
+    rightWithout = right;
     rightWithout.branches.clear();
     for (const auto& br : right.branches) {
         uint32_t i = br.firstPoint;
@@ -521,10 +504,131 @@ TEST_P(OracleHand, ABranchAlongItsEpipolarLinesContinuesFromTheNodeWhereARunEnds
         return n;
     };
     ASSERT_LT(pointsOnBranches(rightWithout), pointsOnBranches(right)) << "no hole cut";
+}
+
+// A branch that leaves a node along its epipolar lines has no crossing to measure its depth
+// by. Where a run ends at that node, the branch is reconstructed at the frame's vein depth over
+// the stretch the right view shows (MatchParams::maxNodeExtendPx); not where the right view
+// lacks the vein, not with the extension off, not when the branch is faint.
+TEST_P(OracleHand, ABranchAlongItsEpipolarLinesContinuesFromTheNodeWhereARunEnds) {
+    AlongEpipolarStretch st;
+    ASSERT_NO_FATAL_FAILURE(splitOffAlongEpipolarStretch(GetParam(), st));
+    const stereo_test::SyntheticHand& hand = st.hand;
+    auto& left = st.left;
+    const auto& right = st.right;
+    const auto& rightWithout = st.rightWithout;
+    const int32_t stretchBranch = st.branch;
+    const uint32_t stretchPoints = st.points;
+    const auto reconstructOn = [&](const segmentation::CenterlineGraph& l,
+                                   const segmentation::CenterlineGraph& r, double extendPx,
+                                   VeinFrame& out) {
+        StereoParams params;
+        params.match.maxNodeExtendPx = extendPx;
+        VeinReconstructor recon(hand.rig, params);
+        recon.setSkin(hand.skin);
+        EXPECT_TRUE(recon.reconstruct({&l, &r}, out).ok());
+        for (size_t v = 0; v < out.veins.veins.size(); ++v)
+            if (out.veins.veins[v].leftBranch == stretchBranch)
+                return static_cast<int>(v);
+        return -1;
+    };
+    VeinFrame on, off, hidden, faint;
+    const int extended = reconstructOn(left, right, MatchParams{}.maxNodeExtendPx, on);
+    ASSERT_GE(extended, 0) << "the stretch of " << stretchPoints << " points is not reconstructed";
+    EXPECT_GE(on.report.match.nodeExtensions, 1);
+    // Where it lies: at the frame's vein depth rather than its own, so off along the rays by
+    // as much as the vein dives or rises from the others (seed 3: the frame's 3 mm for a vein
+    // 3.7-4.4 mm deep, 0.9-1.4 mm off), and on the vein in the images.
+    const stereo_test::TruthIndex truth(hand.veins, hand.left, hand.right);
+    int onVein = 0, samples = 0;
+    for (const VeinSample& smp :
+         on.veins.samplesOf(on.veins.veins[static_cast<size_t>(extended)])) {
+        const auto n = truth.nearest(cv::Vec3d(smp.position));
+        ++samples;
+        onVein += n.distance < 1.5;
+    }
+    EXPECT_GE(onVein, samples * 9 / 10)
+        << onVein << " of " << samples << " samples within 1.5 mm of a true vein";
+    EXPECT_LT(reconstructOn(left, right, 0.0, off), 0) << "the extension is off";
     EXPECT_LT(reconstructOn(left, rightWithout, MatchParams{}.maxNodeExtendPx, hidden), 0)
         << "the right view lacks the stretch";
     left.branches[static_cast<size_t>(stretchBranch)].faint = true;
     EXPECT_LT(reconstructOn(left, right, MatchParams{}.maxNodeExtendPx, faint), 0)
+        << "the branch is faint";
+}
+
+// The same stretch with the node extension off: no crossing measures its depth, so it is no 3D
+// vein; but the left view sees it and the right view shows it where it would be at the frame's
+// vein depth, so it is placed there (VeinFrame::unmeasured, MatchParams::unmeasuredMinPx) and
+// lands on the vein in both images. Not where the right view lacks it, not when faint or darker
+// than a vein, not with the placement off.
+TEST_P(OracleHand, AStretchNoCrossingMeasuresIsPlacedWhereBothViewsSeeItNotAsA3DVein) {
+    AlongEpipolarStretch st;
+    ASSERT_NO_FATAL_FAILURE(splitOffAlongEpipolarStretch(GetParam(), st));
+    const stereo_test::SyntheticHand& hand = st.hand;
+    // The oracle's points carry contrast 1; the stretch gets a vein's (and a silhouette's below).
+    const auto withContrast = [&](float contrast) {
+        auto g = st.left;
+        const auto& br = g.branches[static_cast<size_t>(st.branch)];
+        for (uint32_t i = br.firstPoint; i < br.firstPoint + br.pointCount; ++i)
+            g.points[i].contrast = contrast;
+        return g;
+    };
+    const auto veinLeft = withContrast(0.08f);
+    const auto placedOn = [&](const segmentation::CenterlineGraph& l,
+                              const segmentation::CenterlineGraph& r, double minPx,
+                              VeinFrame& out) {
+        StereoParams params;
+        params.match.maxNodeExtendPx = 0;
+        params.match.unmeasuredMinPx = minPx;
+        VeinReconstructor recon(hand.rig, params);
+        recon.setSkin(hand.skin);
+        EXPECT_TRUE(recon.reconstruct({&l, &r}, out).ok());
+        for (const VeinCurve& v : out.veins.veins)
+            EXPECT_NE(v.leftBranch, st.branch) << "no crossing measures the stretch";
+        for (size_t v = 0; v < out.unmeasured.veins.size(); ++v)
+            if (out.unmeasured.veins[v].leftBranch == st.branch)
+                return static_cast<int>(v);
+        return -1;
+    };
+    VeinFrame placed, off, hidden, dark, faint;
+    const int v = placedOn(veinLeft, st.right, MatchParams{}.unmeasuredMinPx, placed);
+    ASSERT_GE(v, 0) << "the stretch of " << st.points << " points is not placed";
+    EXPECT_FALSE(placed.unmeasured.hasDepth);
+    EXPECT_GE(placed.report.match.unmeasuredRuns, 1);
+    // Distance from a pixel to the true vein's centreline in one view.
+    const auto offVein = [&](const sim::ViewCentrelines& view, cv::Point2d p) {
+        double best = 1e9;
+        const auto& line = view[st.vein];
+        for (size_t k = 1; k < line.size(); ++k) {
+            if (!line[k - 1] || !line[k])
+                continue;
+            const cv::Point2d a = *line[k - 1], d = *line[k] - a;
+            const double t = std::clamp((p - a).dot(d) / std::max(1e-12, d.dot(d)), 0.0, 1.0);
+            best = std::min(best, cv::norm(p - (a + t * d)));
+        }
+        return best;
+    };
+    int onBoth = 0, samples = 0;
+    for (const VeinSample& smp :
+         placed.unmeasured.samplesOf(placed.unmeasured.veins[static_cast<size_t>(v)])) {
+        const cv::Vec3d x(smp.position);
+        EXPECT_FALSE(smp.depthMm == smp.depthMm) << "its depth is not measured";
+        ++samples;
+        onBoth += offVein(hand.left, hand.rig.left.project(x)) < 1.5 &&
+                  offVein(hand.right, hand.rig.right.project(hand.rig.leftToRight.apply(x))) < 2.0;
+    }
+    EXPECT_GE(onBoth, samples * 9 / 10)
+        << onBoth << " of " << samples << " samples on the vein in both views";
+    EXPECT_LT(placedOn(veinLeft, st.right, 0.0, off), 0) << "the placement is off";
+    EXPECT_TRUE(off.unmeasured.veins.empty());
+    EXPECT_LT(placedOn(veinLeft, st.rightWithout, MatchParams{}.unmeasuredMinPx, hidden), 0)
+        << "the right view lacks the stretch";
+    EXPECT_LT(placedOn(withContrast(0.5f), st.right, MatchParams{}.unmeasuredMinPx, dark), 0)
+        << "darker than any vein (the hand's silhouette)";
+    auto faintLeft = veinLeft;
+    faintLeft.branches[static_cast<size_t>(st.branch)].faint = true;
+    EXPECT_LT(placedOn(faintLeft, st.right, MatchParams{}.unmeasuredMinPx, faint), 0)
         << "the branch is faint";
 }
 
