@@ -71,7 +71,8 @@ void VeinProjector::drawPiece(cv::Point2d a, cv::Point2d b, double ra, double rb
     }
 }
 
-void VeinProjector::drawSet(const stereo::VeinSet& veins, cv::Mat& frame, ProjectionStats& stats) {
+void VeinProjector::drawSet(const stereo::VeinSet& veins, double widthScale, cv::Mat& frame,
+                            ProjectionStats& stats) {
     const double f = 0.5 * (projector_.fx() + projector_.fy());
     const auto colourOf = [&](const stereo::VeinSample& s) {
         return params_.depthColours ? depthColour(s.depthMm) : params_.colour;
@@ -94,10 +95,10 @@ void VeinProjector::drawSet(const stereo::VeinSet& veins, cv::Mat& frame, Projec
             double zb = 0;
             const bool haveB = project(samples[k].position, pb, zb);
             if (haveA && haveB) {
-                const double ra = std::max(0.5 * params_.minWidthPx,
-                                           params_.widthScale * samples[ia].radiusMm * f / za);
-                const double rb = std::max(0.5 * params_.minWidthPx,
-                                           params_.widthScale * samples[k].radiusMm * f / zb);
+                const double ra =
+                    std::max(0.5 * params_.minWidthPx, widthScale * samples[ia].radiusMm * f / za);
+                const double rb =
+                    std::max(0.5 * params_.minWidthPx, widthScale * samples[k].radiusMm * f / zb);
                 drawPiece(pa, pb, ra, rb, colourOf(samples[ia]), colourOf(samples[k]), frame);
             }
             pa = pb;
@@ -120,9 +121,9 @@ ProjectionStats VeinProjector::draw(const stereo::VeinSet& veins, cv::Mat& frame
     if (!dirty_.empty())
         coverage_(dirty_).setTo(0);
     dirty_ = {};
-    drawSet(veins, frame, stats);
+    drawSet(veins, params_.widthScale, frame, stats);
     if (unmeasured)
-        drawSet(*unmeasured, frame, stats);
+        drawSet(*unmeasured, params_.widthScale * params_.unmeasuredWidthScale, frame, stats);
     // Colours were written at full strength where a piece covered a pixel best; scale them by
     // that coverage.
     if (!dirty_.empty())

@@ -23,7 +23,13 @@
 namespace vl::render {
 
 struct VeinProjectionParams {
-    double widthScale = 1.0;  // drawn width = widthScale x the projected vein diameter
+    double widthScale = 1.0; // drawn width = widthScale x the projected vein diameter
+    // ... and x this for a vein seen but not measured in depth (VeinFrame::unmeasured): placed
+    // at the frame's vein depth, its line lies off by about 1.1-1.2 px per millimetre of depth
+    // error, so a narrower band stays on the vein (and reads as the less certain line). On 38
+    // simulated hands 1 / 0.8 / 0.65: drawn pixels within 1 px of the footprint 0.904 / 0.909 /
+    // 0.910, true centreline drawn within 2 px 0.759 / 0.757 / 0.755.
+    double unmeasuredWidthScale = 0.8;
     double minWidthPx = 2.0;  // thinner veins are drawn this wide (visible on the skin)
     double pieceMm = 1.5;     // length of the straight pieces a centreline is drawn with
     bool depthColours = true; // false: every vein in `colour`
@@ -62,7 +68,8 @@ private:
     VeinProjector(const geometry::CameraModel& projector, const geometry::RigidTransform& pose,
                   const VeinProjectionParams& params);
     // One set's veins into coverage_ and `frame`; counts the veins drawn.
-    void drawSet(const stereo::VeinSet& veins, cv::Mat& frame, ProjectionStats& stats);
+    void drawSet(const stereo::VeinSet& veins, double widthScale, cv::Mat& frame,
+                 ProjectionStats& stats);
     void drawPiece(cv::Point2d a, cv::Point2d b, double ra, double rb, cv::Vec3b ca, cv::Vec3b cb,
                    cv::Mat& frame);
 

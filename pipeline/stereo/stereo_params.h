@@ -119,12 +119,15 @@ struct MatchParams {
     // no 3D measurement (veins.json keeps it apart). Its mean contrast must lie between
     // faintBranchContrast and unmeasuredMaxContrast (the hand's silhouette against the
     // background is a far darker line than any vein), and faint branches are not placed.
-    // Needs the skin model; 0 = not, px. Placed along its left rays the stretch lands on the skin
-    // within a fraction of a projector pixel whatever its true depth (the projector sees the hand
-    // from beside the left camera), but in 3D only 0.65 of its points lie within 1 mm of a vein.
-    // On 38 simulated hands the true projector centreline drawn within 2 px rose 0.678 -> 0.764
-    // with 0.909 -> 0.902 of the drawn pixels within 1 px of the footprint; held-out 41-60:
-    // 0.664 -> 0.725, 0.904 -> 0.900 (docs/stereo.md, 2026-12-24).
+    // Needs the skin model; 0 = not, px. Placed along its left rays, the stretch's drawn line
+    // moves by about 1.1-1.2 projector px per millimetre its true depth differs from the frame's
+    // (the simulated rig: projector 74 mm from the left camera, hand at 350 mm), against a band
+    // drawn some 15 px wide, and the veins the cameras see lie within about a millimetre of that
+    // depth; in 3D only 0.65 of its points lie within 1 mm of a vein, hence apart. On 38
+    // simulated hands the true projector centreline drawn within 2 px rose 0.678 -> 0.757 with
+    // 0.909 of the drawn pixels within 1 px of the footprint before and after (drawn 0.8 as
+    // wide, VeinProjectionParams::unmeasuredWidthScale); held-out 41-60: 0.664 -> 0.718, 0.904
+    // before and after (docs/stereo.md, 2026-12-24).
     double unmeasuredMinPx = 20.0;
     double unmeasuredClearancePx = 3.0;
     double unmeasuredMaxContrast = 0.25;

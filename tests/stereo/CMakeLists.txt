@@ -13,6 +13,11 @@ veinlight_add_gtest(stereo_test
     SOURCES stereo_test.cpp
     LIBS veinlight_stereo_eval)
 
+# The projector renderer on exact geometry (fast).
+veinlight_add_gtest(vein_projection_test
+    SOURCES vein_projection_test.cpp
+    LIBS veinlight_stereo_eval)
+
 # The daemon's 3D overlay with its 2D fallback, on the synthetic hand (fast).
 veinlight_add_gtest(stereo_overlay_test
     SOURCES stereo_overlay_test.cpp

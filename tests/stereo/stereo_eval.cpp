@@ -718,9 +718,11 @@ int main(int argc, char** argv) {
         // Placed at the frame's vein depth: judged on the skin (the projector line), not in 3D.
         const auto uf = stereo_test::evaluate(truth, out.unmeasured);
         std::printf("unmeasured: %zu stretches, %zu samples, %.0f mm; within 1 mm of a true vein "
-                    "in 3D %.4f (not in the figures above)\n",
+                    "in 3D %.4f, radius error median %.3f mm (bias %+.3f) (not in the figures "
+                    "above)\n",
                     out.unmeasured.veins.size(), out.unmeasured.samples.size(),
-                    out.unmeasured.totalLengthMm(), uf.within1mm);
+                    out.unmeasured.totalLengthMm(), uf.within1mm, uf.radiusMedianErrMm,
+                    uf.radiusBiasMm);
     }
     cv::Mat projector;
     if (auto vp = render::VeinProjector::create(*rig)) {
