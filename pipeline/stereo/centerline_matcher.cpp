@@ -971,8 +971,8 @@ void CenterlineMatcher::placeUnmeasured(const CenterlineGraph& left, const Match
             }
         }
     }
-    // Each branch's longest-possible stretches of placeable points, kept when long enough and
-    // of a vein's contrast.
+    // Each branch's maximal stretches of placeable points, kept when long enough and of a
+    // vein's contrast.
     for (size_t b = 0; b < left.branches.size(); ++b) {
         if (faintLeft_[b])
             continue;
