@@ -898,9 +898,7 @@ void CenterlineMatcher::extendAcrossNodes(const CenterlineGraph& left, MatchResu
                 if (!(range_[qi] == range_[qi]) || fromNode > p.maxNodeExtendPx ||
                     (!parallelPoint_[qi] && fromNode > p.nodeReachPx))
                     break;
-                if (!rightSupports({left_.rect[qi].x - disparityBeyondSkin(qi, frameVeinDepth_),
-                                    left_.rect[qi].y},
-                                   p.supportPx))
+                if (!supportedAtFrameDepth(qi))
                     break;
             }
             if (q == from)
@@ -911,11 +909,8 @@ void CenterlineMatcher::extendAcrossNodes(const CenterlineGraph& left, MatchResu
             run.first = static_cast<uint32_t>(out.matches.size());
             run.leftBranch = static_cast<int32_t>(b);
             const int32_t lo = side == 0 ? from : q + 1, hi = side == 0 ? q - 1 : from;
-            for (int32_t k = lo; k <= hi; ++k) {
-                const size_t ki = static_cast<size_t>(k);
-                out.matches.push_back(
-                    placedMatch(left, ki, disparityBeyondSkin(ki, frameVeinDepth_)));
-            }
+            for (int32_t k = lo; k <= hi; ++k)
+                out.matches.push_back(atFrameDepth(left, static_cast<size_t>(k)));
             run.count = static_cast<uint32_t>(out.matches.size()) - run.first;
             out.stats.interpolated += static_cast<int>(run.count);
             ++out.stats.nodeExtensions;
@@ -925,8 +920,14 @@ void CenterlineMatcher::extendAcrossNodes(const CenterlineGraph& left, MatchResu
     out.stats.runs = static_cast<int>(out.runs.size());
 }
 
-PointMatch CenterlineMatcher::placedMatch(const CenterlineGraph& left, size_t i,
-                                          double disparity) const {
+bool CenterlineMatcher::supportedAtFrameDepth(size_t i) const {
+    return rightSupports(
+        {left_.rect[i].x - disparityBeyondSkin(i, frameVeinDepth_), left_.rect[i].y},
+        params_.supportPx);
+}
+
+PointMatch CenterlineMatcher::atFrameDepth(const CenterlineGraph& left, size_t i) const {
+    const double disparity = disparityBeyondSkin(i, frameVeinDepth_);
     PointMatch m;
     m.leftPoint = static_cast<int32_t>(i);
     m.leftPixel = left.points[i].position;
@@ -956,9 +957,7 @@ void CenterlineMatcher::placeUnmeasured(const CenterlineGraph& left, const Match
         if (!placeable_[i])
             continue;
         if (!(range_[i] == range_[i]) || (!prior.excluded.empty() && prior.excluded[i]) ||
-            !rightSupports(
-                {left_.rect[i].x - disparityBeyondSkin(i, frameVeinDepth_), left_.rect[i].y},
-                p.supportPx)) {
+            !supportedAtFrameDepth(i)) {
             placeable_[i] = 0;
             continue;
         }
@@ -995,8 +994,7 @@ void CenterlineMatcher::placeUnmeasured(const CenterlineGraph& left, const Match
                 run.count = static_cast<uint32_t>(z - a);
                 run.leftBranch = static_cast<int32_t>(b);
                 for (size_t k = a; k < z; ++k)
-                    out.unmeasured.push_back(
-                        placedMatch(left, k, disparityBeyondSkin(k, frameVeinDepth_)));
+                    out.unmeasured.push_back(atFrameDepth(left, k));
                 out.unmeasuredRuns.push_back(run);
             }
             a = z;

@@ -197,9 +197,12 @@ private:
     // depth, into out.unmeasured (MatchParams::unmeasuredMinPx).
     void placeUnmeasured(const segmentation::CenterlineGraph& left, const MatchPrior& prior,
                          MatchResult& out);
-    // A match of left point i at disparity `disparity` (no right point measured).
-    [[nodiscard]] PointMatch placedMatch(const segmentation::CenterlineGraph& left, size_t i,
-                                         double disparity) const;
+    // Whether the right view shows a centreline (within supportPx) where left point i would be
+    // at the frame's vein depth beyond its skin (range_[i] must be a number).
+    [[nodiscard]] bool supportedAtFrameDepth(size_t i) const;
+    // Left point i placed there: a match with no right point measured.
+    [[nodiscard]] PointMatch atFrameDepth(const segmentation::CenterlineGraph& left,
+                                          size_t i) const;
     [[nodiscard]] double candidateDisparity(int leftPoint, const Candidate& c) const {
         return left_.rect[static_cast<size_t>(leftPoint)].x - c.x;
     }
