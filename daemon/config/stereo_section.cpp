@@ -60,6 +60,9 @@ void bindStereo(SectionSchema& s, stereo::StereoParams& p) {
         .range(0.0, 1000.0)
         .unit("px")
         .doc("from measured points");
+    s.add("unmeasured_min_contrast", m.unmeasuredMinContrast)
+        .range(0.0, 1.0)
+        .doc("fainter stretches not drawn");
     s.add("unmeasured_max_contrast", m.unmeasuredMaxContrast)
         .range(0.0, 1.0)
         .doc("darker lines not drawn");

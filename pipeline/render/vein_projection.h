@@ -28,8 +28,11 @@ struct VeinProjectionParams {
     // at the frame's vein depth, its line lies off by about 1.1-1.2 px per millimetre of depth
     // error, so a narrower band stays on the vein (and reads as the less certain line). On 38
     // simulated hands 1 / 0.8 / 0.65: drawn pixels within 1 px of the footprint 0.904 / 0.909 /
-    // 0.910, true centreline drawn within 2 px 0.759 / 0.757 / 0.755.
-    double unmeasuredWidthScale = 0.8;
+    // 0.910, true centreline drawn within 2 px 0.759 / 0.757 / 0.755. Since stop 32 the fainter
+    // stretches are placed too (MatchParams::unmeasuredMinContrast), whose blurred profiles
+    // measure wider than the vein: 0.6 (0.8: 0.9078 / 0.7688, held-out 0.8980 / 0.7506; 0.6:
+    // 0.9098 / 0.7660, held-out 0.9013 / 0.7474).
+    double unmeasuredWidthScale = 0.6;
     double minWidthPx = 2.0;  // thinner veins are drawn this wide (visible on the skin)
     double pieceMm = 1.5;     // length of the straight pieces a centreline is drawn with
     bool depthColours = true; // false: every vein in `colour`

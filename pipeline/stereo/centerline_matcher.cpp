@@ -973,9 +973,9 @@ void CenterlineMatcher::placeUnmeasured(const CenterlineGraph& left, const Match
     // Each branch's maximal stretches of placeable points, kept when long enough and of a
     // vein's contrast.
     for (size_t b = 0; b < left.branches.size(); ++b) {
-        if (faintLeft_[b])
-            continue;
         const auto& br = left.branches[b];
+        if (br.faint)
+            continue;
         const size_t end = br.firstPoint + br.pointCount;
         for (size_t a = br.firstPoint; a < end;) {
             if (!placeable_[a]) {
@@ -988,7 +988,7 @@ void CenterlineMatcher::placeUnmeasured(const CenterlineGraph& left, const Match
                 contrast += left.points[z++].contrast;
             const double mean = contrast / static_cast<double>(z - a);
             if (left_.arc[z - 1] - left_.arc[a] >= p.unmeasuredMinPx &&
-                mean >= p.faintBranchContrast && mean <= p.unmeasuredMaxContrast) {
+                mean >= p.unmeasuredMinContrast && mean <= p.unmeasuredMaxContrast) {
                 MatchRun run;
                 run.first = static_cast<uint32_t>(out.unmeasured.size());
                 run.count = static_cast<uint32_t>(z - a);

@@ -117,8 +117,13 @@ struct MatchParams {
     // frame's vein depth, is placed at that depth along its rays (MatchResult::unmeasured): the
     // projector draws it where it is on the skin, in the colour of an unknown depth, and it is
     // no 3D measurement (veins.json keeps it apart). Its mean contrast must lie between
-    // faintBranchContrast and unmeasuredMaxContrast (the hand's silhouette against the
-    // background is a far darker line than any vein), and faint branches are not placed.
+    // unmeasuredMinContrast and unmeasuredMaxContrast (the hand's silhouette against the
+    // background is a far darker line than any vein), and the branches the segmenter left out
+    // of its mask as faint (CenterlineBranch::faint) are not placed. The stretch's own contrast
+    // is judged, not its branch's against faintBranchContrast as the runs are: a deep vein
+    // fades along its branch, and of the stretches so found on branches whose mean falls below
+    // 0.04 most lie on veins, while the segmenter's faint branches (vesselness 0.13-0.16, out
+    // of the soft map) were false lines (38 hands, 2026-12-24).
     // Needs the skin model; 0 = not, px. Placed along its left rays, the stretch's drawn line
     // moves by about 1.1-1.2 projector px per millimetre its true depth differs from the frame's
     // (the simulated rig: projector 74 mm from the left camera, hand at 350 mm), against a band
@@ -127,9 +132,13 @@ struct MatchParams {
     // simulated hands the true projector centreline drawn within 2 px rose 0.678 -> 0.757 with
     // 0.909 of the drawn pixels within 1 px of the footprint before and after (drawn 0.8 as
     // wide, VeinProjectionParams::unmeasuredWidthScale); held-out 41-60: 0.664 -> 0.718, 0.904
-    // before and after (docs/stereo.md, 2026-12-24).
+    // before and after (docs/stereo.md, 2026-12-24). With the stretch's own contrast judged
+    // (at least 0.03) and drawn 0.6 as wide: 0.757 -> 0.766 at 0.909 -> 0.910; held-out 0.718
+    // -> 0.747 at 0.904 -> 0.901 (stop 32; the 0.02 minimum: 0.777 / 0.906, held-out 0.765 /
+    // 0.889).
     double unmeasuredMinPx = 20.0;
     double unmeasuredClearancePx = 3.0;
+    double unmeasuredMinContrast = 0.03;
     double unmeasuredMaxContrast = 0.25;
     // With a skin model: a candidate whose point lies outside [minDepthMm, maxDepthMm] below
     // the skin along the left ray is no match, mm. A vein is under the skin: what lies on it

@@ -18,7 +18,9 @@
 //   maxNodeExtendPx): its left points' distance to the true centreline and its range error.
 //   DISP=1 splits the measured matches' disparity error into each view's centre error along
 //   its rectified row (DISP=all: one line per match); PROV=1 scores samples by the kind of
-//   their nearest match (measured or interpolated).
+//   their nearest match (measured or interpolated). PMISS=1 says where the projector's figure
+//   is lost: the true projector centreline not drawn within 2 px, by what the 2D stages had at
+//   its place in each view (a centreline within 5 px, the mask, nothing; then its contrast).
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -179,6 +181,8 @@ int main(int argc, char** argv) {
             m.unmeasuredMinPx = v;
         else if (k == "unmeasuredClearancePx")
             m.unmeasuredClearancePx = v;
+        else if (k == "unmeasuredMinContrast")
+            m.unmeasuredMinContrast = v;
         else if (k == "unmeasuredMaxContrast")
             m.unmeasuredMaxContrast = v;
         else if (k == "maxGapPx")
@@ -731,6 +735,56 @@ int main(int argc, char** argv) {
         std::printf("projector: %d px drawn in %.2f ms, within 1 px of the footprint %.4f; true "
                     "centreline drawn within 2 px %.4f (%d)\n",
                     ps.pixels, ps.ms, pf.drawnWithin1px, pf.centreDrawnWithin2px, pf.centrePixels);
+        if (std::getenv("PMISS")) {
+            // Where the true projector centreline is not drawn within 2 px: what the 2D stages
+            // had at its true place in each view (a centreline within 5 px, or the mask), and,
+            // where neither view had anything, the true vein's contrast there.
+            cv::Mat gray, distDrawn;
+            cv::cvtColor(projector, gray, cv::COLOR_BGR2GRAY);
+            cv::distanceTransform(gray == 0, distDrawn, cv::DIST_L2, cv::DIST_MASK_PRECISE);
+            const cv::Mat& foot = gt->projectorVeinMask();
+            int kinds[6] = {0, 0, 0, 0, 0, 0}, byContrast[3] = {0, 0, 0}, total = 0;
+            for (size_t v = 0; v < truth.veins().size(); ++v)
+                for (size_t k = 0; k < truth.veins()[v].points.size(); ++k) {
+                    if (!truth.visibleInBoth(static_cast<int>(v), static_cast<int>(k)))
+                        continue;
+                    const cv::Vec3d q = rig->leftToProjector->apply(truth.veins()[v].points[k]);
+                    if (!(q[2] > 0))
+                        continue;
+                    const cv::Point2d px = rig->projector->project(q);
+                    const int x = static_cast<int>(std::lround(px.x)),
+                              y = static_cast<int>(std::lround(px.y));
+                    if (x < 0 || y < 0 || x >= foot.cols || y >= foot.rows ||
+                        !foot.at<uint8_t>(y, x))
+                        continue;
+                    ++total;
+                    const auto& L = lv->centrelines[v][k];
+                    const auto& R = rv->centrelines[v][k];
+                    if (distDrawn.at<float>(y, x) <= 2.0f || !L || !R)
+                        continue;
+                    const bool fl = stereo_test::nearestPx(*L, resL.graph) <= 5;
+                    const bool fr = stereo_test::nearestPx(*R, resR.graph) <= 5;
+                    const bool ml = resL.mask.at<uint8_t>(cvRound(L->y), cvRound(L->x)) != 0;
+                    const bool mr = resR.mask.at<uint8_t>(cvRound(R->y), cvRound(R->x)) != 0;
+                    const int kind = fl && fr   ? 0
+                                     : fl       ? 1
+                                     : fr       ? 2
+                                     : ml && mr ? 3
+                                     : ml || mr ? 4
+                                                : 5;
+                    ++kinds[kind];
+                    if (kind == 5) {
+                        const double c = truth.veins()[v].contrast[k];
+                        ++byContrast[c < 0.07 ? 0 : c < 0.1 ? 1 : 2];
+                    }
+                }
+            std::printf("projector missed: %d true points, not drawn within 2 px: both "
+                        "centrelines there %d, the left's only %d, the right's only %d, both "
+                        "masks only %d, one mask %d, nothing %d (true contrast < 7 %% %d, 7-10 %% "
+                        "%d, >= 10 %% %d)\n",
+                        total, kinds[0], kinds[1], kinds[2], kinds[3], kinds[4], kinds[5],
+                        byContrast[0], byContrast[1], byContrast[2]);
+        }
     }
     // The daemon's 2D fallback (drawn while the hand moves): the left mask through the skin.
     if (skin) {

@@ -560,8 +560,8 @@ TEST_P(OracleHand, ABranchAlongItsEpipolarLinesContinuesFromTheNodeWhereARunEnds
 // The same stretch with the node extension off: no crossing measures its depth, so it is no 3D
 // vein; but the left view sees it and the right view shows it where it would be at the frame's
 // vein depth, so it is placed there (VeinFrame::unmeasured, MatchParams::unmeasuredMinPx) and
-// lands on the vein in both images. Not where the right view lacks it, not when faint or darker
-// than a vein, not with the placement off.
+// lands on the vein in both images. Not where the right view lacks it, not on a branch the
+// segmenter calls faint, not fainter or darker than a vein, not with the placement off.
 TEST_P(OracleHand, AStretchNoCrossingMeasuresIsPlacedWhereBothViewsSeeItNotAsA3DVein) {
     AlongEpipolarStretch st;
     ASSERT_NO_FATAL_FAILURE(splitOffAlongEpipolarStretch(GetParam(), st));
@@ -630,6 +630,19 @@ TEST_P(OracleHand, AStretchNoCrossingMeasuresIsPlacedWhereBothViewsSeeItNotAsA3D
     faintLeft.branches[static_cast<size_t>(st.branch)].faint = true;
     EXPECT_LT(placedOn(faintLeft, st.right, MatchParams{}.unmeasuredMinPx, faint), 0)
         << "the branch is faint";
+    // A deep vein's contrast, below the runs' faint_branch_contrast but on a branch the
+    // segmenter kept: placed; below unmeasured_min_contrast: not.
+    const MatchParams defaults;
+    ASSERT_LT(defaults.unmeasuredMinContrast + 0.005, defaults.faintBranchContrast);
+    VeinFrame deep, fainter;
+    const auto deepContrast =
+        static_cast<float>(0.5 * (defaults.unmeasuredMinContrast + defaults.faintBranchContrast));
+    EXPECT_GE(placedOn(withContrast(deepContrast), st.right, defaults.unmeasuredMinPx, deep), 0)
+        << "a stretch of contrast " << deepContrast;
+    EXPECT_LT(placedOn(withContrast(static_cast<float>(defaults.unmeasuredMinContrast) - 0.005f),
+                       st.right, defaults.unmeasuredMinPx, fainter),
+              0)
+        << "fainter than unmeasured_min_contrast";
 }
 
 // A fitted vein lying less deep than FitParams::minVeinDepthMm is dropped with its matches: set
