@@ -56,6 +56,7 @@ CenterlineMatcher::CenterlineMatcher(const StereoGeometry& geometry, const Match
     votes_.reserve(1024);
     faintLeft_.reserve(1024);
     faintRight_.reserve(1024);
+    matchedByY_.reserve(kPoints);
 }
 
 void CenterlineMatcher::rectifyView(const CenterlineGraph& g, Side side, View& v) {
@@ -950,9 +951,17 @@ void CenterlineMatcher::placeUnmeasured(const CenterlineGraph& left, const Match
     // measured vein would be drawn twice), its skin is known and not grazing, and the right
     // view shows a centreline where it would be at the frame's vein depth.
     placeable_.assign(n, 1);
-    for (const PointMatch& m : out.matches)
+    matchedByY_.clear();
+    for (const PointMatch& m : out.matches) {
         placeable_[static_cast<size_t>(m.leftPoint)] = 0;
-    const double clearance2 = p.unmeasuredClearancePx * p.unmeasuredClearancePx;
+        matchedByY_.push_back(m.leftPixel);
+    }
+    // The matched left pixels by row: a point's clearance looks at those within
+    // unmeasuredClearancePx of its row only (was every match for every point).
+    std::sort(matchedByY_.begin(), matchedByY_.end(),
+              [](cv::Point2f a, cv::Point2f b) { return a.y < b.y; });
+    const auto clearance = static_cast<float>(p.unmeasuredClearancePx);
+    const float clearance2 = clearance * clearance;
     for (size_t i = 0; i < n; ++i) {
         if (!placeable_[i])
             continue;
@@ -962,8 +971,10 @@ void CenterlineMatcher::placeUnmeasured(const CenterlineGraph& left, const Match
             continue;
         }
         const cv::Point2f q = left.points[i].position;
-        for (const PointMatch& m : out.matches) {
-            const cv::Point2f d = m.leftPixel - q;
+        auto it = std::lower_bound(matchedByY_.begin(), matchedByY_.end(), q.y - clearance,
+                                   [](cv::Point2f a, float y) { return a.y < y; });
+        for (; it != matchedByY_.end() && it->y <= q.y + clearance; ++it) {
+            const cv::Point2f d = *it - q;
             if (d.x * d.x + d.y * d.y <= clearance2) {
                 placeable_[i] = 0;
                 break;

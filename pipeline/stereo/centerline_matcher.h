@@ -258,7 +258,8 @@ private:
     // Node extension scratch: per left branch whether a run lies on it, per node whether a
     // run ends there.
     std::vector<uint8_t> branchReached_, nodeReached_;
-    std::vector<uint8_t> placeable_; // placeUnmeasured: per left point
+    std::vector<uint8_t> placeable_;      // placeUnmeasured: per left point
+    std::vector<cv::Point2f> matchedByY_; // placeUnmeasured: matched left pixels, by row
 };
 
 } // namespace vl::stereo
