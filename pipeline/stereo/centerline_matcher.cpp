@@ -571,10 +571,12 @@ void markFaint(const CenterlineGraph& g, double minContrast, std::vector<uint8_t
 void CenterlineMatcher::dropUnconfirmedFaintRuns(const CenterlineGraph& left,
                                                  const CenterlineGraph& right) {
     faintRuns_ = 0;
-    if (params_.faintMinConditioning <= 0)
-        return;
+    // Marked whether or not the rule is on: the node extension reads them too (with
+    // faint_min_conditioning = 0 it read the flags of an earlier frame, or none).
     markFaint(left, params_.faintBranchContrast, faintLeft_);
     markFaint(right, params_.faintBranchContrast, faintRight_);
+    if (params_.faintMinConditioning <= 0)
+        return;
     for (size_t r = 0; r < runs_.size(); ++r) {
         if (!runs_[r].alive || !isUnconfirmedFaint(static_cast<int32_t>(r)))
             continue;

@@ -509,7 +509,8 @@ void splitOffAlongEpipolarStretch(int seed, AlongEpipolarStretch& out) {
 // A branch that leaves a node along its epipolar lines has no crossing to measure its depth
 // by. Where a run ends at that node, the branch is reconstructed at the frame's vein depth over
 // the stretch the right view shows (MatchParams::maxNodeExtendPx); not where the right view
-// lacks the vein, not with the extension off, not when the branch is faint.
+// lacks the vein, not with the extension off, not when the branch is faint (also with the
+// faint-run rule off, whose flags the extension reads).
 TEST_P(OracleHand, ABranchAlongItsEpipolarLinesContinuesFromTheNodeWhereARunEnds) {
     AlongEpipolarStretch st;
     ASSERT_NO_FATAL_FAILURE(splitOffAlongEpipolarStretch(GetParam(), st));
@@ -521,9 +522,11 @@ TEST_P(OracleHand, ABranchAlongItsEpipolarLinesContinuesFromTheNodeWhereARunEnds
     const uint32_t stretchPoints = st.points;
     const auto reconstructOn = [&](const segmentation::CenterlineGraph& l,
                                    const segmentation::CenterlineGraph& r, double extendPx,
-                                   VeinFrame& out) {
+                                   VeinFrame& out, bool faintRuleOff = false) {
         StereoParams params;
         params.match.maxNodeExtendPx = extendPx;
+        if (faintRuleOff)
+            params.match.faintMinConditioning = 0;
         VeinReconstructor recon(hand.rig, params);
         recon.setSkin(hand.skin);
         EXPECT_TRUE(recon.reconstruct({&l, &r}, out).ok());
@@ -555,6 +558,9 @@ TEST_P(OracleHand, ABranchAlongItsEpipolarLinesContinuesFromTheNodeWhereARunEnds
     left.branches[static_cast<size_t>(stretchBranch)].faint = true;
     EXPECT_LT(reconstructOn(left, right, MatchParams{}.maxNodeExtendPx, faint), 0)
         << "the branch is faint";
+    VeinFrame faintRuleOff;
+    EXPECT_LT(reconstructOn(left, right, MatchParams{}.maxNodeExtendPx, faintRuleOff, true), 0)
+        << "the branch is faint, the faint-run rule off";
 }
 
 // The same stretch with the node extension off: no crossing measures its depth, so it is no 3D
