@@ -5,6 +5,7 @@
 //                       [--priors] [--dump DIR] [--repeat K]
 //   --set KEY=V tries a parameter (the matcher's, the fit's, and of the segmentation threshold,
 //   sideSigmas, minBranchContrast, fuzzyWidthFactor, profileFitAlongPx, profileFitMaxShiftPx,
+//   handFingerRootMarginPx, handBorderPx,
 //   skinShading = 0/1: the scan's shading divided out of the frames, as the daemon does when the
 //   skin is scanned).
 //   --priors compares the initial transfers (calibrated planes, skin, ORB/AKAZE/SIFT on the fused
@@ -217,6 +218,10 @@ int main(int argc, char** argv) {
             segParams.centerline.profileFitMaxShiftPx = v;
         else if (k == "skinShading")
             segParams.skinShading = v != 0;
+        else if (k == "handFingerRootMarginPx")
+            segParams.hand.fingerRootMarginPx = v;
+        else if (k == "handBorderPx")
+            segParams.hand.borderPx = v;
         else
             return false;
         return true;
