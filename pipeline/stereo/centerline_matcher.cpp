@@ -568,13 +568,8 @@ void markFaint(const CenterlineGraph& g, double minContrast, std::vector<uint8_t
 
 } // namespace
 
-void CenterlineMatcher::dropUnconfirmedFaintRuns(const CenterlineGraph& left,
-                                                 const CenterlineGraph& right) {
+void CenterlineMatcher::dropUnconfirmedFaintRuns() {
     faintRuns_ = 0;
-    // Marked whether or not the rule is on: the node extension reads them too (with
-    // faint_min_conditioning = 0 it read the flags of an earlier frame, or none).
-    markFaint(left, params_.faintBranchContrast, faintLeft_);
-    markFaint(right, params_.faintBranchContrast, faintRight_);
     if (params_.faintMinConditioning <= 0)
         return;
     for (size_t r = 0; r < runs_.size(); ++r) {
@@ -1041,6 +1036,10 @@ Status CenterlineMatcher::match(const CenterlineGraph& left, const CenterlineGra
         return {};
     rectifyView(left, Side::Left, left_);
     rectifyView(right, Side::Right, right_);
+    // Every frame, whatever the rules that read them (the faint-run rule, the node extension):
+    // marked only while the faint-run rule was on, the extension read an earlier frame's flags.
+    markFaint(left, p.faintBranchContrast, faintLeft_);
+    markFaint(right, p.faintBranchContrast, faintRight_);
     bucketRight(right);
     smoothRanges(left, prior.skinRange);
     facing_ = prior.skinFacing.size() == n ? prior.skinFacing : std::span<const float>();
@@ -1111,7 +1110,7 @@ Status CenterlineMatcher::match(const CenterlineGraph& left, const CenterlineGra
     }
     // After the rounds: a faint vein along the epipolar lines still steadies the refit of the
     // transfer around it, it only is no vein of its own.
-    dropUnconfirmedFaintRuns(left, right);
+    dropUnconfirmedFaintRuns();
     out.stats.faintRuns = faintRuns_;
     applyDepthPrior();
     buildMatches(left, right, out);

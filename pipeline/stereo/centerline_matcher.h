@@ -168,8 +168,7 @@ private:
     // Points of dead runs, and unchosen points, belong to no run.
     void releaseDeadRuns();
     // Drops the runs isUnconfirmedFaint() names (after the rounds), releasing their points.
-    void dropUnconfirmedFaintRuns(const segmentation::CenterlineGraph& left,
-                                  const segmentation::CenterlineGraph& right);
+    void dropUnconfirmedFaintRuns();
     // Moves the chosen crossings' depths towards the frame's vein depth by their conditioning
     // (MatchParams::depthPriorConditioning); shift_ keeps each one's move along its ray.
     void applyDepthPrior();
@@ -221,7 +220,8 @@ private:
     int shortRuns_ = 0, conflictRuns_ = 0, shallowRuns_ = 0, faintRuns_ = 0;
     std::vector<double> depths_;
     std::vector<double> conditioning_; // one run's crossings, for their median
-    // Per branch of each view: faint for dropUnconfirmedFaintRuns() (flag or contrast).
+    // Per branch of each view, set by match(): faint (flag or contrast), for
+    // dropUnconfirmedFaintRuns() and extendAcrossNodes().
     std::vector<uint8_t> faintLeft_, faintRight_;
 
     // Right segments by rectified row.

@@ -747,25 +747,16 @@ int main(int argc, char** argv) {
             cv::Mat gray, distDrawn;
             cv::cvtColor(projector, gray, cv::COLOR_BGR2GRAY);
             cv::distanceTransform(gray == 0, distDrawn, cv::DIST_L2, cv::DIST_MASK_PRECISE);
-            const cv::Mat& foot = gt->projectorVeinMask();
             int kinds[6] = {0, 0, 0, 0, 0, 0}, byContrast[3] = {0, 0, 0}, total = 0;
             for (size_t v = 0; v < truth.veins().size(); ++v)
                 for (size_t k = 0; k < truth.veins()[v].points.size(); ++k) {
-                    if (!truth.visibleInBoth(static_cast<int>(v), static_cast<int>(k)))
-                        continue;
-                    const cv::Vec3d q = rig->leftToProjector->apply(truth.veins()[v].points[k]);
-                    if (!(q[2] > 0))
-                        continue;
-                    const cv::Point2d px = rig->projector->project(q);
-                    const int x = static_cast<int>(std::lround(px.x)),
-                              y = static_cast<int>(std::lround(px.y));
-                    if (x < 0 || y < 0 || x >= foot.cols || y >= foot.rows ||
-                        !foot.at<uint8_t>(y, x))
+                    const auto px = stereo_test::projectorCentrePixel(*gt, truth, v, k);
+                    if (!px)
                         continue;
                     ++total;
                     const auto& L = lv->centrelines[v][k];
                     const auto& R = rv->centrelines[v][k];
-                    if (distDrawn.at<float>(y, x) <= 2.0f || !L || !R)
+                    if (distDrawn.at<float>(*px) <= 2.0f || !L || !R)
                         continue;
                     const bool fl = stereo_test::nearestPx(*L, resL.graph) <= 5;
                     const bool fr = stereo_test::nearestPx(*R, resR.graph) <= 5;

@@ -201,30 +201,35 @@ ProjectorFigures evaluateProjector(const sim::GroundTruth& gt, const TruthIndex&
     cv::Mat notDrawn = drawn == 0;
     cv::Mat distDrawn;
     cv::distanceTransform(notDrawn, distDrawn, cv::DIST_L2, cv::DIST_MASK_PRECISE);
-    const geometry::Rig& rig = gt.rig();
     int c = 0, cok = 0;
-    for (size_t v = 0; v < truth.veins().size(); ++v) {
-        const auto& pts = truth.veins()[v].points;
-        for (size_t k = 0; k < pts.size(); ++k) {
-            if (!truth.visibleInBoth(static_cast<int>(v), static_cast<int>(k)))
-                continue;
-            const cv::Vec3d q = rig.leftToProjector->apply(pts[k]);
-            if (!(q[2] > 0))
-                continue;
-            const cv::Point2d px = rig.projector->project(q);
-            const int x = static_cast<int>(std::lround(px.x)),
-                      y = static_cast<int>(std::lround(px.y));
-            if (x < 0 || y < 0 || x >= footprint.cols || y >= footprint.rows)
-                continue;
-            if (!footprint.at<uint8_t>(y, x))
-                continue; // not lit by the projector there (shadow) or not in its footprint
-            ++c;
-            cok += distDrawn.at<float>(y, x) <= 2.0f;
-        }
-    }
+    for (size_t v = 0; v < truth.veins().size(); ++v)
+        for (size_t k = 0; k < truth.veins()[v].points.size(); ++k)
+            if (const auto px = projectorCentrePixel(gt, truth, v, k)) {
+                ++c;
+                cok += distDrawn.at<float>(*px) <= 2.0f;
+            }
     f.centrePixels = c;
     f.centreDrawnWithin2px = c ? static_cast<double>(cok) / c : 0;
     return f;
+}
+
+std::optional<cv::Point> projectorCentrePixel(const sim::GroundTruth& gt, const TruthIndex& truth,
+                                              size_t v, size_t k) {
+    const cv::Mat& footprint = gt.projectorVeinMask();
+    const geometry::Rig& rig = gt.rig();
+    if (footprint.empty() || !rig.projector || !rig.leftToProjector ||
+        !truth.visibleInBoth(static_cast<int>(v), static_cast<int>(k)))
+        return std::nullopt;
+    const cv::Vec3d q = rig.leftToProjector->apply(truth.veins()[v].points[k]);
+    if (!(q[2] > 0))
+        return std::nullopt;
+    const cv::Point2d px = rig.projector->project(q);
+    const cv::Point p(static_cast<int>(std::lround(px.x)), static_cast<int>(std::lround(px.y)));
+    if (p.x < 0 || p.y < 0 || p.x >= footprint.cols || p.y >= footprint.rows)
+        return std::nullopt;
+    if (!footprint.at<uint8_t>(p))
+        return std::nullopt; // not lit by the projector there (shadow) or not in its footprint
+    return p;
 }
 
 SegmentationFigures evaluateSegmentation(const TruthIndex& truth, const sim::ViewCentrelines& left,

@@ -2,6 +2,7 @@
 // (hal/sim): the figures of issue 7, shared by the accuracy tests and the stereo_eval tool.
 #pragma once
 
+#include <optional>
 #include <vector>
 
 #include <opencv2/core.hpp>
@@ -77,6 +78,11 @@ struct ProjectorFigures {
 };
 ProjectorFigures evaluateProjector(const sim::GroundTruth& gt, const TruthIndex& truth,
                                    const cv::Mat& projectorFrame);
+// The projector pixel of true centreline point k of vein v that evaluateProjector counts:
+// visible in both views, in front of the projector, inside its frame and on the true footprint
+// (lit there); nullopt otherwise.
+[[nodiscard]] std::optional<cv::Point>
+projectorCentrePixel(const sim::GroundTruth& gt, const TruthIndex& truth, size_t v, size_t k);
 
 // How far the segmentation limits the stereo: of the true centreline visible in both views,
 // the share found by the segmented centrelines within `tolPx` in each view and in both, and the
