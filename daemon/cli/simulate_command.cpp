@@ -60,7 +60,8 @@ int runSimulate(int argc, char** argv) {
         .option("camera-size", "camera image size WIDTHxHEIGHT (default 1280x1024)")
         .option("projector-size", "projector image size WIDTHxHEIGHT (default 1280x720)")
         .option("without", "hand: leave parts of the scene out, to measure what they cost a "
-                           "method: tendons, marks, texture (comma-separated; docs/simulator.md)")
+                           "method: tendons, marks, texture, noise (comma-separated; "
+                           "docs/simulator.md)")
         .option("hand-turn", "hand: turn the hand further about the rig's axis, degrees (90 "
                              "= across the baseline; docs/simulator.md)")
         .flag("no-gray", "hand/plane: no gray/ set")

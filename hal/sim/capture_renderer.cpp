@@ -285,6 +285,7 @@ Status renderHandOrPlane(const CaptureSpec& spec, const fs::path& dir) {
                 er.exposureS = spec.nirExposureS;
                 er.gain = spec.nirGain;
                 er.noiseSeed = noiseSeed(spec.seed, 1, static_cast<uint64_t>(k), kViews[v]);
+                er.noise = !spec.without.noise;
                 composer.compose(m, scene.sensors[static_cast<size_t>(v)], scene.projector, leds,
                                  er, image);
                 png.write(names.nirPath(kViews[v], k), image);

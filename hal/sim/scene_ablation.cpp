@@ -14,10 +14,12 @@ Expected<SceneAblation> parseSceneAblation(std::string_view list) {
             a.marks = true;
         else if (name == "texture")
             a.texture = true;
+        else if (name == "noise")
+            a.noise = true;
         else
             return Error::badInput("'" + std::string(name) +
                                    "' is not a part of the scene that can be left out (tendons, "
-                                   "marks, texture)");
+                                   "marks, texture, noise)");
         if (comma == std::string_view::npos)
             break;
         list.remove_prefix(comma + 1);
@@ -39,6 +41,7 @@ std::string sceneAblationNames(const SceneAblation& ablation) {
     add(ablation.tendons, "tendons");
     add(ablation.marks, "marks");
     add(ablation.texture, "texture");
+    add(ablation.noise, "noise");
     return names;
 }
 

@@ -1,5 +1,5 @@
 // scene_ablation.h - parts of a simulated hand that can be left out, to measure what each one
-// costs a method: `veinlight simulate --kind hand --without tendons,marks,texture`.
+// costs a method: `veinlight simulate --kind hand --without tendons,marks,texture,noise`.
 //
 // The device's captures, the tests' scenes and every figure of the issues are rendered with
 // nothing left out. A scene with a part left out is otherwise the seed's own: the random draws
@@ -19,8 +19,9 @@ struct SceneAblation {
     bool tendons = false; // the extensor-tendon ridges: their relief and their brighter skin
     bool marks = false;   // hairs, creases, the micro-relief lines and freckles
     bool texture = false; // the skin's slow and fine albedo variation
+    bool noise = false;   // the sensor noise of the NIR frames (shot, read, row): the mean image
 
-    [[nodiscard]] bool any() const { return tendons || marks || texture; }
+    [[nodiscard]] bool any() const { return tendons || marks || texture || noise; }
     bool operator==(const SceneAblation&) const = default;
 };
 

@@ -2,12 +2,14 @@
 // plane kind at the tilt asked for; bit-identical renders.
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <numbers>
 #include <sstream>
 
 #include <gtest/gtest.h>
 
+#include "hal/io/capture_dir.h"
 #include "hal/sim/ground_truth.h"
 #include "hal/sim/scene.h"
 #include "hal/sim/scene_ablation.h"
@@ -222,10 +224,10 @@ TEST(SimCapture, MotionSequenceHasPerFrameTruth) {
 }
 
 TEST(SceneAblation, ReadsTheNamesOfThePartsAndRefusesOthersNamingThem) {
-    const auto all = parseSceneAblation("texture,tendons,marks");
+    const auto all = parseSceneAblation("noise,texture,tendons,marks");
     ASSERT_TRUE(all.ok()) << all.error().message;
-    EXPECT_TRUE(all->tendons && all->marks && all->texture);
-    EXPECT_EQ(sceneAblationNames(*all), "tendons,marks,texture");
+    EXPECT_TRUE(all->tendons && all->marks && all->texture && all->noise);
+    EXPECT_EQ(sceneAblationNames(*all), "tendons,marks,texture,noise");
     const auto none = parseSceneAblation("");
     ASSERT_TRUE(none.ok());
     EXPECT_FALSE(none->any());
@@ -233,6 +235,9 @@ TEST(SceneAblation, ReadsTheNamesOfThePartsAndRefusesOthersNamingThem) {
     const auto one = parseSceneAblation("marks");
     ASSERT_TRUE(one.ok());
     EXPECT_EQ(*one, (SceneAblation{.tendons = false, .marks = true, .texture = false}));
+    const auto quiet = parseSceneAblation("noise");
+    ASSERT_TRUE(quiet.ok());
+    EXPECT_EQ(*quiet, (SceneAblation{.noise = true}));
     const auto unknown = parseSceneAblation("tendons,veins");
     ASSERT_FALSE(unknown.ok());
     EXPECT_NE(unknown.error().message.find("'veins'"), std::string::npos)
@@ -324,6 +329,38 @@ TEST(SimCapture, ACaptureWithPartsLeftOutKeepsThemInItsGroundTruth) {
     ASSERT_FALSE(plane.ok());
     EXPECT_NE(plane.error().message.find("--without tendons"), std::string::npos)
         << plane.error().message;
+}
+
+// Without the sensor noise the NIR frames of a still hand are the mean image: every frame the
+// same, and the noisy frame scatters about it by the noise alone.
+TEST(SimCapture, AStillHandWithoutNoiseRendersTheSameMeanFrameEachTime) {
+    CaptureSpec spec = test::smallHandSpec(7);
+    spec.cameraSize = {320, 256};
+    spec.projectorSize = {320, 180};
+    spec.frames = 2;
+    spec.writeGray = false;
+    spec.writeGroundTruth = false;
+    const fs::path root = vl::test::scratchDir("sim_without_noise");
+    ASSERT_TRUE(renderCapture(spec, root / "noisy").ok());
+    spec.without.noise = true;
+    ASSERT_TRUE(renderCapture(spec, root / "mean").ok());
+    const auto frame = [&root](const char* which, int k) {
+        char name[32];
+        std::snprintf(name, sizeof name, "nir/left_%04d.png", k);
+        auto image = io::readImage(root / which / name);
+        EXPECT_TRUE(image.ok()) << image.error().message;
+        return image.ok() ? *image : cv::Mat();
+    };
+    const cv::Mat mean0 = frame("mean", 0), mean1 = frame("mean", 1);
+    const cv::Mat noisy0 = frame("noisy", 0), noisy1 = frame("noisy", 1);
+    ASSERT_FALSE(mean0.empty() || mean1.empty() || noisy0.empty() || noisy1.empty());
+    EXPECT_EQ(cv::norm(mean0, mean1, cv::NORM_INF), 0.0);
+    EXPECT_GT(cv::norm(noisy0, noisy1, cv::NORM_INF), 3.0);
+    // The noise of a frame is a few DN (shot noise of ~130 DN at gain 2 is ~2.6 DN): the mean
+    // frame is the noisy one less its noise, not another image.
+    const double rms = cv::norm(noisy0, mean0, cv::NORM_L2) / std::sqrt(double(mean0.total()));
+    EXPECT_GT(rms, 0.5);
+    EXPECT_LT(rms, 5.0);
 }
 
 // --hand-turn 90 lays the seed's hand across the baseline: the same hand, its axis turned by a

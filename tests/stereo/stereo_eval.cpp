@@ -4,7 +4,8 @@
 //   stereo_eval CAPTURE [--frame N] [--prior plane|skinplane|skinsurface] [--skin scan|truth|none]
 //                       [--priors] [--dump DIR] [--repeat K]
 //   --set KEY=V tries a parameter (the matcher's, the fit's, and of the segmentation threshold,
-//   sideSigmas, minBranchContrast, fuzzyWidthFactor, profileFitAlongPx, profileFitMaxShiftPx,
+//   lowThreshold, sideSigmas, minBranchContrast, minBranchPx, minAreaPx2, gapMaxPx,
+//   surfaceLineHalfWidthPx, fuzzyWidthFactor, profileFitAlongPx, profileFitMaxShiftPx,
 //   handFingerRootMarginPx, handBorderPx,
 //   skinShading = 0/1: the scan's shading divided out of the frames, as the daemon does when the
 //   skin is scanned).
@@ -21,7 +22,9 @@
 //   its rectified row (DISP=all: one line per match); PROV=1 scores samples by the kind of
 //   their nearest match (measured or interpolated). PMISS=1 says where the projector's figure
 //   is lost: the true projector centreline not drawn within 2 px, by what the 2D stages had at
-//   its place in each view (a centreline within 5 px, the mask, nothing; then its contrast).
+//   its place in each view (a centreline within 5 px, the mask, nothing; then its contrast,
+//   whether it lies outside the analysed hand, and whether the Hessian's rough segmentation
+//   had it).
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -204,6 +207,16 @@ int main(int argc, char** argv) {
             params.prior.maxGrazingDeg = v;
         else if (k == "threshold")
             segParams.hessian.threshold = v;
+        else if (k == "lowThreshold")
+            segParams.hessian.lowThreshold = v;
+        else if (k == "minBranchPx")
+            segParams.centerline.minBranchPx = v;
+        else if (k == "minAreaPx2")
+            segParams.centerline.minAreaPx2 = v;
+        else if (k == "gapMaxPx")
+            segParams.centerline.gapMaxPx = v;
+        else if (k == "surfaceLineHalfWidthPx")
+            segParams.centerline.surfaceLineHalfWidthPx = v;
         else if (k == "sideSigmas")
             segParams.hessian.sideSigmas = v;
         else if (k == "minBranchContrast")
@@ -748,6 +761,30 @@ int main(int argc, char** argv) {
             cv::cvtColor(projector, gray, cv::COLOR_BGR2GRAY);
             cv::distanceTransform(gray == 0, distDrawn, cv::DIST_L2, cv::DIST_MASK_PRECISE);
             int kinds[6] = {0, 0, 0, 0, 0, 0}, byContrast[3] = {0, 0, 0}, total = 0;
+            int outside = 0; // of "nothing": outside the analysed hand (without the fingers)
+            const int ds = segParams.downsample;
+            const auto analysed = [ds](const segmentation::Segmenter& s, cv::Point2d p) {
+                const cv::Mat1b& a = s.workAnalysis();
+                const cv::Point q(static_cast<int>(p.x) / ds, static_cast<int>(p.y) / ds);
+                return q.x >= 0 && q.y >= 0 && q.x < a.cols && q.y < a.rows && a(q) != 0;
+            };
+            // Of "nothing" inside: the Hessian's rough segmentation within 1 working px there
+            // in both views (the later stages dropped it) and in neither.
+            int roughBoth = 0, roughNone = 0;
+            int bothNear = 0; // of "both centrelines": drawn 2-4 px away (misplaced, not missed)
+            const auto rough = [ds](const segmentation::Segmenter& s, cv::Point2d p) {
+                const cv::Mat1b& r = s.features().rough;
+                const cv::Point q =
+                    cv::Point(static_cast<int>(p.x) / ds, static_cast<int>(p.y) / ds) -
+                    s.workRoi().tl();
+                for (int dy = -1; dy <= 1; ++dy)
+                    for (int dx = -1; dx <= 1; ++dx) {
+                        const cv::Point n(q.x + dx, q.y + dy);
+                        if (n.x >= 0 && n.y >= 0 && n.x < r.cols && n.y < r.rows && r(n) != 0)
+                            return true;
+                    }
+                return false;
+            };
             for (size_t v = 0; v < truth.veins().size(); ++v)
                 for (size_t k = 0; k < truth.veins()[v].points.size(); ++k) {
                     const auto px = stereo_test::projectorCentrePixel(*gt, truth, v, k);
@@ -769,17 +806,29 @@ int main(int argc, char** argv) {
                                      : ml || mr ? 4
                                                 : 5;
                     ++kinds[kind];
+                    if (kind == 0 && distDrawn.at<float>(*px) <= 4.0f)
+                        ++bothNear;
                     if (kind == 5) {
                         const double c = truth.veins()[v].contrast[k];
                         ++byContrast[c < 0.07 ? 0 : c < 0.1 ? 1 : 2];
+                        if (!analysed(segL, *L) || !analysed(segR, *R)) {
+                            ++outside;
+                        } else {
+                            const bool rl = rough(segL, *L), rr = rough(segR, *R);
+                            roughBoth += rl && rr;
+                            roughNone += !rl && !rr;
+                        }
                     }
                 }
-            std::printf("projector missed: %d true points, not drawn within 2 px: both "
-                        "centrelines there %d, the left's only %d, the right's only %d, both "
-                        "masks only %d, one mask %d, nothing %d (true contrast < 7 %% %d, 7-10 %% "
-                        "%d, >= 10 %% %d)\n",
-                        total, kinds[0], kinds[1], kinds[2], kinds[3], kinds[4], kinds[5],
-                        byContrast[0], byContrast[1], byContrast[2]);
+            std::printf(
+                "projector missed: %d true points, not drawn within 2 px: both "
+                "centrelines there %d (drawn 2-4 px away %d), the left's only %d, the right's only "
+                "%d, both "
+                "masks only %d, one mask %d, nothing %d (true contrast < 7 %% %d, 7-10 %% "
+                "%d, >= 10 %% %d; outside the analysed hand in a view %d; inside, the Hessian's "
+                "rough segmentation in both views %d, in neither %d)\n",
+                total, kinds[0], bothNear, kinds[1], kinds[2], kinds[3], kinds[4], kinds[5],
+                byContrast[0], byContrast[1], byContrast[2], outside, roughBoth, roughNone);
         }
     }
     // The daemon's 2D fallback (drawn while the hand moves): the left mask through the skin.
