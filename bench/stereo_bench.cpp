@@ -21,10 +21,11 @@
 //                              the left is segmented on this one (target <= 25 ms), through the
 //                              daemon's own SegmentationThread (daemon/service).
 //   BM_Fallback2d              the 2D overlay the worker draws while the hand moves (no 3D):
-//                              the left view segmented with its full-resolution mask, warped
-//                              into the projector through the working-distance plane
+//                              the left view segmented (graph only) and its centreline band
+//                              warped into the projector through the working-distance plane
 //                              (PlaneOverlayPipeline::process); counters split it.
-//                              /tiled:0 remaps the whole projector frame, as before the tiles.
+//                              /tiled:0 remaps the whole projector frame, as before the tiles;
+//                              /band:0 draws the full-resolution mask, as before stop 33.
 // The segmentation is the daemon's: both views graph-only (the 2D fallback renders the left
 // mask when it draws).
 // All timings are wall clock (UseRealTime): the two-thread case has work off the main thread.
@@ -321,7 +322,10 @@ void BM_Fallback2d(benchmark::State& state) {
     // The same settings the overlay's own segmenter has, timed apart from it.
     seg::Segmenter segmenter{seg::SegmentationParams{}};
     seg::SegmentationResult segmented;
-    vl::service::PlaneOverlayPipeline pipeline(seg::SegmentationParams{}, *warp);
+    vl::render::CenterlineBandParams band;
+    if (state.range(1) == 0)
+        band.widthScale = 0.0; // the mask
+    vl::service::PlaneOverlayPipeline pipeline(seg::SegmentationParams{}, *warp, band);
     const vl::service::OverlayContext context; // no skin scan: the plane warp
     cv::Mat projectorFrame(warp->projectorSize, CV_8UC3);
     for (int i = 0; i < kWarmUp; ++i)
@@ -339,7 +343,7 @@ void BM_Fallback2d(benchmark::State& state) {
     constexpr int kSplit = 10;
     for (int i = 0; i < kSplit; ++i) {
         const auto t = Clock::now();
-        (void)segmenter.run(s->left, cv::Mat(), segmented);
+        (void)segmenter.run(s->left, cv::Mat(), segmented, {.mask = pipeline.drawsMask()});
         segmentMs += msSince(t);
         auto r = pipeline.draw(segmented, context, projectorFrame);
         drawMs += r ? r->elapsedMs : 0.0;
@@ -348,9 +352,10 @@ void BM_Fallback2d(benchmark::State& state) {
     state.counters["draw_ms"] = drawMs / kSplit;
 }
 BENCHMARK(BM_Fallback2d)
-    ->ArgName("tiled")
-    ->Arg(0)
-    ->Arg(1)
+    ->ArgNames({"tiled", "band"})
+    ->Args({1, 1})
+    ->Args({1, 0})
+    ->Args({0, 0})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 

@@ -80,6 +80,11 @@ struct PipelineConfig {
     int threads = 2;
     std::string overlay = "stereo"; // stereo (3D, the 2D overlay as fallback) | 2d
     int stereoMinPairs = 12;        // fewer measured matches: the 2D overlay
+    // The 2D overlay: each vein the left view found drawn as a band of this fraction of its
+    // measured width along its centreline (0: the segmentation mask), placed this far under
+    // the scanned skin (render/centerline_band.h, surface_warp.h).
+    double overlay2dWidthScale = 0.6;
+    double overlay2dVeinDepthMm = 2.0;
     // Every skin scan checks the calibration (veinlight calibrate check's measures, limits on
     // their medians); while the last one says it does not hold, no overlay that rests on it.
     bool checkCalibration = true;

@@ -72,6 +72,13 @@ void bindPipeline(SectionSchema& s, PipelineConfig& c) {
     s.add("stereo_min_pairs", c.stereoMinPairs)
         .range(0, 100000)
         .doc("fewer measured matches: 2D overlay");
+    s.add("overlay_2d_width_scale", c.overlay2dWidthScale)
+        .range(0.0, 2.0)
+        .doc("2D overlay band width / vein width; 0 = the mask");
+    s.add("overlay_2d_vein_depth_mm", c.overlay2dVeinDepthMm)
+        .range(0.0, 10.0)
+        .unit("mm")
+        .doc("2D overlay: the veins' depth under the scanned skin");
     s.add("check_calibration", c.checkCalibration).doc("check the calibration on every scan");
     s.add("calibration_max_epipolar_px", c.calibrationMaxEpipolarPx)
         .range(0.01, 100.0)

@@ -9,9 +9,11 @@
 namespace vl::service {
 
 PlaneOverlayPipeline::PlaneOverlayPipeline(const segmentation::SegmentationParams& params,
-                                           render::PlaneWarp warp)
+                                           render::PlaneWarp warp,
+                                           const render::CenterlineBandParams& band)
     : segmenter_(params)
-    , warp_(std::move(warp)) {}
+    , warp_(std::move(warp))
+    , band_(band) {}
 
 Expected<OverlayResult> PlaneOverlayPipeline::process(const cv::Mat& left, const cv::Mat&,
                                                       const OverlayContext& context,
@@ -20,7 +22,8 @@ Expected<OverlayResult> PlaneOverlayPipeline::process(const cv::Mat& left, const
     if (!warpFor(context))
         return withheld(projectorFrame); // not worth segmenting
     try {
-        if (auto s = segmenter_.run(left, cv::Mat(), result_); !s)
+        // The band needs only the graph: the run then skips the refinement and the maps.
+        if (auto s = segmenter_.run(left, cv::Mat(), result_, {.mask = drawsMask()}); !s)
             return s.error();
     } catch (const cv::Exception& e) {
         return Error::failed(std::string("2d overlay: ") + e.what());
@@ -42,7 +45,12 @@ Expected<OverlayResult> PlaneOverlayPipeline::draw(const segmentation::Segmentat
         return withheld(projectorFrame);
     OverlayResult r;
     try {
-        render::drawWarped(*warp, left.mask, cv::Scalar(0, 255, 0), scratch_, projectorFrame);
+        if (drawsMask()) {
+            render::drawWarped(*warp, left.mask, cv::Scalar(0, 255, 0), scratch_, projectorFrame);
+        } else {
+            render::drawCenterlineBand(left.graph, band_, bandImage_);
+            render::drawWarped(*warp, bandImage_, cv::Scalar(0, 255, 0), scratch_, projectorFrame);
+        }
         r.veinsFound = std::any_of(left.graph.branches.begin(), left.graph.branches.end(),
                                    [](const auto& b) { return !b.faint; });
     } catch (const cv::Exception& e) {

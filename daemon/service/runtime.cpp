@@ -92,6 +92,7 @@ Runtime::Runtime(Backends backends, std::unique_ptr<OverlayPipeline> pipeline,
     const cv::Size frameSize = backends_.left->size();
     const bool canProject = pipeline != nullptr;
     workingDistanceMm_ = config.pipeline.workingDistanceMm;
+    overlayVeinDepthMm_ = config.pipeline.overlay2dVeinDepthMm;
     scanThreads_ = std::clamp(config.pipeline.threads, 1, 2);
     skinShading_ = config.segmentation.skinShading;
     shadingParams_.lightOffsetMm = config.segmentation.ledRingOffsetMm;
@@ -224,7 +225,8 @@ Expected<std::string> Runtime::decodeScan(const ScanImages& images) {
     state->model = *model;
     const auto warpStart = std::chrono::steady_clock::now();
     render::SurfaceWarpStats st;
-    auto surface = render::buildSurfaceWarp(backends_.rig, **model, workingDistanceMm_, 8, &st);
+    auto surface = render::buildSurfaceWarp(backends_.rig, **model, workingDistanceMm_, 8, &st,
+                                            overlayVeinDepthMm_);
     if (surface)
         state->surfaceWarp = std::make_shared<const render::PlaneWarp>(std::move(*surface));
     state->medianDepthMm = st.medianDepthMm > 0 ? st.medianDepthMm : workingDistanceMm_;

@@ -75,6 +75,8 @@ private:
     std::unique_ptr<structured_light::SkinScanner> scanner_;
     std::unique_ptr<CalibrationMonitor> calibrationMonitor_; // null: pipeline.check_calibration off
     double workingDistanceMm_ = 350.0;
+    // pipeline.overlay_2d_vein_depth_mm: the skin warp draws the veins this far under the skin.
+    double overlayVeinDepthMm_ = 2.0;
     int scanThreads_ = 1;     // a skin scan's threads: pipeline.threads, at most 2
     bool skinShading_ = true; // segmentation.skin_shading: each scan builds the views' maps
     // The maps' LED ring: segmentation.led_ring_offset_{x,y,z}_mm.

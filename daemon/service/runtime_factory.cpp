@@ -37,7 +37,10 @@ Expected<std::unique_ptr<Runtime>> Runtime::create(const config::Config& config,
         auto warp = render::buildPlaneWarp(backends->rig, config.pipeline.workingDistanceMm, 1.0);
         if (!warp)
             return warp.error().in("pipeline.calibration");
-        auto plane = std::make_unique<PlaneOverlayPipeline>(config.segmentation, std::move(*warp));
+        render::CenterlineBandParams band;
+        band.widthScale = config.pipeline.overlay2dWidthScale;
+        auto plane =
+            std::make_unique<PlaneOverlayPipeline>(config.segmentation, std::move(*warp), band);
         if (config.pipeline.overlay == "stereo") {
             auto stereo = StereoOverlayPipeline::create(
                 backends->rig, config.segmentation, config.stereo, config.pipeline.stereoMinPairs,

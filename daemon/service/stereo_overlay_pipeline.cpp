@@ -49,8 +49,9 @@ Expected<OverlayResult> StereoOverlayPipeline::fallBack(const char* reason, bool
                                                         const cv::Mat& left, const cv::Mat& right,
                                                         const OverlayContext& context,
                                                         cv::Mat& projectorFrame) {
-    // The 3D path segments the left view without its mask; the 2D overlay draws it.
-    if (leftSegmented)
+    // The 3D path segments the left view without its mask; a 2D overlay that draws the mask
+    // renders it now (the band needs only the graph).
+    if (leftSegmented && fallback_->drawsMask())
         if (Status s = leftSegmenter_.renderMaps(cv::Mat(), {.mask = true}, segLeft_); !s)
             return s.error().in("left view");
     auto r = leftSegmented ? fallback_->draw(segLeft_, context, projectorFrame)

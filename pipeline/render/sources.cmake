@@ -1,4 +1,5 @@
 list(APPEND VL_PIPELINE_SOURCES
+    ${CMAKE_CURRENT_LIST_DIR}/centerline_band.cpp
     ${CMAKE_CURRENT_LIST_DIR}/grid_map.cpp
     ${CMAKE_CURRENT_LIST_DIR}/plane_warp.cpp
     ${CMAKE_CURRENT_LIST_DIR}/surface_warp.cpp

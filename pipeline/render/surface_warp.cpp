@@ -11,7 +11,8 @@ namespace vl::render {
 
 Expected<PlaneWarp> buildSurfaceWarp(const geometry::Rig& rig,
                                      const structured_light::SkinModel& skin,
-                                     double fallbackDistanceMm, int step, SurfaceWarpStats* stats) {
+                                     double fallbackDistanceMm, int step, SurfaceWarpStats* stats,
+                                     double belowSkinMm) {
     if (!rig.hasProjector())
         return Error::badInput("the calibration has no projector nodes (proj_K, proj_R, ...)");
     if (skin.empty())
@@ -41,7 +42,7 @@ Expected<PlaneWarp> buildSurfaceWarp(const geometry::Rig& rig,
                 const double t = (fallbackDistanceMm - centre[2]) / dir[2];
                 x = centre + t * dir;
             }
-            const cv::Point2d p = rig.left.project(x);
+            const cv::Point2d p = rig.left.project(x + belowSkinMm * dir);
             row[i] = {static_cast<float>(p.x), static_cast<float>(p.y)};
         }
     }

@@ -19,9 +19,14 @@ struct SurfaceWarpStats {
     double medianDepthMm = 0.0; // median left-camera z of the skin points hit
 };
 
+// belowSkinMm: each projector ray is continued this far past the skin (the fallback plane)
+// before the point is projected into the left camera, so that a vein that deep under the skin
+// is drawn over itself: the left camera and the projector look at it from different places,
+// and at the skin a vein 2 mm deep is drawn ~2.4 projector px off its footprint
+// (docs/stereo.md, "In the daemon").
 Expected<PlaneWarp> buildSurfaceWarp(const geometry::Rig& rig,
                                      const structured_light::SkinModel& skin,
                                      double fallbackDistanceMm, int gridStepPx = 8,
-                                     SurfaceWarpStats* stats = nullptr);
+                                     SurfaceWarpStats* stats = nullptr, double belowSkinMm = 0.0);
 
 } // namespace vl::render

@@ -13,9 +13,9 @@ veinlight_add_gtest(stereo_test
     SOURCES stereo_test.cpp
     LIBS veinlight_stereo_eval)
 
-# The projector renderer on exact geometry (fast).
+# The projector renderer on exact geometry, the 2D overlay's band (fast).
 veinlight_add_gtest(vein_projection_test
-    SOURCES vein_projection_test.cpp
+    SOURCES vein_projection_test.cpp centerline_band_test.cpp
     LIBS veinlight_stereo_eval)
 
 # The daemon's 3D overlay with its 2D fallback, on the synthetic hand (fast).

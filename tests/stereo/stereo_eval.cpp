@@ -6,7 +6,8 @@
 //   --set KEY=V tries a parameter (the matcher's, the fit's, and of the segmentation threshold,
 //   lowThreshold, sideSigmas, minBranchContrast, minBranchPx, minAreaPx2, gapMaxPx,
 //   surfaceLineHalfWidthPx, fuzzyWidthFactor, profileFitAlongPx, profileFitMaxShiftPx,
-//   handFingerRootMarginPx, handBorderPx,
+//   handFingerRootMarginPx, handBorderPx, and the 2D overlay's overlay2dWidthScale,
+//   overlay2dVeinDepthMm,
 //   skinShading = 0/1: the scan's shading divided out of the frames, as the daemon does when the
 //   skin is scanned).
 //   --priors compares the initial transfers (calibrated planes, skin, ORB/AKAZE/SIFT on the fused
@@ -24,7 +25,7 @@
 //   is lost: the true projector centreline not drawn within 2 px, by what the 2D stages had at
 //   its place in each view (a centreline within 5 px, the mask, nothing; then its contrast,
 //   whether it lies outside the analysed hand, and whether the Hessian's rough segmentation
-//   had it).
+//   had it). OVERLAY_SWEEP=1 scores the 2D overlay's band at widths 0.4-0.8 and depths 1-3 mm.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -41,6 +42,7 @@
 #include "hal/io/capture_dir.h"
 #include "hal/io/ply_file.h"
 #include "hal/sim/ground_truth.h"
+#include "pipeline/render/centerline_band.h"
 #include "pipeline/render/plane_warp.h"
 #include "pipeline/render/surface_warp.h"
 #include "pipeline/render/vein_projection.h"
@@ -126,6 +128,8 @@ int main(int argc, char** argv) {
     std::vector<int> hideRight; // oracle: true veins left out of the right view
     stereo::StereoParams params;
     segmentation::SegmentationParams segParams;
+    render::CenterlineBandParams bandParams;
+    double overlayDepthMm = 2.0; // as [pipeline] overlay_2d_vein_depth_mm
     // --set name=value for the parameters tuned most.
     const auto setParam = [&](const std::string& kv) {
         const size_t eq = kv.find('=');
@@ -235,6 +239,10 @@ int main(int argc, char** argv) {
             segParams.hand.fingerRootMarginPx = v;
         else if (k == "handBorderPx")
             segParams.hand.borderPx = v;
+        else if (k == "overlay2dWidthScale")
+            bandParams.widthScale = v;
+        else if (k == "overlay2dVeinDepthMm")
+            overlayDepthMm = v;
         else
             return false;
         return true;
@@ -831,17 +839,37 @@ int main(int argc, char** argv) {
                 byContrast[0], byContrast[1], byContrast[2], outside, roughBoth, roughNone);
         }
     }
-    // The daemon's 2D fallback (drawn while the hand moves): the left mask through the skin.
+    // The daemon's 2D overlay (drawn while the hand moves, or when stereo fails): the left
+    // view's centreline band through the skin at the veins' depth under it, as the daemon
+    // draws it, and the left mask through the skin itself, as it was drawn until stop 33.
     if (skin) {
-        if (auto warp = render::buildSurfaceWarp(*rig, *skin, 350.0)) {
+        const auto score = [&](const char* what, const cv::Mat1b& source, double belowSkinMm) {
+            auto warp = render::buildSurfaceWarp(*rig, *skin, 350.0, 8, nullptr, belowSkinMm);
+            if (!warp)
+                return;
             cv::Mat frame2d(warp->projectorSize, CV_8UC3);
             render::WarpScratch scratch;
-            render::drawWarped(*warp, resL.mask, cv::Scalar(0, 255, 0), scratch, frame2d);
+            render::drawWarped(*warp, source, cv::Scalar(0, 255, 0), scratch, frame2d);
             const auto pf = stereo_test::evaluateProjector(*gt, truth, frame2d);
-            std::printf("2d fallback: %d px drawn, within 1 px of the footprint %.4f; true "
-                        "centreline drawn within 2 px %.4f\n",
-                        pf.drawnPixels, pf.drawnWithin1px, pf.centreDrawnWithin2px);
-        }
+            std::printf("%s: %d px drawn, within 1 px of the footprint %.4f; true centreline "
+                        "drawn within 2 px %.4f\n",
+                        what, pf.drawnPixels, pf.drawnWithin1px, pf.centreDrawnWithin2px);
+        };
+        cv::Mat1b band;
+        render::drawCenterlineBand(resL.graph, bandParams, band);
+        score("2d overlay", band, overlayDepthMm);
+        score("2d overlay, the mask at the skin", resL.mask, 0.0);
+        if (std::getenv("OVERLAY_SWEEP")) // the band's width and depth, for tuning
+            for (const double w : {0.4, 0.5, 0.6, 0.7, 0.8})
+                for (const double d : {1.0, 1.5, 2.0, 2.5, 3.0}) {
+                    render::CenterlineBandParams bp = bandParams;
+                    bp.widthScale = w;
+                    render::drawCenterlineBand(resL.graph, bp, band);
+                    char what[64];
+                    std::snprintf(what, sizeof what, "2d overlay sweep width %.1f depth %.1f", w,
+                                  d);
+                    score(what, band, d);
+                }
     }
 
     if (priors) {

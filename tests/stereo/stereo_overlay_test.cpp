@@ -205,6 +205,102 @@ TEST(PlaneWarpGrid, EveryPixelReadsWhereItsOwnRayMeetsThePlane) {
     EXPECT_LT(worst, 0.03) << "px"; // 1/32 px rounding: up to 0.022 px
 }
 
+// The 2D overlay draws the left view's veins as bands along their centrelines (a fraction of
+// their width) rather than their mask, which follows the blurred shadow: its pixels lie nearer
+// the true veins in the projector's frame, and it still covers them.
+TEST(PlaneOverlay, TheCentrelineBandLiesNearerTheVeinsThanTheMask) {
+    Fixture f;
+    auto surface = render::buildSurfaceWarp(f.hand.rig, *f.hand.skin, 350.0, 8, nullptr, 2.0);
+    ASSERT_TRUE(surface.ok()) << surface.error().message;
+    f.skin.surfaceWarp = std::make_shared<const render::PlaneWarp>(std::move(*surface));
+    // The true centrelines in the projector's frame, and every pixel's distance to them.
+    const geometry::CameraModel& proj = *f.hand.rig.projector;
+    cv::Mat1b truth(proj.size, uint8_t{255});
+    for (size_t v = 0; v < f.hand.veins.size(); ++v)
+        for (size_t k = 1; k < f.hand.veins[v].points.size(); ++k) {
+            if (!f.hand.left[v][k - 1] || !f.hand.left[v][k])
+                continue;
+            const auto at = [&](size_t i) {
+                return proj.project(f.hand.rig.leftToProjector->apply(f.hand.veins[v].points[i]));
+            };
+            cv::line(truth, cv::Point(at(k - 1)), cv::Point(at(k)), 0, 1);
+        }
+    cv::Mat1f distance;
+    cv::distanceTransform(truth, distance, cv::DIST_L2, cv::DIST_MASK_PRECISE);
+    const auto score = [&](double widthScale) {
+        auto warp = render::buildPlaneWarp(f.hand.rig, 350.0, 1.0);
+        EXPECT_TRUE(warp.ok());
+        render::CenterlineBandParams band;
+        band.widthScale = widthScale;
+        PlaneOverlayPipeline overlay(segmentation::SegmentationParams{}, std::move(*warp), band);
+        EXPECT_EQ(overlay.drawsMask(), widthScale == 0.0);
+        cv::Mat frame;
+        const auto r = overlay.process(f.left, f.right, f.stillOnTheScan(), frame);
+        EXPECT_TRUE(r.ok() && r->veinsFound);
+        cv::Mat1b drawn;
+        cv::extractChannel(frame, drawn, 1);
+        double sum = 0;
+        int n = 0;
+        for (int y = 0; y < drawn.rows; ++y)
+            for (int x = 0; x < drawn.cols; ++x)
+                if (drawn(y, x) > 127) {
+                    sum += distance(y, x);
+                    ++n;
+                }
+        return std::pair<double, int>(n ? sum / n : 1e9, n);
+    };
+    const auto [bandDistance, bandPixels] = score(0.6);
+    const auto [maskDistance, maskPixels] = score(0.0);
+    EXPECT_GT(bandPixels, 1000);
+    EXPECT_LT(bandPixels, maskPixels);
+    EXPECT_LT(bandDistance, 0.75 * maskDistance)
+        << "mean distance of the drawn pixels to the true veins, projector px";
+}
+
+// The left pixel the warp reads for projector pixel (u, v): map1 + map2's 1/32 px fraction.
+cv::Point2d warpSource(const render::PlaneWarp& warp, int u, int v) {
+    const cv::Vec2s whole = warp.map1.at<cv::Vec2s>(v, u);
+    const int fraction = warp.map2.at<uint16_t>(v, u);
+    return {whole[0] + (fraction % 32) / 32.0, whole[1] + (fraction / 32) / 32.0};
+}
+
+// Warped through the skin at the veins' depth, a vein the left camera sees is drawn over the
+// vein itself: for each true centreline point, the projector pixel that looks at it reads the
+// left pixel that sees it. At the skin the projector's and the camera's different viewpoints
+// put it a millimetre or more off; the difference grows with the depth.
+TEST(SurfaceWarpDepth, AVeinThatDeepUnderTheSkinIsDrawnOverItself) {
+    const stereo_test::SyntheticHand hand = stereo_test::makeSyntheticHand(2);
+    const geometry::CameraModel& proj = *hand.rig.projector;
+    std::vector<double> atSkin, atDepth;
+    for (const double below : {0.0, 2.0}) {
+        auto warp = render::buildSurfaceWarp(hand.rig, *hand.skin, 350.0, 8, nullptr, below);
+        ASSERT_TRUE(warp.ok()) << warp.error().message;
+        for (size_t v = 0; v < hand.veins.size(); ++v)
+            for (size_t k = 0; k < hand.veins[v].points.size(); ++k) {
+                const double depth = hand.veins[v].depthMm[k];
+                if (!hand.left[v][k] || depth < 1.5 || depth > 2.5)
+                    continue; // veins about 2 mm deep only
+                const cv::Vec3d x = hand.veins[v].points[k];
+                const cv::Point2d p = proj.project(hand.rig.leftToProjector->apply(x));
+                const int u = cvRound(p.x), w = cvRound(p.y);
+                if (u < 0 || w < 0 || u >= proj.size.width || w >= proj.size.height)
+                    continue;
+                // The source of the projector pixel itself (the maps' own rounding aside).
+                const double err = cv::norm(warpSource(*warp, u, w) - *hand.left[v][k]);
+                (below > 0 ? atDepth : atSkin).push_back(err);
+            }
+    }
+    ASSERT_GT(atDepth.size(), 50u);
+    const auto median = [](std::vector<double> e) {
+        std::nth_element(e.begin(), e.begin() + static_cast<long>(e.size() / 2), e.end());
+        return e[e.size() / 2];
+    };
+    // The rounding to the projector pixel alone moves the source by about half a pixel (0.6
+    // here); at the skin it is 3.0.
+    EXPECT_LT(median(atDepth), 1.0) << "left px";
+    EXPECT_GT(median(atSkin), median(atDepth) + 2.0) << "left px";
+}
+
 // The 2D overlay remaps only the projector tiles whose source holds some of the mask; the
 // frame must be the whole-frame remap's, pixel for pixel, through either warp and whatever
 // the mask: veins inside, across the image's edges, none, all.
