@@ -33,14 +33,17 @@ if [ "$quick" -eq 1 ]; then
 fi
 
 # The rings and threads under the sanitizers. Only the runtime tests (and, under ASan, the
-# segmentation's unit tests and the damaged-file suite) are rebuilt (the allocation-counting test
-# replaces operator new and cannot run under ASan).
+# segmentation's unit tests, the damaged-file suite and the renderer's tests) are rebuilt (the
+# allocation-counting test replaces operator new and cannot run under ASan).
 # The segmentation's unit tests too: its kernels index pixels by hand (~15 s under ASan).
 # The damaged-file suite feeds every reader cut and overwritten files (~25 s under ASan).
-stage "ASan + UBSan: runtime, segmentation and damaged-file tests"
+# The projector renderer and the 2D overlay's band rasterise by hand too.
+stage "ASan + UBSan: runtime, segmentation, damaged-file and renderer tests"
 cmake --preset asan
-cmake --build --preset asan -j "$jobs" --target runtime_test segmentation_test damaged_file_test
-for t in runtime/runtime_test segmentation/segmentation_test io/damaged_file_test; do
+cmake --build --preset asan -j "$jobs" --target runtime_test segmentation_test damaged_file_test \
+    vein_projection_test
+for t in runtime/runtime_test segmentation/segmentation_test io/damaged_file_test \
+    stereo/vein_projection_test; do
     ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 \
         "./build-asan/tests/$t"
 done

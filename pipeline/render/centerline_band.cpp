@@ -7,12 +7,22 @@
 namespace vl::render {
 namespace {
 
+// The pixel index of coordinate v, clamped to [lo, hi] before the cast (a far-off point must
+// not overflow it).
+int clampedIndex(float v, int lo, int hi) {
+    return static_cast<int>(std::clamp(v, static_cast<float>(lo), static_cast<float>(hi)));
+}
+
 // Sets the pixels whose centres lie within the capsule of radius r around segment a-b.
 void fillCapsule(cv::Mat1b& band, cv::Point2f a, cv::Point2f b, float r) {
-    const int x0 = std::max(0, static_cast<int>(std::floor(std::min(a.x, b.x) - r)));
-    const int y0 = std::max(0, static_cast<int>(std::floor(std::min(a.y, b.y) - r)));
-    const int x1 = std::min(band.cols - 1, static_cast<int>(std::ceil(std::max(a.x, b.x) + r)));
-    const int y1 = std::min(band.rows - 1, static_cast<int>(std::ceil(std::max(a.y, b.y) + r)));
+    if (!std::isfinite(a.x) || !std::isfinite(a.y) || !std::isfinite(b.x) || !std::isfinite(b.y) ||
+        !std::isfinite(r))
+        return;
+    // Empty (x1 < x0) when the capsule lies wholly outside the image.
+    const int x0 = clampedIndex(std::floor(std::min(a.x, b.x) - r), 0, band.cols);
+    const int y0 = clampedIndex(std::floor(std::min(a.y, b.y) - r), 0, band.rows);
+    const int x1 = clampedIndex(std::ceil(std::max(a.x, b.x) + r), -1, band.cols - 1);
+    const int y1 = clampedIndex(std::ceil(std::max(a.y, b.y) + r), -1, band.rows - 1);
     const cv::Point2f d = b - a;
     const float len2 = d.dot(d);
     const float r2 = r * r;

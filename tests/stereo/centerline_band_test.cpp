@@ -1,5 +1,6 @@
 // centerline_band_test.cpp - the 2D overlay's band along the left view's centrelines.
 #include <cmath>
+#include <limits>
 
 #include <gtest/gtest.h>
 
@@ -47,6 +48,22 @@ TEST(CenterlineBand, ABandOfTheScaledWidthAlongTheCentreline) {
     EXPECT_EQ(band(50, 100), 255);
     EXPECT_EQ(band(51, 100), 255);
     EXPECT_EQ(band(48, 100), 0);
+}
+
+TEST(CenterlineBand, ABranchRunningOffTheImageIsClippedToIt) {
+    // A centreline fitted past the image's edges (a spline end, a vein leaving the frame) draws
+    // what lies inside and touches nothing outside.
+    segmentation::CenterlineGraph g = straightBranch(12.f);
+    for (size_t i = 0; i < g.points.size(); ++i)
+        g.points[i].position = {-60.f + 4.f * static_cast<float>(i),
+                                -8.f + 1.5f * static_cast<float>(i)};
+    g.points.back().position = {1e12f, -1e12f}; // far off, as a bad fit might leave it
+    g.points[g.points.size() - 2].position = {std::numeric_limits<float>::quiet_NaN(), 0.f};
+    cv::Mat1b band;
+    drawCenterlineBand(g, {}, band);
+    ASSERT_EQ(band.size(), cv::Size(200, 100));
+    EXPECT_GT(cv::countNonZero(band), 500);
+    EXPECT_EQ(band(0, 0), 0);
 }
 
 TEST(CenterlineBand, FaintBranchesAreLeftOutAndTheImageIsReused) {

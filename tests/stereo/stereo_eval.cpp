@@ -25,7 +25,9 @@
 //   is lost: the true projector centreline not drawn within 2 px, by what the 2D stages had at
 //   its place in each view (a centreline within 5 px, the mask, nothing; then its contrast,
 //   whether it lies outside the analysed hand, and whether the Hessian's rough segmentation
-//   had it). OVERLAY_SWEEP=1 scores the 2D overlay's band at widths 0.4-0.8 and depths 1-3 mm.
+//   had it). OVERLAY_SWEEP=1 scores the 2D overlay's band at widths 0.4-0.8 and depths 1-3 mm;
+//   OVERLAY_PLANE=1 the band and the mask through the plane at the skin's median depth (the
+//   warp the daemon uses once the hand is off its scan).
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -859,6 +861,26 @@ int main(int argc, char** argv) {
         render::drawCenterlineBand(resL.graph, bandParams, band);
         score("2d overlay", band, overlayDepthMm);
         score("2d overlay, the mask at the skin", resL.mask, 0.0);
+        if (std::getenv("OVERLAY_PLANE")) { // the plane at the skin's median depth (+ d)
+            render::SurfaceWarpStats st;
+            (void)render::buildSurfaceWarp(*rig, *skin, 350.0, 8, &st, 0.0);
+            for (const double d : {0.0, 2.0}) {
+                auto warp = render::buildPlaneWarp(*rig, st.medianDepthMm + d, 1.0);
+                if (!warp)
+                    continue;
+                for (const bool useBand : {false, true}) {
+                    cv::Mat frame2d(warp->projectorSize, CV_8UC3);
+                    render::WarpScratch scratch;
+                    render::drawWarped(*warp, useBand ? band : resL.mask, cv::Scalar(0, 255, 0),
+                                       scratch, frame2d);
+                    const auto pf = stereo_test::evaluateProjector(*gt, truth, frame2d);
+                    std::printf("2d overlay plane +%.0f %s: %d px drawn, within 1 px of the "
+                                "footprint %.4f; true centreline drawn within 2 px %.4f\n",
+                                d, useBand ? "band" : "mask", pf.drawnPixels, pf.drawnWithin1px,
+                                pf.centreDrawnWithin2px);
+                }
+            }
+        }
         if (std::getenv("OVERLAY_SWEEP")) // the band's width and depth, for tuning
             for (const double w : {0.4, 0.5, 0.6, 0.7, 0.8})
                 for (const double d : {1.0, 1.5, 2.0, 2.5, 3.0}) {
