@@ -771,22 +771,23 @@ int main(int argc, char** argv) {
             cv::cvtColor(projector, gray, cv::COLOR_BGR2GRAY);
             cv::distanceTransform(gray == 0, distDrawn, cv::DIST_L2, cv::DIST_MASK_PRECISE);
             int kinds[6] = {0, 0, 0, 0, 0, 0}, byContrast[3] = {0, 0, 0}, total = 0;
-            int outside = 0; // of "nothing": outside the analysed hand (without the fingers)
-            const int ds = segParams.downsample;
-            const auto analysed = [ds](const segmentation::Segmenter& s, cv::Point2d p) {
-                const cv::Mat1b& a = s.workAnalysis();
-                const cv::Point q(static_cast<int>(p.x) / ds, static_cast<int>(p.y) / ds);
-                return q.x >= 0 && q.y >= 0 && q.x < a.cols && q.y < a.rows && a(q) != 0;
-            };
+            int bothNear = 0; // of "both centrelines": drawn 2-4 px away (misplaced, not missed)
+            int outside = 0;  // of "nothing": outside the analysed hand (without the fingers)
             // Of "nothing" inside: the Hessian's rough segmentation within 1 working px there
             // in both views (the later stages dropped it) and in neither.
             int roughBoth = 0, roughNone = 0;
-            int bothNear = 0; // of "both centrelines": drawn 2-4 px away (misplaced, not missed)
-            const auto rough = [ds](const segmentation::Segmenter& s, cv::Point2d p) {
-                const cv::Mat1b& r = s.features().rough;
-                const cv::Point q =
-                    cv::Point(static_cast<int>(p.x) / ds, static_cast<int>(p.y) / ds) -
-                    s.workRoi().tl();
+            const int ds = segParams.downsample;
+            const auto workPixel = [ds](cv::Point2d p) {
+                return cv::Point(static_cast<int>(p.x) / ds, static_cast<int>(p.y) / ds);
+            };
+            const auto analysed = [&](const segmentation::Segmenter& s, cv::Point2d p) {
+                const cv::Mat1b& a = s.workAnalysis();
+                const cv::Point q = workPixel(p);
+                return q.x >= 0 && q.y >= 0 && q.x < a.cols && q.y < a.rows && a(q) != 0;
+            };
+            const auto rough = [&](const segmentation::Segmenter& s, cv::Point2d p) {
+                const cv::Mat1b& r = s.features().rough; // of the work ROI
+                const cv::Point q = workPixel(p) - s.workRoi().tl();
                 for (int dy = -1; dy <= 1; ++dy)
                     for (int dx = -1; dx <= 1; ++dx) {
                         const cv::Point n(q.x + dx, q.y + dy);
@@ -831,67 +832,64 @@ int main(int argc, char** argv) {
                     }
                 }
             std::printf(
-                "projector missed: %d true points, not drawn within 2 px: both "
-                "centrelines there %d (drawn 2-4 px away %d), the left's only %d, the right's only "
-                "%d, both "
-                "masks only %d, one mask %d, nothing %d (true contrast < 7 %% %d, 7-10 %% "
-                "%d, >= 10 %% %d; outside the analysed hand in a view %d; inside, the Hessian's "
-                "rough segmentation in both views %d, in neither %d)\n",
+                "projector missed: %d true points, not drawn within 2 px: both centrelines there "
+                "%d (drawn 2-4 px away %d), the left's only %d, the right's only %d, both masks "
+                "only %d, one mask %d, nothing %d (true contrast < 7 %% %d, 7-10 %% %d, >= 10 %% "
+                "%d; outside the analysed hand in a view %d; inside, the Hessian's rough "
+                "segmentation in both views %d, in neither %d)\n",
                 total, kinds[0], bothNear, kinds[1], kinds[2], kinds[3], kinds[4], kinds[5],
                 byContrast[0], byContrast[1], byContrast[2], outside, roughBoth, roughNone);
         }
     }
-    // The daemon's 2D overlay (drawn while the hand moves, or when stereo fails): the left
-    // view's centreline band through the skin at the veins' depth under it, as the daemon
-    // draws it, and the left mask through the skin itself, as it was drawn until stop 33.
+    // The daemon's 2D overlay (shown whenever the 3D veins are not): the left view's
+    // centreline band through the skin at the veins' depth under it, as the daemon draws it
+    // while the hand is on its scan, and the left mask through the skin itself, as it was drawn
+    // until stop 33.
     if (skin) {
-        const auto score = [&](const char* what, const cv::Mat1b& source, double belowSkinMm) {
-            auto warp = render::buildSurfaceWarp(*rig, *skin, 350.0, 8, nullptr, belowSkinMm);
-            if (!warp)
-                return;
-            cv::Mat frame2d(warp->projectorSize, CV_8UC3);
+        const auto score = [&](const char* what, const render::PlaneWarp& warp,
+                               const cv::Mat1b& source) {
+            cv::Mat frame2d(warp.projectorSize, CV_8UC3);
             render::WarpScratch scratch;
-            render::drawWarped(*warp, source, cv::Scalar(0, 255, 0), scratch, frame2d);
+            render::drawWarped(warp, source, cv::Scalar(0, 255, 0), scratch, frame2d);
             const auto pf = stereo_test::evaluateProjector(*gt, truth, frame2d);
             std::printf("%s: %d px drawn, within 1 px of the footprint %.4f; true centreline "
                         "drawn within 2 px %.4f\n",
                         what, pf.drawnPixels, pf.drawnWithin1px, pf.centreDrawnWithin2px);
         };
+        const auto skinWarp = [&](double belowSkinMm, render::SurfaceWarpStats* stats = nullptr) {
+            return render::buildSurfaceWarp(*rig, *skin, 350.0, 8, stats, belowSkinMm);
+        };
         cv::Mat1b band;
         render::drawCenterlineBand(resL.graph, bandParams, band);
-        score("2d overlay", band, overlayDepthMm);
-        score("2d overlay, the mask at the skin", resL.mask, 0.0);
-        if (std::getenv("OVERLAY_PLANE")) { // the plane at the skin's median depth (+ d)
-            render::SurfaceWarpStats st;
-            (void)render::buildSurfaceWarp(*rig, *skin, 350.0, 8, &st, 0.0);
-            for (const double d : {0.0, 2.0}) {
-                auto warp = render::buildPlaneWarp(*rig, st.medianDepthMm + d, 1.0);
-                if (!warp)
-                    continue;
-                for (const bool useBand : {false, true}) {
-                    cv::Mat frame2d(warp->projectorSize, CV_8UC3);
-                    render::WarpScratch scratch;
-                    render::drawWarped(*warp, useBand ? band : resL.mask, cv::Scalar(0, 255, 0),
-                                       scratch, frame2d);
-                    const auto pf = stereo_test::evaluateProjector(*gt, truth, frame2d);
-                    std::printf("2d overlay plane +%.0f %s: %d px drawn, within 1 px of the "
-                                "footprint %.4f; true centreline drawn within 2 px %.4f\n",
-                                d, useBand ? "band" : "mask", pf.drawnPixels, pf.drawnWithin1px,
-                                pf.centreDrawnWithin2px);
-                }
-            }
-        }
+        render::SurfaceWarpStats atSkinStats;
+        if (auto w = skinWarp(overlayDepthMm))
+            score("2d overlay", *w, band);
+        if (auto w = skinWarp(0.0, &atSkinStats))
+            score("2d overlay, the mask at the skin", *w, resL.mask);
+        if (std::getenv("OVERLAY_PLANE")) // the plane at the skin's median depth (+ d)
+            for (const double d : {0.0, 2.0})
+                if (auto w = render::buildPlaneWarp(*rig, atSkinStats.medianDepthMm + d, 1.0))
+                    for (const bool useBand : {false, true}) {
+                        char what[48];
+                        std::snprintf(what, sizeof what, "2d overlay plane +%.0f %s", d,
+                                      useBand ? "band" : "mask");
+                        score(what, *w, useBand ? band : resL.mask);
+                    }
         if (std::getenv("OVERLAY_SWEEP")) // the band's width and depth, for tuning
-            for (const double w : {0.4, 0.5, 0.6, 0.7, 0.8})
-                for (const double d : {1.0, 1.5, 2.0, 2.5, 3.0}) {
+            for (const double d : {1.0, 1.5, 2.0, 2.5, 3.0}) {
+                const auto w = skinWarp(d);
+                if (!w)
+                    continue;
+                for (const double width : {0.4, 0.5, 0.6, 0.7, 0.8}) {
                     render::CenterlineBandParams bp = bandParams;
-                    bp.widthScale = w;
+                    bp.widthScale = width;
                     render::drawCenterlineBand(resL.graph, bp, band);
                     char what[64];
-                    std::snprintf(what, sizeof what, "2d overlay sweep width %.1f depth %.1f", w,
-                                  d);
-                    score(what, band, d);
+                    std::snprintf(what, sizeof what, "2d overlay sweep width %.1f depth %.1f",
+                                  width, d);
+                    score(what, *w, band);
                 }
+            }
     }
 
     if (priors) {

@@ -176,6 +176,13 @@ TEST(StereoOverlay, ACalibrationFoundOffShowsNothingOnceTheHandIsOffTheScannedSk
     EXPECT_TRUE(r->veinsFound);
 }
 
+// The left pixel the warp reads for projector pixel (u, v): map1 + map2's 1/32 px fraction.
+cv::Point2d warpSource(const render::PlaneWarp& warp, int u, int v) {
+    const cv::Vec2s whole = warp.map1.at<cv::Vec2s>(v, u);
+    const int fraction = warp.map2.at<uint16_t>(v, u);
+    return {whole[0] + (fraction % 32) / 32.0, whole[1] + (fraction / 32) / 32.0};
+}
+
 // The plane warp is cut exactly at a coarse grid of projector pixels and interpolated between
 // (grid_map.h): every pixel must still read the left pixel its own ray gives, to within the
 // maps' 1/32 px fixed point, across the frame and its distorted corners.
@@ -194,11 +201,7 @@ TEST(PlaneWarpGrid, EveryPixelReadsWhereItsOwnRayMeetsThePlane) {
             const cv::Vec3d dir = projToLeft.R * cv::Vec3d(n.x, n.y, 1.0);
             const cv::Vec3d x = projToLeft.t + ((kDistance - projToLeft.t[2]) / dir[2]) * dir;
             const cv::Point2d exact = hand.rig.left.project(x);
-            const cv::Vec2s whole = plane->map1.at<cv::Vec2s>(v, u);
-            const int fraction = plane->map2.at<uint16_t>(v, u);
-            const cv::Point2d mapped(whole[0] + (fraction % 32) / 32.0,
-                                     whole[1] + (fraction / 32) / 32.0);
-            worst = std::max(worst, cv::norm(mapped - exact));
+            worst = std::max(worst, cv::norm(warpSource(*plane, u, v) - exact));
             ++checked;
         }
     EXPECT_GT(checked, 20000);
@@ -255,13 +258,6 @@ TEST(PlaneOverlay, TheCentrelineBandLiesNearerTheVeinsThanTheMask) {
     EXPECT_LT(bandPixels, maskPixels);
     EXPECT_LT(bandDistance, 0.75 * maskDistance)
         << "mean distance of the drawn pixels to the true veins, projector px";
-}
-
-// The left pixel the warp reads for projector pixel (u, v): map1 + map2's 1/32 px fraction.
-cv::Point2d warpSource(const render::PlaneWarp& warp, int u, int v) {
-    const cv::Vec2s whole = warp.map1.at<cv::Vec2s>(v, u);
-    const int fraction = warp.map2.at<uint16_t>(v, u);
-    return {whole[0] + (fraction % 32) / 32.0, whole[1] + (fraction / 32) / 32.0};
 }
 
 // Warped through the skin at the veins' depth, a vein the left camera sees is drawn over the
