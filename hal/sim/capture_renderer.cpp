@@ -298,10 +298,23 @@ Status renderHandOrPlane(const CaptureSpec& spec, const fs::path& dir) {
                 char name[16];
                 std::snprintf(name, sizeof name, "%04d", k);
                 const auto& m = same ? maps0 : mapsK;
-                if (auto s = writeViewTruth(dir / "gt" / "frames" / name, scene,
-                                            poses[static_cast<size_t>(k)], {&m[0], &m[1]}, false);
+                const fs::path frameDir = dir / "gt" / "frames" / name;
+                if (auto s = writeViewTruth(frameDir, scene, poses[static_cast<size_t>(k)],
+                                            {&m[0], &m[1]}, false);
                     !s)
                     return s;
+                if (scene.kind == SceneKind::Hand) {
+                    // The footprint at this pose, so that what a tracker draws on a moving
+                    // hand can be scored like a still frame.
+                    const ViewMaps moved =
+                        same ? ViewMaps{}
+                             : computeViewMaps(scene, pv, projRays, poses[static_cast<size_t>(k)],
+                                               preq);
+                    const cv::Mat& foot = same ? projMaps.veinMask : moved.veinMask;
+                    if (auto s = io::writePngAtomically(frameDir / "projector_vein_mask.png", foot);
+                        !s)
+                        return s;
+                }
             }
         }
     }

@@ -175,6 +175,18 @@ std::vector<TrueVein> GroundTruth::veins(int frame) const {
     return trueVeins(*scene_, objectPose(frame));
 }
 
+Expected<cv::Mat> GroundTruth::projectorVeinMask(int frame) const {
+    if (frame < 0 || frame >= frameCount())
+        return Error::badInput("ground truth: no frame " + std::to_string(frame));
+    if (kind_ != CaptureKind::Hand || !rig_.projector)
+        return Error::badInput("ground truth: only a hand capture has a projector footprint");
+    if (frame == 0)
+        return projectorVeins_;
+    char name[16];
+    std::snprintf(name, sizeof name, "%04d", frame);
+    return io::readImage(root_ / "frames" / name / "projector_vein_mask.png", rig_.projector->size);
+}
+
 Expected<ViewTruth> GroundTruth::view(io::View view, int frame) const {
     if (frame < 0 || frame >= frameCount())
         return Error::badInput("ground truth: no frame " + std::to_string(frame));

@@ -84,6 +84,8 @@ public:
     [[nodiscard]] Expected<ViewTruth> view(io::View view, int frame = 0) const;
     // Vein footprint in projector pixels at frame 0 (visible veins, CV_8U 0/255).
     [[nodiscard]] const cv::Mat& projectorVeinMask() const { return projectorVeins_; }
+    // ... at a frame of a sequence (gt/frames/NNNN/projector_vein_mask.png; frame 0 as above).
+    [[nodiscard]] Expected<cv::Mat> projectorVeinMask(int frame) const;
 
     // First surface along a ray (world frame; dir need not be unit). onHand says whether it is
     // the skin (or the plane target) rather than the table. distance = along the unit ray.

@@ -179,8 +179,12 @@ AccuracyFigures evaluate(const TruthIndex& truth, const stereo::VeinSet& veins,
 
 ProjectorFigures evaluateProjector(const sim::GroundTruth& gt, const TruthIndex& truth,
                                    const cv::Mat& frame) {
+    return evaluateProjector(gt, truth, frame, gt.projectorVeinMask());
+}
+
+ProjectorFigures evaluateProjector(const sim::GroundTruth& gt, const TruthIndex& truth,
+                                   const cv::Mat& frame, const cv::Mat& footprint) {
     ProjectorFigures f;
-    const cv::Mat& footprint = gt.projectorVeinMask();
     if (footprint.empty() || frame.empty())
         return f;
     cv::Mat notFoot = footprint == 0;
@@ -204,7 +208,7 @@ ProjectorFigures evaluateProjector(const sim::GroundTruth& gt, const TruthIndex&
     int c = 0, cok = 0;
     for (size_t v = 0; v < truth.veins().size(); ++v)
         for (size_t k = 0; k < truth.veins()[v].points.size(); ++k)
-            if (const auto px = projectorCentrePixel(gt, truth, v, k)) {
+            if (const auto px = projectorCentrePixel(gt, truth, footprint, v, k)) {
                 ++c;
                 cok += distDrawn.at<float>(*px) <= 2.0f;
             }
@@ -215,7 +219,11 @@ ProjectorFigures evaluateProjector(const sim::GroundTruth& gt, const TruthIndex&
 
 std::optional<cv::Point> projectorCentrePixel(const sim::GroundTruth& gt, const TruthIndex& truth,
                                               size_t v, size_t k) {
-    const cv::Mat& footprint = gt.projectorVeinMask();
+    return projectorCentrePixel(gt, truth, gt.projectorVeinMask(), v, k);
+}
+
+std::optional<cv::Point> projectorCentrePixel(const sim::GroundTruth& gt, const TruthIndex& truth,
+                                              const cv::Mat& footprint, size_t v, size_t k) {
     const geometry::Rig& rig = gt.rig();
     if (footprint.empty() || !rig.projector || !rig.leftToProjector ||
         !truth.visibleInBoth(static_cast<int>(v), static_cast<int>(k)))

@@ -76,13 +76,21 @@ struct ProjectorFigures {
     int centrePixels = 0;      // true projector centreline samples (visible in both views)
     double centreDrawnWithin2px = 0;
 };
+// Against frame 0's footprint (gt.projectorVeinMask()), or the given one (a sequence's frame,
+// with `truth` of that frame).
 ProjectorFigures evaluateProjector(const sim::GroundTruth& gt, const TruthIndex& truth,
                                    const cv::Mat& projectorFrame);
+ProjectorFigures evaluateProjector(const sim::GroundTruth& gt, const TruthIndex& truth,
+                                   const cv::Mat& projectorFrame, const cv::Mat& footprint);
 // The projector pixel of true centreline point k of vein v that evaluateProjector counts:
 // visible in both views, in front of the projector, inside its frame and on the true footprint
 // (lit there); nullopt otherwise.
 [[nodiscard]] std::optional<cv::Point>
 projectorCentrePixel(const sim::GroundTruth& gt, const TruthIndex& truth, size_t v, size_t k);
+[[nodiscard]] std::optional<cv::Point> projectorCentrePixel(const sim::GroundTruth& gt,
+                                                            const TruthIndex& truth,
+                                                            const cv::Mat& footprint, size_t v,
+                                                            size_t k);
 
 // How far the segmentation limits the stereo: of the true centreline visible in both views,
 // the share found by the segmented centrelines within `tolPx` in each view and in both, and the
