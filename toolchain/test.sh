@@ -37,16 +37,20 @@ fi
 # allocation-counting test replaces operator new and cannot run under ASan).
 # The segmentation's unit tests too: its kernels index pixels by hand (~15 s under ASan).
 # The damaged-file suite feeds every reader cut and overwritten files (~25 s under ASan).
-# The projector renderer and the 2D overlay's band rasterise by hand too.
-stage "ASan + UBSan: runtime, segmentation, damaged-file and renderer tests"
+# The projector renderer and the 2D overlay's band rasterise by hand too, and so does the
+# tracker's Lucas-Kanade (the hand followed off its scan, ~13 s under ASan).
+stage "ASan + UBSan: runtime, segmentation, damaged-file, renderer and tracker tests"
 cmake --preset asan
 cmake --build --preset asan -j "$jobs" --target runtime_test segmentation_test damaged_file_test \
-    vein_projection_test
+    vein_projection_test stereo_overlay_test
+export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1
 for t in runtime/runtime_test segmentation/segmentation_test io/damaged_file_test \
     stereo/vein_projection_test; do
-    ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 \
-        "./build-asan/tests/$t"
+    "./build-asan/tests/$t"
 done
+./build-asan/tests/stereo/stereo_overlay_test \
+    --gtest_filter='StereoOverlay.AHandMovedOffItsScanIsFollowedIn3dByTheTracker'
+unset ASAN_OPTIONS UBSAN_OPTIONS
 
 stage "TSan: runtime tests"
 cmake --preset tsan

@@ -111,8 +111,12 @@ void bindStereo(SectionSchema& s, stereo::StereoParams& p) {
     s.add("track_max_epipolar_px", t.maxEpipolarPx).range(0.01, 100.0).unit("px").doc("epipolar");
     s.add("track_max_residual_mm", t.maxResidualMm).range(0.01, 100.0).unit("mm").doc("motion");
     s.add("track_min_surviving_share", t.minSurvivingShare).range(0.0, 1.0).doc("tracking fails");
+    s.add("track_rekey_share", t.rekeyShare).range(0.0, 1.0).doc("then a new key frame");
     s.add("track_min_pairs", t.minPairs).range(1, 8192).doc("tracking fails below");
     s.add("track_max_frames", t.maxTrackedFrames).range(0, 100000).doc("then a full match");
+    s.add("track_max_frames_off_scan", t.maxFramesOffScan)
+        .range(0, 100000)
+        .doc("then the 2D overlay");
 }
 
 } // namespace vl::config

@@ -49,6 +49,7 @@ Expected<OverlayResult> StereoOverlayPipeline::fallBack(const char* reason, bool
                                                         const cv::Mat& left, const cv::Mat& right,
                                                         const OverlayContext& context,
                                                         cv::Mat& projectorFrame) {
+    last3d_ = false;
     // The 3D path segments the left view without its mask; a 2D overlay that draws the mask
     // renders it now (the band needs only the graph).
     if (leftSegmented && fallback_->drawsMask())
@@ -63,18 +64,50 @@ Expected<OverlayResult> StereoOverlayPipeline::fallBack(const char* reason, bool
     return r;
 }
 
+std::optional<OverlayResult> StereoOverlayPipeline::followOffScan(const cv::Mat& left,
+                                                                  const cv::Mat& right,
+                                                                  cv::Mat& projectorFrame) {
+    // Only from a frame drawn in 3D just before: the tracker follows the veins frame to frame,
+    // and a frame in between that it did not see could have moved them further than it reaches.
+    if (!last3d_ || !reconstructor_.canFollowOffScan())
+        return std::nullopt;
+    const auto t0 = std::chrono::steady_clock::now();
+    OverlayResult r;
+    try {
+        if (const Status s = reconstructor_.track(left, right, frame_); !s) {
+            spdlog::debug("stereo overlay: the veins are lost off the scan: {}", s.error().message);
+            return std::nullopt; // the 2D overlay until the next scan
+        }
+        // The veins keep their depths: a rigid motion moves the skin with them.
+        const render::ProjectionStats drawn =
+            projector_.draw(frame_.veins, projectorFrame, &frame_.unmeasured);
+        r.veinsFound = drawn.veins > 0;
+    } catch (const cv::Exception& e) {
+        spdlog::debug("stereo overlay (tracking off the scan): {}", e.what());
+        return std::nullopt;
+    }
+    r.stereo = true;
+    r.tracked = true;
+    r.offScan = true;
+    r.elapsedMs = msSince(t0);
+    return r;
+}
+
 Expected<OverlayResult> StereoOverlayPipeline::process(const cv::Mat& left, const cv::Mat& right,
                                                        const OverlayContext& context,
                                                        cv::Mat& projectorFrame) {
     const auto t0 = std::chrono::steady_clock::now();
     if (!context.skin || !context.skin->model)
         return fallBack("no skin scan yet", false, left, right, context, projectorFrame);
-    if (!context.skinMatchesHand)
-        return fallBack("the hand has moved since the skin scan", false, left, right, context,
-                        projectorFrame);
     if (!context.calibrationHolds)
         return fallBack("the calibration does not hold (see the skin scan's log line)", false, left,
                         right, context, projectorFrame);
+    if (!context.skinMatchesHand) {
+        if (auto followed = followOffScan(left, right, projectorFrame))
+            return *followed;
+        return fallBack("the hand has moved since the skin scan", false, left, right, context,
+                        projectorFrame);
+    }
     OverlayResult r;
     bool leftSegmented = false;
     try {
@@ -125,6 +158,7 @@ Expected<OverlayResult> StereoOverlayPipeline::process(const cv::Mat& left, cons
         r.veinsFound = drawn.veins > 0;
         r.stereo = true;
         r.tracked = tracked;
+        last3d_ = true;
     } catch (const cv::Exception& e) {
         // Never across the worker's boundary; the 2D overlay may still draw this frame.
         spdlog::debug("stereo overlay: {}", e.what());

@@ -7,7 +7,10 @@
 // The 2D plane overlay (plane_overlay_pipeline.h) draws the frame instead - counted as a
 // fallback - whenever the 3D veins cannot be trusted:
 //  - no skin scan yet, or the hand has moved since it: without the skin the matcher has no
-//    depth range, and on simulated hands its veins are then 7-16 mm off (docs/stereo.md);
+//    depth range, and on simulated hands its veins are then 7-16 mm off (docs/stereo.md).
+//    A hand that moves off its scan is followed first: the tracker moves the last full
+//    reconstruction with it (frame to frame, from a frame drawn in 3D, for at most
+//    TrackParams::maxFramesOffScan frames) and the 2D overlay is drawn once it loses them;
 //  - the reconstruction failed, or it rests on fewer than `minPairs` measured matches (a
 //    handful of matches is as likely a crease seen by both cameras as a vein).
 // The left view's segmentation is reused by the fallback, so it costs no second run. Both
@@ -19,6 +22,7 @@
 #pragma once
 
 #include <memory>
+#include <optional>
 
 #include "daemon/service/overlay_pipeline.h"
 #include "daemon/service/plane_overlay_pipeline.h"
@@ -52,6 +56,10 @@ public:
                           std::unique_ptr<PlaneOverlayPipeline> fallback);
 
 private:
+    // The hand has moved off its scan: the last 3D veins moved by the tracker, or nullopt
+    // (nothing drawn) when they cannot be followed into this frame.
+    std::optional<OverlayResult> followOffScan(const cv::Mat& left, const cv::Mat& right,
+                                               cv::Mat& projectorFrame);
     // The 2D overlay instead; `leftSegmented`: segLeft_ holds this frame's left view.
     Expected<OverlayResult> fallBack(const char* reason, bool leftSegmented, const cv::Mat& left,
                                      const cv::Mat& right, const OverlayContext& context,
@@ -67,6 +75,7 @@ private:
     int minPairs_ = 0;
     uint32_t skinScanId_ = 0;
     bool haveSkin_ = false;
+    bool last3d_ = false; // the last frame was drawn from 3D veins (full or tracked)
 };
 
 } // namespace vl::service

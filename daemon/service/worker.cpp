@@ -202,11 +202,17 @@ void Worker::handleNir(const hal::FrameSlot& left, const hal::FrameSlot& right) 
     // Say when the overlay changes how it is drawn, not on every frame, and at most once a
     // second: a borderline frame stream that flips between 3D and 2D must not flood the log
     // (the counters have every frame; the log catches up with the state within a second).
-    const char* reason = r->fallback || r->withheld ? r->fallbackReason : "";
+    static constexpr const char* kOffScan = "(the 3D veins followed off the scan)";
+    const char* reason = r->fallback || r->withheld ? r->fallbackReason
+                         : r->offScan               ? kOffScan
+                                                    : "";
     if (std::string_view(reason) != fallbackReason_ && t1 - overlayLogNs_ >= 1'000'000'000) {
         overlayLogNs_ = t1;
         if (r->withheld)
             spdlog::warn("worker: {}: nothing is shown: {}", pipeline_->name(), reason);
+        else if (r->offScan)
+            spdlog::info("worker: {}: the 3D veins follow the hand off its skin scan (tracked)",
+                         pipeline_->name());
         else if (*reason)
             spdlog::warn("worker: {}: the 2D overlay is shown: {}", pipeline_->name(), reason);
         else if (r->stereo)

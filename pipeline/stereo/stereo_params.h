@@ -236,8 +236,15 @@ struct TrackParams {
     // Tracking fails (full match needed) below this share of surviving pairs, or after this
     // many tracked frames since the last full reconstruction.
     double minSurvivingShare = 0.4;
+    // Below this share of the pairs fitting the motion, the frame becomes the tracker's new key
+    // frame (the one LK compares with), 0 .. 1.
+    double rekeyShare = 0.6;
     int minPairs = 24;
     int maxTrackedFrames = 30;
+    // Once the hand has moved off its skin scan no full reconstruction can be made (the matcher
+    // takes its depth range from the scan) until the next scan: the last one is then followed
+    // for at most this many frames in a row (0 = the 2D overlay as soon as the hand moves).
+    int maxFramesOffScan = 300;
 
     bool operator==(const TrackParams&) const = default;
 };

@@ -83,6 +83,11 @@ FrameMode VeinReconstructor::plan(double budgetMs) const {
     return fullMs_ <= budgetMs ? FrameMode::Full : FrameMode::Tracked;
 }
 
+bool VeinReconstructor::canFollowOffScan() const {
+    return haveLast_ && tracker_.active() &&
+           tracker_.framesSinceStart() < params_.track.maxFramesOffScan;
+}
+
 void VeinReconstructor::computeDepths(VeinSet& veins, bool useSkin) const {
     veins.hasDepth = useSkin;
     if (!useSkin)
@@ -275,7 +280,7 @@ Status VeinReconstructor::reconstruct(const StereoFrame& frame, VeinFrame& out) 
     for (size_t i = 0; i < n; ++i)
         if (inlier_[i] && match_.matches[i].measured)
             seeds_.push_back(
-                {match_.matches[i].leftPixel, match_.matches[i].rightPixel, fitted_[i]});
+                {match_.matches[i].leftPixel, match_.matches[i].rightPixel, points_[i]});
     if (frame.leftImage && frame.rightImage && !frame.leftImage->empty() &&
         !frame.rightImage->empty()) {
         t = Clock::now();

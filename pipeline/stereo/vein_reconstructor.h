@@ -109,6 +109,10 @@ public:
 
     // Full or tracked for the next frame, given the wall time the worker has for it.
     [[nodiscard]] FrameMode plan(double budgetMs) const;
+    // Whether the last full reconstruction can still be tracked once the hand has moved off its
+    // skin scan (no full one can be made then): the tracker follows it and has done so for
+    // fewer than TrackParams::maxFramesOffScan frames.
+    [[nodiscard]] bool canFollowOffScan() const;
     // The measured cost of a full frame so far (segmentation included), ms; 0 before the first.
     [[nodiscard]] double fullFrameMs() const { return fullMs_; }
 

@@ -37,20 +37,32 @@ void VeinTracker::setParams(const stereo::TrackParams& params) {
 
 void VeinTracker::start(const cv::Mat& left, const cv::Mat& right,
                         std::span<const TrackSeed> seeds) {
-    current_ = 0;
-    pyramids_[0][0].build(left, params_.levels);
-    pyramids_[0][1].build(right, params_.levels);
+    keyPyramids_[0].build(left, params_.levels);
+    keyPyramids_[1].build(right, params_.levels);
     pairs_.clear();
     const size_t want = static_cast<size_t>(std::max(1, params_.maxPairs));
     const double step = seeds.size() > want ? static_cast<double>(seeds.size()) / want : 1.0;
     for (double k = 0; k < static_cast<double>(seeds.size()) && pairs_.size() < want; k += step) {
         const TrackSeed& s = seeds[static_cast<size_t>(k)];
-        pairs_.push_back({s.left, s.right, s.point, s.point, true});
+        pairs_.push_back({s.left, s.right, s.point, s.point, false});
     }
     initial_ = static_cast<int>(pairs_.size());
     frames_ = 0;
+    rekeys_ = 0;
     last_ = {};
+    keyMotion_ = {};
     active_ = initial_ >= params_.minPairs;
+}
+
+bool VeinTracker::predict(const cv::Vec3d& pointLeft, cv::Point2f& left, cv::Point2f& right) const {
+    cv::Point2d rl, rr;
+    if (!geometry_->projectRectified(stereo::Side::Left, pointLeft, rl) ||
+        !geometry_->projectRectified(stereo::Side::Right, pointLeft, rr))
+        return false;
+    left = cv::Point2f(geometry_->rectifiedToPixel(stereo::Side::Left, rl));
+    right = cv::Point2f(geometry_->rectifiedToPixel(stereo::Side::Right, rr));
+    return std::isfinite(left.x) && std::isfinite(left.y) && std::isfinite(right.x) &&
+           std::isfinite(right.y);
 }
 
 bool VeinTracker::fitMotion(geometry::RigidTransform& motion, int& used) {
@@ -60,7 +72,7 @@ bool VeinTracker::fitMotion(geometry::RigidTransform& motion, int& used) {
         Eigen::Vector3d ca = Eigen::Vector3d::Zero(), cb = Eigen::Vector3d::Zero();
         int n = 0;
         for (const Pair& p : pairs_)
-            if (p.alive) {
+            if (p.measured) {
                 ca += Eigen::Vector3d(p.start[0], p.start[1], p.start[2]);
                 cb += Eigen::Vector3d(p.current[0], p.current[1], p.current[2]);
                 ++n;
@@ -71,7 +83,7 @@ bool VeinTracker::fitMotion(geometry::RigidTransform& motion, int& used) {
         cb /= n;
         Eigen::Matrix3d S = Eigen::Matrix3d::Zero();
         for (const Pair& p : pairs_)
-            if (p.alive)
+            if (p.measured)
                 S += (Eigen::Vector3d(p.current[0], p.current[1], p.current[2]) - cb) *
                      (Eigen::Vector3d(p.start[0], p.start[1], p.start[2]) - ca).transpose();
         const Eigen::JacobiSVD<Eigen::Matrix3d> svd(S, Eigen::ComputeFullU | Eigen::ComputeFullV);
@@ -87,8 +99,8 @@ bool VeinTracker::fitMotion(geometry::RigidTransform& motion, int& used) {
         }
         int dropped = 0;
         for (Pair& p : pairs_)
-            if (p.alive && cv::norm(motion.apply(p.start) - p.current) > params_.maxResidualMm) {
-                p.alive = false;
+            if (p.measured && cv::norm(motion.apply(p.start) - p.current) > params_.maxResidualMm) {
+                p.measured = false;
                 ++dropped;
             }
         used = n - dropped;
@@ -106,21 +118,19 @@ Status VeinTracker::track(const cv::Mat& left, const cv::Mat& right,
         return Error::failed("tracker: not started from a reconstruction");
     if (left.type() != CV_8UC1 || right.type() != CV_8UC1 || left.size() != right.size())
         return Error::badInput("tracker: two CV_8UC1 frames of one size expected");
-    const int prev = current_, next = 1 - current_;
-    pyramids_[next][0].build(left, params_.levels);
-    pyramids_[next][1].build(right, params_.levels);
-    current_ = next;
+    pyramids_[0].build(left, params_.levels);
+    pyramids_[1].build(right, params_.levels);
     ++frames_;
     for (Pair& p : pairs_) {
-        if (!p.alive)
-            continue;
+        p.measured = false;
         ++stats.pairs;
-        // Frame to frame the hand moves a few pixels at most: the pyramid covers that from the
-        // last position.
-        cv::Point2f nl, nr;
-        if (!lk_.track(pyramids_[prev][0], pyramids_[next][0], p.left, p.left, nl) ||
-            !lk_.track(pyramids_[prev][1], pyramids_[next][1], p.right, p.right, nr)) {
-            p.alive = false;
+        // Measured against the key frame, not the last one, so that no error piles up from
+        // frame to frame; the search starts where the last frame's motion puts the point (the
+        // hand moves a few pixels between frames, which the pyramid covers).
+        cv::Point2f guessLeft, guessRight, nl, nr;
+        if (!predict(last_.apply(p.start), guessLeft, guessRight) ||
+            !lk_.track(keyPyramids_[0], pyramids_[0], p.keyLeft, guessLeft, nl) ||
+            !lk_.track(keyPyramids_[1], pyramids_[1], p.keyRight, guessRight, nr)) {
             ++stats.lost;
             continue;
         }
@@ -128,19 +138,16 @@ Status VeinTracker::track(const cv::Mat& left, const cv::Mat& right,
         const cv::Point2d rl = geometry_->rectify(stereo::Side::Left, nl, &nln);
         const cv::Point2d rr = geometry_->rectify(stereo::Side::Right, nr, &nrn);
         if (std::abs(rl.y - rr.y) > params_.maxEpipolarPx || rl.x - rr.x <= 0) {
-            p.alive = false;
             ++stats.offEpipolar;
             continue;
         }
         const stereo::Triangulation t = triangulator_.triangulate(nln, nrn, nl, nr);
         if (!t.valid) {
-            p.alive = false;
             ++stats.offEpipolar;
             continue;
         }
-        p.left = nl;
-        p.right = nr;
         p.current = t.point;
+        p.measured = true;
     }
     int used = 0;
     const int beforeFit = stats.pairs - stats.lost - stats.offEpipolar;
@@ -151,7 +158,7 @@ Status VeinTracker::track(const cv::Mat& left, const cv::Mat& right,
         double ss = 0;
         cv::Vec3d ca(0, 0, 0), cb(0, 0, 0);
         for (const Pair& p : pairs_)
-            if (p.alive) {
+            if (p.measured) {
                 const cv::Vec3d e = motion.apply(p.start) - p.current;
                 ss += e.dot(e);
                 ca += p.start;
@@ -167,10 +174,29 @@ Status VeinTracker::track(const cv::Mat& left, const cv::Mat& right,
     if (!enough) {
         active_ = false;
         return Error::failed("tracker: " + std::to_string(used) + " of " +
-                             std::to_string(initial_) + " pairs left on their epipolar lines");
+                             std::to_string(initial_) + " pairs still move with the hand");
     }
     last_ = motion;
+    motion = motion.after(keyMotion_); // from the start() frame
+    if (used < params_.rekeyShare * initial_)
+        rekey();
     return {};
+}
+
+void VeinTracker::rekey() {
+    // This frame becomes the key: its pixels are where the motion puts the pairs (on the veins
+    // to the motion's accuracy), so the pairs LK had lost come back, and the appearance the next
+    // frames are compared with is the hand's as it is now.
+    std::swap(keyPyramids_[0], pyramids_[0]);
+    std::swap(keyPyramids_[1], pyramids_[1]);
+    for (Pair& p : pairs_) {
+        p.start = last_.apply(p.start);
+        if (!predict(p.start, p.keyLeft, p.keyRight))
+            p.keyLeft = p.keyRight = {-1e6f, -1e6f}; // out of view: LK fails on it from now on
+    }
+    keyMotion_ = last_.after(keyMotion_);
+    last_ = {};
+    ++rekeys_;
 }
 
 } // namespace vl::tracking

@@ -4,13 +4,19 @@
 // epipolar line beyond a minimum tolerance").
 //
 // start() takes matched pairs (a left and a right centreline point of the same 3D vein point)
-// with the stereo frame they came from. Each track() follows every living pair into the new
-// frame in both views (pyramidal LK, frame to frame), drops the pairs that leave their epipolar
-// line, triangulates the rest, and fits one rigid motion to them (from the start frame's
-// points, so that it does not drift), dropping the pairs it does not explain. The hand is rigid
-// over a fraction of a second; one motion for all pairs also overcomes the aperture problem of
-// a single vein point (LK slides along a straight vein; the pairs of differently oriented veins
-// pin the motion down). The reconstruction is then moved by that motion.
+// with the stereo frame they came from, which becomes the key frame. Each track() finds every
+// pair in the new frame in both views (pyramidal LK from the key frame, the search begun where
+// the last frame's motion puts it), leaves out the pairs off their epipolar line, triangulates
+// the rest, and fits one rigid motion to them (key frame -> this one), leaving out the pairs it
+// does not explain. Each frame is measured against the key frame, so nothing piles up from
+// frame to frame (chained frame to frame, the pairs slid along their veins and the hand was lost
+// after a third of a second; tests/stereo/track_eval.cpp), and a pair left out of one frame is
+// tried again in the next. Once fewer than TrackParams::rekeyShare of the pairs fit, the frame
+// becomes the new key (the pairs where the motion puts them): the further the hand moves from
+// the key, the more its appearance changes. The hand is rigid over seconds; one motion for all
+// pairs also overcomes the aperture problem of a single vein point (LK slides along a straight
+// vein; the pairs of differently oriented veins pin the motion down). The reconstruction is then
+// moved by the motion from its own frame.
 //
 // Buffers sized at start(): track() allocates nothing.
 #pragma once
@@ -32,17 +38,17 @@ namespace vl::tracking {
 
 struct TrackSeed {
     cv::Point2f left, right; // input pixels
-    cv::Vec3d point;         // left camera frame, mm (the fitted centreline there)
+    cv::Vec3d point;         // left camera frame, mm (triangulated from left and right)
 };
 
 struct TrackStats {
-    int pairs = 0; // living before this frame
-    int lost = 0;  // LK failed in a view
+    int pairs = 0; // followed
+    int lost = 0;  // LK failed in a view this frame
     int offEpipolar = 0;
-    int offMotion = 0; // not explained by the rigid motion
-    int survivors = 0;
+    int offMotion = 0;     // not explained by the rigid motion
+    int survivors = 0;     // the motion rests on these
     double residualMm = 0; // RMS of the survivors about the motion
-    double motionMm = 0;   // displacement of the pairs' centroid since start()
+    double motionMm = 0;   // displacement of the pairs' centroid since the key frame
     double ms = 0;
 };
 
@@ -57,33 +63,40 @@ public:
     void stop() { active_ = false; }
     [[nodiscard]] bool active() const { return active_; }
     [[nodiscard]] int framesSinceStart() const { return frames_; }
+    [[nodiscard]] int rekeys() const { return rekeys_; } // key frames since start()
 
     // Follows the pairs into the new frames. On success `motion` is the rigid motion from the
-    // start frame to this one (left camera frame). Fails (ErrorKind::Failed, and the tracker
+    // start() frame to this one (left camera frame). Fails (ErrorKind::Failed, and the tracker
     // stops) when too few pairs survive: the caller needs a full reconstruction.
     Status track(const cv::Mat& left, const cv::Mat& right, geometry::RigidTransform& motion,
                  TrackStats& stats);
 
 private:
     struct Pair {
-        cv::Point2f left, right;
-        cv::Vec3d start;   // at start()
-        cv::Vec3d current; // triangulated this frame
-        bool alive = true;
+        cv::Point2f keyLeft, keyRight; // in the key frame
+        cv::Vec3d start;               // there (triangulated at start(), moved at a re-key)
+        cv::Vec3d current;             // triangulated this frame
+        bool measured = false;         // this frame, and explained by the motion
     };
     bool fitMotion(geometry::RigidTransform& motion, int& used);
+    // A left-frame point's pixels in both views; false behind either camera.
+    bool predict(const cv::Vec3d& pointLeft, cv::Point2f& left, cv::Point2f& right) const;
+    // The newest frame becomes the key frame (after a successful track()).
+    void rekey();
 
     const stereo::StereoGeometry* geometry_;
     stereo::TrackParams params_;
     stereo::Triangulator triangulator_;
     LucasKanade lk_;
-    ImagePyramid pyramids_[2][2]; // [frame parity][view]
-    int current_ = 0;
+    ImagePyramid keyPyramids_[2]; // the key frame [view]
+    ImagePyramid pyramids_[2];    // the newest frame [view]
     std::vector<Pair> pairs_;
     int initial_ = 0;
     int frames_ = 0;
     bool active_ = false;
-    geometry::RigidTransform last_;
+    int rekeys_ = 0;
+    geometry::RigidTransform last_;      // key frame -> the last tracked frame
+    geometry::RigidTransform keyMotion_; // start() frame -> key frame
 };
 
 } // namespace vl::tracking

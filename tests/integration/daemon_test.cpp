@@ -186,7 +186,10 @@ TEST(Daemon, RescansAHandThatMovedOffItsSkinScanOnceItIsStillAgain) {
             firstScan = after(text, 0, "scan [0-9]+: skin model");
             if (firstScan == std::string::npos)
                 return false;
-            moved = after(text, firstScan, "the 2D overlay is shown: the hand has moved");
+            // Followed in 3D off the scan, or the 2D overlay once the tracker has lost the veins.
+            moved = after(text, firstScan,
+                          "the 3D veins follow the hand off its skin scan|the 2D overlay is "
+                          "shown: the hand has moved");
             if (moved == std::string::npos)
                 return false;
             rescan = after(text, moved, "scan [0-9]+: skin model");

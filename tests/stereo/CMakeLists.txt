@@ -8,6 +8,22 @@ add_executable(stereo_eval stereo_eval.cpp)
 veinlight_target(stereo_eval)
 target_link_libraries(stereo_eval PRIVATE veinlight_stereo_eval)
 
+# What the daemon projects while a hand moves (tracked 3D veins, or the 2D overlay), frame by
+# frame on simulated sequences.
+add_library(veinlight_sequence_replay STATIC sequence_replay.cpp)
+veinlight_target(veinlight_sequence_replay)
+target_link_libraries(veinlight_sequence_replay PUBLIC veinlight_stereo_eval veinlight_core)
+add_executable(track_eval track_eval.cpp)
+veinlight_target(track_eval)
+target_link_libraries(track_eval PRIVATE veinlight_sequence_replay)
+
+# The same on a short simulated sequence rendered by the test (~30 s: slow).
+veinlight_add_gtest(moving_hand_test
+    SOURCES moving_hand_test.cpp
+    LIBS veinlight_sequence_replay
+    LABELS slow
+    TIMEOUT 600)
+
 # The stages on exact geometry and simulated hands without rendering (fast).
 veinlight_add_gtest(stereo_test
     SOURCES stereo_test.cpp

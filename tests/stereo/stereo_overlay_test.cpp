@@ -176,6 +176,93 @@ TEST(StereoOverlay, ACalibrationFoundOffShowsNothingOnceTheHandIsOffTheScannedSk
     EXPECT_TRUE(r->veinsFound);
 }
 
+// The synthetic hand's visible centrelines after a rigid motion of the hand (left camera frame).
+sim::ViewCentrelines movedLines(const stereo_test::SyntheticHand& hand,
+                                const geometry::RigidTransform& motion, bool right) {
+    const sim::ViewCentrelines& seen = right ? hand.right : hand.left;
+    sim::ViewCentrelines out(seen.size());
+    for (size_t v = 0; v < seen.size() && v < hand.veins.size(); ++v) {
+        out[v].resize(seen[v].size());
+        for (size_t k = 0; k < seen[v].size(); ++k)
+            if (seen[v][k]) {
+                const cv::Vec3d p = motion.apply(hand.veins[v].points[k]);
+                out[v][k] = right ? hand.rig.right.project(hand.rig.leftToRight.apply(p))
+                                  : hand.rig.left.project(p);
+            }
+    }
+    return out;
+}
+
+// Share of the true centreline (moved by `motion`) drawn within 2 px in the projector frame.
+double projectorCentreDrawn(const stereo_test::SyntheticHand& hand,
+                            const geometry::RigidTransform& motion, const cv::Mat& frame) {
+    cv::Mat gray, notDrawn, dist;
+    cv::cvtColor(frame, gray, cv::COLOR_BGR2GRAY);
+    notDrawn = gray == 0;
+    cv::distanceTransform(notDrawn, dist, cv::DIST_L2, cv::DIST_MASK_PRECISE);
+    int n = 0, drawn = 0;
+    for (size_t v = 0; v < hand.left.size() && v < hand.veins.size(); ++v)
+        for (size_t k = 0; k < hand.left[v].size(); ++k) {
+            if (!hand.left[v][k] || v >= hand.right.size() || !hand.right[v][k])
+                continue;
+            const cv::Point2d q = hand.rig.projector->project(
+                hand.rig.leftToProjector->apply(motion.apply(hand.veins[v].points[k])));
+            const cv::Point p(static_cast<int>(std::lround(q.x)),
+                              static_cast<int>(std::lround(q.y)));
+            if (p.x < 0 || p.y < 0 || p.x >= dist.cols || p.y >= dist.rows)
+                continue;
+            ++n;
+            drawn += dist.at<float>(p) <= 2.0f;
+        }
+    return n ? static_cast<double>(drawn) / n : 0.0;
+}
+
+// Once the hand has moved off its scan, the last 3D veins are moved with it by the tracker (and
+// drawn where the moved veins are), until TrackParams::maxFramesOffScan; with 0 the 2D overlay
+// is drawn as soon as the hand moves.
+TEST(StereoOverlay, AHandMovedOffItsScanIsFollowedIn3dByTheTracker) {
+    const Fixture f;
+    for (const int offScanFrames : {300, 0}) {
+        stereo::StereoParams params;
+        params.track.maxFramesOffScan = offScanFrames;
+        auto plane = std::make_unique<PlaneOverlayPipeline>(
+            segmentation::SegmentationParams{},
+            std::move(*render::buildPlaneWarp(f.hand.rig, 350.0, 1.0)));
+        auto made = StereoOverlayPipeline::create(f.hand.rig, {}, params, 12, 1, std::move(plane));
+        ASSERT_TRUE(made.ok()) << made.error().message;
+        StereoOverlayPipeline& pipeline = **made;
+        cv::Mat frame;
+        auto r = pipeline.process(f.left, f.right, f.stillOnTheScan(), frame);
+        ASSERT_TRUE(r.ok()) << r.error().message;
+        ASSERT_TRUE(r->stereo && !r->tracked) << r->fallbackReason;
+        OverlayContext moved = f.stillOnTheScan();
+        moved.skinMatchesHand = false;
+        // 0.4 mm and 0.1 degree a frame across and along the hand: 4 mm by the last.
+        for (int step = 1; step <= 10; ++step) {
+            const double a = step * 0.1 * CV_PI / 180.0;
+            const geometry::RigidTransform motion{
+                cv::Matx33d(std::cos(a), -std::sin(a), 0, std::sin(a), std::cos(a), 0, 0, 0, 1),
+                cv::Vec3d(0.3 * step, 0.25 * step, 0)};
+            const cv::Mat left = nirView(f.hand.rig.left, movedLines(f.hand, motion, false));
+            const cv::Mat right = nirView(f.hand.rig.right, movedLines(f.hand, motion, true));
+            r = pipeline.process(left, right, moved, frame);
+            ASSERT_TRUE(r.ok()) << r.error().message;
+            if (offScanFrames == 0) {
+                EXPECT_TRUE(r->fallback);
+                EXPECT_STREQ(r->fallbackReason, "the hand has moved since the skin scan");
+                continue;
+            }
+            ASSERT_TRUE(r->stereo && r->tracked) << "step " << step << ": " << r->fallbackReason;
+            EXPECT_FALSE(r->fallback);
+            EXPECT_GT(projectorCentreDrawn(f.hand, motion, frame), 0.8) << "step " << step;
+            if (step == 10) {
+                EXPECT_LT(projectorCentreDrawn(f.hand, {}, frame), 0.5)
+                    << "the veins are drawn where they are now, not where they were scanned";
+            }
+        }
+    }
+}
+
 // The left pixel the warp reads for projector pixel (u, v): map1 + map2's 1/32 px fraction.
 cv::Point2d warpSource(const render::PlaneWarp& warp, int u, int v) {
     const cv::Vec2s whole = warp.map1.at<cv::Vec2s>(v, u);

@@ -1,0 +1,122 @@
+// What the daemon projects while a simulated hand moves off its skin scan (sequence_replay.h):
+// the last 3D veins followed by the tracker, against the 2D plane overlay it drew before. A
+// short full-size sequence of a moving hand is rendered once for the suite (~20 s).
+#include <gtest/gtest.h>
+
+#include "daemon/config/config_loader.h"
+#include "hal/sim/capture_renderer.h"
+#include "tests/stereo/sequence_replay.h"
+#include "tests/support/test_support.h"
+
+namespace vl::stereo_test {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Replays {
+    std::vector<ReplayedFrame> tracked; // the shipped configuration
+    std::vector<ReplayedFrame> plane;   // stereo.track_max_frames_off_scan = 0
+};
+
+// Seed 12 moving at 10 frames a second (3-4 px between frames; the daemon sees 30): the hand
+// leaves its scan (SkinFit's 3 px) after the first frame and moves ~3 mm in the 8 frames.
+const Replays& replays() {
+    static const Replays r = [] {
+        Replays out;
+        const fs::path dir = test::scratchDir("moving_hand_" + std::to_string(::getpid()));
+        sim::CaptureSpec spec;
+        spec.seed = 12;
+        spec.frames = 8;
+        spec.fps = 10;
+        spec.motion = "moving";
+        const fs::path capDir = dir / "capture";
+        auto s = sim::renderCapture(spec, capDir);
+        EXPECT_TRUE(s.ok()) << s.error().message;
+        auto capture = io::openCapture(capDir);
+        EXPECT_TRUE(capture.ok());
+        auto rig = capture->calib.rig("calib.yaml");
+        auto gt = sim::GroundTruth::load(capDir);
+        const auto loaded =
+            config::loadConfig((test::sourceDir() / "config" / "veinlight.toml").string());
+        EXPECT_TRUE(rig.ok() && gt.ok() && loaded.ok());
+        if (!capture || !rig || !gt || !loaded.ok())
+            return out;
+        auto skin = scanSkin(*capture, *rig, loaded.config);
+        EXPECT_TRUE(skin.ok()) << skin.error().message;
+        if (!skin)
+            return out;
+        auto tracked = replaySequence(*capture, *rig, *gt, *skin, loaded.config);
+        EXPECT_TRUE(tracked.ok()) << tracked.error().message;
+        config::Config planeOnly = loaded.config;
+        planeOnly.stereo.track.maxFramesOffScan = 0;
+        auto plane = replaySequence(*capture, *rig, *gt, *skin, planeOnly);
+        EXPECT_TRUE(plane.ok()) << plane.error().message;
+        if (tracked && plane) {
+            out.tracked = std::move(*tracked);
+            out.plane = std::move(*plane);
+        }
+        std::error_code ec;
+        fs::remove_all(dir, ec);
+        return out;
+    }();
+    return r;
+}
+
+struct Means {
+    int frames = 0;
+    double precision = 0, recall = 0;
+};
+Means offScan(const std::vector<ReplayedFrame>& frames) {
+    Means m;
+    for (const ReplayedFrame& f : frames)
+        if (!f.onScan) {
+            ++m.frames;
+            m.precision += f.figures.drawnWithin1px;
+            m.recall += f.figures.centreDrawnWithin2px;
+        }
+    if (m.frames) {
+        m.precision /= m.frames;
+        m.recall /= m.frames;
+    }
+    return m;
+}
+
+TEST(MovingHand, OffItsScanTheVeinsAreFollowedIn3dAsWellAsOnIt) {
+    const Replays& r = replays();
+    ASSERT_EQ(r.tracked.size(), 8u);
+    ASSERT_TRUE(r.tracked[0].onScan);
+    EXPECT_TRUE(r.tracked[0].result.stereo);
+    EXPECT_FALSE(r.tracked[0].result.tracked);
+    const ReplayedFrame& still = r.tracked[0];
+    for (const ReplayedFrame& f : r.tracked) {
+        if (f.onScan)
+            continue;
+        EXPECT_TRUE(f.result.stereo && f.result.tracked) << "frame " << f.frame;
+        EXPECT_FALSE(f.result.fallback) << "frame " << f.frame << ": " << f.result.fallbackReason;
+        // As good as the frame the veins were reconstructed in (seed 12 measured 0.908 / 0.938
+        // there and 0.907-0.910 / 0.934-0.939 in every moved frame).
+        EXPECT_GT(f.figures.drawnWithin1px, still.figures.drawnWithin1px - 0.03)
+            << "frame " << f.frame;
+        EXPECT_GT(f.figures.centreDrawnWithin2px, still.figures.centreDrawnWithin2px - 0.03)
+            << "frame " << f.frame;
+    }
+    EXPECT_GE(offScan(r.tracked).frames, 6) << "the hand should have left its scan";
+}
+
+TEST(MovingHand, TheTrackedVeinsLieFarNearerTheVeinsThanThe2dPlaneOverlay) {
+    const Replays& r = replays();
+    ASSERT_EQ(r.plane.size(), 8u);
+    for (const ReplayedFrame& f : r.plane)
+        if (!f.onScan) {
+            EXPECT_TRUE(f.result.fallback) << "frame " << f.frame;
+            EXPECT_STREQ(f.result.fallbackReason, "the hand has moved since the skin scan");
+        }
+    const Means tracked = offScan(r.tracked), plane = offScan(r.plane);
+    ASSERT_GT(plane.frames, 0);
+    // Measured: 0.908 / 0.937 tracked against the plane overlay's 0.191 / 0.143.
+    EXPECT_GT(tracked.precision, plane.precision + 0.15);
+    EXPECT_GT(tracked.recall, plane.recall + 0.2);
+}
+
+} // namespace
+} // namespace vl::stereo_test

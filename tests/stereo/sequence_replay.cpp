@@ -1,0 +1,117 @@
+// sequence_replay.cpp - see sequence_replay.h.
+#include "tests/stereo/sequence_replay.h"
+
+#include <memory>
+
+#include "daemon/service/plane_overlay_pipeline.h"
+#include "daemon/service/skin_fit.h"
+#include "daemon/service/stereo_overlay_pipeline.h"
+#include "pipeline/render/plane_warp.h"
+#include "pipeline/render/surface_warp.h"
+#include "pipeline/structured_light/skin_scanner.h"
+#include "pipeline/structured_light/skin_shading.h"
+
+namespace vl::stereo_test {
+
+Expected<service::SkinState> scanSkin(const io::Capture& capture, const geometry::Rig& rig,
+                                      const config::Config& config) {
+    if (!capture.gray)
+        return Error::badInput(capture.root.string() + ": no gray/ scan");
+    auto l = io::loadGray(capture, io::View::Left);
+    if (!l)
+        return l.error();
+    auto r = io::loadGray(capture, io::View::Right);
+    if (!r)
+        return r.error();
+    structured_light::SkinScanner scanner(rig, *capture.gray, config.structuredLight);
+    auto model = scanner.scan(*l, *r);
+    if (!model)
+        return model.error().in("skin scan");
+    service::SkinState state;
+    state.scanId = 1;
+    state.model = *model;
+    render::SurfaceWarpStats st;
+    auto surface = render::buildSurfaceWarp(rig, **model, config.pipeline.workingDistanceMm, 8, &st,
+                                            config.pipeline.overlay2dVeinDepthMm);
+    if (surface)
+        state.surfaceWarp = std::make_shared<const render::PlaneWarp>(std::move(*surface));
+    state.medianDepthMm =
+        st.medianDepthMm > 0 ? st.medianDepthMm : config.pipeline.workingDistanceMm;
+    auto plane = render::buildPlaneWarp(rig, state.medianDepthMm, 1.0);
+    if (plane)
+        state.planeWarp = std::make_shared<const render::PlaneWarp>(std::move(*plane));
+    structured_light::SkinShadingParams shading;
+    shading.lightOffsetMm = config.segmentation.ledRingOffsetMm;
+    for (int view = 0; view < 2 && config.segmentation.skinShading; ++view)
+        if (auto map = structured_light::skinShading(**model, rig, view, shading))
+            state.shading[static_cast<size_t>(view)] = std::move(*map);
+    return state;
+}
+
+namespace {
+
+Expected<std::unique_ptr<service::StereoOverlayPipeline>> makePipeline(const geometry::Rig& rig,
+                                                                       const config::Config& c) {
+    auto warp = render::buildPlaneWarp(rig, c.pipeline.workingDistanceMm, 1.0);
+    if (!warp)
+        return warp.error();
+    render::CenterlineBandParams band;
+    band.widthScale = c.pipeline.overlay2dWidthScale;
+    auto plane =
+        std::make_unique<service::PlaneOverlayPipeline>(c.segmentation, std::move(*warp), band);
+    return service::StereoOverlayPipeline::create(rig, c.segmentation, c.stereo,
+                                                  c.pipeline.stereoMinPairs, c.pipeline.threads,
+                                                  std::move(plane));
+}
+
+} // namespace
+
+Expected<std::vector<ReplayedFrame>>
+replaySequence(const io::Capture& capture, const geometry::Rig& rig, const sim::GroundTruth& gt,
+               const service::SkinState& skin, const config::Config& config) {
+    auto pipeline = makePipeline(rig, config);
+    if (!pipeline)
+        return pipeline.error();
+    if (!rig.projector)
+        return Error::badInput("replay: the rig has no projector");
+    service::SkinFit fit(rig.left.size);
+    cv::Mat projectorFrame(rig.projector->size, CV_8UC3);
+    std::vector<ReplayedFrame> out;
+    for (size_t i = 0; i < capture.nirFrames.size(); ++i) {
+        const int frame = capture.nirFrames[i];
+        const int index = static_cast<int>(i); // the ground truth's frame
+        auto left = io::loadNir(capture, io::View::Left, frame);
+        if (!left)
+            return left.error();
+        auto right = io::loadNir(capture, io::View::Right, frame);
+        if (!right)
+            return right.error();
+        auto lv = gt.view(io::View::Left, index);
+        if (!lv)
+            return lv.error();
+        auto rv = gt.view(io::View::Right, index);
+        if (!rv)
+            return rv.error();
+        auto footprint = gt.projectorVeinMask(index);
+        if (!footprint)
+            return footprint.error();
+        fit.nirFrame(*left);
+        if (i == 0) // the scan is of frame 0's pose, right after it
+            fit.scanStarted(skin.scanId);
+        service::OverlayContext context;
+        context.skin = &skin;
+        context.skinMatchesHand = fit.judge(skin.scanId, *left);
+        context.calibrationHolds = true;
+        context.budgetMs = 1000;
+        projectorFrame.setTo(cv::Scalar::all(0));
+        auto r = (*pipeline)->process(*left, *right, context, projectorFrame);
+        if (!r)
+            return r.error().in("frame " + std::to_string(frame));
+        const TruthIndex truth(gt.veins(index), lv->centrelines, rv->centrelines);
+        out.push_back({frame, context.skinMatchesHand, *r,
+                       evaluateProjector(gt, truth, projectorFrame, *footprint)});
+    }
+    return out;
+}
+
+} // namespace vl::stereo_test
