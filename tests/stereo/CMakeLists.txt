@@ -1,6 +1,7 @@
 # Stereo: 3D veins (matching, triangulation, fitting), projection, tracking, `veinlight process`.
 # Scoring against the simulator's ground truth (tests and the stereo_eval tool).
-add_library(veinlight_stereo_eval STATIC stereo_metrics.cpp truth_graphs.cpp synthetic_hand.cpp)
+add_library(veinlight_stereo_eval STATIC stereo_metrics.cpp truth_graphs.cpp synthetic_hand.cpp
+    simulated_capture.cpp)
 veinlight_target(veinlight_stereo_eval)
 target_link_libraries(veinlight_stereo_eval PUBLIC veinlight_hal veinlight_test_support)
 

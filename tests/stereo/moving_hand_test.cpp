@@ -32,24 +32,22 @@ const Replays& replays() {
         const fs::path capDir = dir / "capture";
         auto s = sim::renderCapture(spec, capDir);
         EXPECT_TRUE(s.ok()) << s.error().message;
-        auto capture = io::openCapture(capDir);
-        EXPECT_TRUE(capture.ok());
-        auto rig = capture->calib.rig("calib.yaml");
-        auto gt = sim::GroundTruth::load(capDir);
+        auto sequence = openSimulatedCapture(capDir);
+        EXPECT_TRUE(sequence.ok()) << sequence.error().message;
         const auto loaded =
             config::loadConfig((test::sourceDir() / "config" / "veinlight.toml").string());
-        EXPECT_TRUE(rig.ok() && gt.ok() && loaded.ok());
-        if (!capture || !rig || !gt || !loaded.ok())
+        EXPECT_TRUE(loaded.ok());
+        if (!sequence || !loaded.ok())
             return out;
-        auto skin = scanSkin(*capture, *rig, loaded.config);
+        auto skin = scanSkin(sequence->capture, sequence->rig, loaded.config);
         EXPECT_TRUE(skin.ok()) << skin.error().message;
         if (!skin)
             return out;
-        auto tracked = replaySequence(*capture, *rig, *gt, *skin, loaded.config);
+        auto tracked = replaySequence(*sequence, *skin, loaded.config);
         EXPECT_TRUE(tracked.ok()) << tracked.error().message;
         config::Config planeOnly = loaded.config;
         planeOnly.stereo.track.maxFramesOffScan = 0;
-        auto plane = replaySequence(*capture, *rig, *gt, *skin, planeOnly);
+        auto plane = replaySequence(*sequence, *skin, planeOnly);
         EXPECT_TRUE(plane.ok()) << plane.error().message;
         if (tracked && plane) {
             out.tracked = std::move(*tracked);

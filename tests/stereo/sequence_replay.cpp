@@ -66,9 +66,12 @@ Expected<std::unique_ptr<service::StereoOverlayPipeline>> makePipeline(const geo
 
 } // namespace
 
-Expected<std::vector<ReplayedFrame>>
-replaySequence(const io::Capture& capture, const geometry::Rig& rig, const sim::GroundTruth& gt,
-               const service::SkinState& skin, const config::Config& config) {
+Expected<std::vector<ReplayedFrame>> replaySequence(const SimulatedCapture& sequence,
+                                                    const service::SkinState& skin,
+                                                    const config::Config& config) {
+    const io::Capture& capture = sequence.capture;
+    const geometry::Rig& rig = sequence.rig;
+    const sim::GroundTruth& gt = sequence.gt;
     auto pipeline = makePipeline(rig, config);
     if (!pipeline)
         return pipeline.error();

@@ -16,9 +16,9 @@
 #include "daemon/service/overlay_pipeline.h"
 #include "daemon/service/skin_state.h"
 #include "hal/io/capture_dir.h"
-#include "hal/sim/ground_truth.h"
 #include "pipeline/base/expected.h"
 #include "pipeline/geometry/rig.h"
+#include "tests/stereo/simulated_capture.h"
 #include "tests/stereo/stereo_metrics.h"
 
 namespace vl::stereo_test {
@@ -34,8 +34,8 @@ struct ReplayedFrame {
     ProjectorFigures figures; // against this frame's footprint and centreline
 };
 
-Expected<std::vector<ReplayedFrame>>
-replaySequence(const io::Capture& capture, const geometry::Rig& rig, const sim::GroundTruth& gt,
-               const service::SkinState& skin, const config::Config& config);
+Expected<std::vector<ReplayedFrame>> replaySequence(const SimulatedCapture& sequence,
+                                                    const service::SkinState& skin,
+                                                    const config::Config& config);
 
 } // namespace vl::stereo_test

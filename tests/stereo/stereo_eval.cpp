@@ -55,6 +55,7 @@
 #include "pipeline/stereo/vein_reconstructor.h"
 #include "pipeline/structured_light/skin_scanner.h"
 #include "pipeline/structured_light/skin_shading.h"
+#include "tests/stereo/simulated_capture.h"
 #include "tests/stereo/stereo_metrics.h"
 #include "tests/stereo/truth_graphs.h"
 
@@ -274,23 +275,16 @@ int main(int argc, char** argv) {
         else
             return usage();
     }
-    auto capture = io::openCapture(captureDir);
-    if (!capture) {
-        std::fprintf(stderr, "%s\n", capture.error().message.c_str());
+    auto simulated = stereo_test::openSimulatedCapture(captureDir);
+    if (!simulated) {
+        std::fprintf(stderr, "%s\n", simulated.error().message.c_str());
         return 2;
     }
-    auto rig = capture->calib.rig("calib.yaml");
-    if (!rig) {
-        std::fprintf(stderr, "%s\n", rig.error().message.c_str());
-        return 2;
-    }
+    const io::Capture* capture = &simulated->capture;
+    const geometry::Rig* rig = &simulated->rig;
+    const sim::GroundTruth* gt = &simulated->gt;
     if (frame < 0)
         frame = capture->nirFrames.front();
-    auto gt = sim::GroundTruth::load(captureDir);
-    if (!gt) {
-        std::fprintf(stderr, "%s\n", gt.error().message.c_str());
-        return 2;
-    }
     const int gtFrame =
         static_cast<int>(std::find(capture->nirFrames.begin(), capture->nirFrames.end(), frame) -
                          capture->nirFrames.begin());

@@ -117,29 +117,19 @@ int main(int argc, char** argv) {
     variants[1].config.stereo.track.maxFramesOffScan = 0;
 
     for (const fs::path& dir : captures) {
-        auto capture = io::openCapture(dir);
-        if (!capture) {
-            std::fprintf(stderr, "%s\n", capture.error().message.c_str());
+        auto sim = stereo_test::openSimulatedCapture(dir);
+        if (!sim) {
+            std::fprintf(stderr, "%s\n", sim.error().message.c_str());
             return 2;
         }
-        auto rig = capture->calib.rig("calib.yaml");
-        if (!rig) {
-            std::fprintf(stderr, "%s\n", rig.error().message.c_str());
-            return 2;
-        }
-        auto gt = sim::GroundTruth::load(dir);
-        if (!gt) {
-            std::fprintf(stderr, "%s\n", gt.error().message.c_str());
-            return 2;
-        }
-        auto skin = stereo_test::scanSkin(*capture, *rig, loaded.config);
+        auto skin = stereo_test::scanSkin(sim->capture, sim->rig, loaded.config);
         if (!skin) {
             std::fprintf(stderr, "%s: %s\n", dir.c_str(), skin.error().message.c_str());
             return 2;
         }
-        std::printf("%s: %zu frames\n", dir.c_str(), capture->nirFrames.size());
+        std::printf("%s: %zu frames\n", dir.c_str(), sim->capture.nirFrames.size());
         for (Variant& v : variants) {
-            auto frames = stereo_test::replaySequence(*capture, *rig, *gt, *skin, v.config);
+            auto frames = stereo_test::replaySequence(*sim, *skin, v.config);
             if (!frames) {
                 std::fprintf(stderr, "%s: %s\n", dir.c_str(), frames.error().message.c_str());
                 return 2;
