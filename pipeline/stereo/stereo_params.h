@@ -238,7 +238,7 @@ struct TrackParams {
     double minSurvivingShare = 0.4;
     // Below this share of the pairs fitting the motion, the frame becomes the tracker's new key
     // frame (the one LK compares with), 0 .. 1.
-    double rekeyShare = 0.6;
+    double rekeyShare = 0.75;
     int minPairs = 24;
     int maxTrackedFrames = 30;
     // Once the hand has moved off its skin scan no full reconstruction can be made (the matcher
