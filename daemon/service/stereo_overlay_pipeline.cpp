@@ -2,6 +2,7 @@
 #include "daemon/service/stereo_overlay_pipeline.h"
 
 #include <chrono>
+#include <utility>
 
 #include <spdlog/spdlog.h>
 
@@ -49,7 +50,6 @@ Expected<OverlayResult> StereoOverlayPipeline::fallBack(const char* reason, bool
                                                         const cv::Mat& left, const cv::Mat& right,
                                                         const OverlayContext& context,
                                                         cv::Mat& projectorFrame) {
-    last3d_ = false;
     // The 3D path segments the left view without its mask; a 2D overlay that draws the mask
     // renders it now (the band needs only the graph).
     if (leftSegmented && fallback_->drawsMask())
@@ -67,9 +67,7 @@ Expected<OverlayResult> StereoOverlayPipeline::fallBack(const char* reason, bool
 std::optional<OverlayResult> StereoOverlayPipeline::followOffScan(const cv::Mat& left,
                                                                   const cv::Mat& right,
                                                                   cv::Mat& projectorFrame) {
-    // Only from a frame drawn in 3D just before: the tracker follows the veins frame to frame,
-    // and a frame in between that it did not see could have moved them further than it reaches.
-    if (!last3d_ || !reconstructor_.canFollowOffScan())
+    if (!reconstructor_.canFollowOffScan())
         return std::nullopt;
     const auto t0 = std::chrono::steady_clock::now();
     OverlayResult r;
@@ -90,6 +88,7 @@ std::optional<OverlayResult> StereoOverlayPipeline::followOffScan(const cv::Mat&
     r.tracked = true;
     r.offScan = true;
     r.elapsedMs = msSince(t0);
+    last3d_ = true;
     return r;
 }
 
@@ -97,14 +96,20 @@ Expected<OverlayResult> StereoOverlayPipeline::process(const cv::Mat& left, cons
                                                        const OverlayContext& context,
                                                        cv::Mat& projectorFrame) {
     const auto t0 = std::chrono::steady_clock::now();
+    // Set again once this frame is drawn from 3D; an error or a fallback leaves it false.
+    const bool last3d = std::exchange(last3d_, false);
     if (!context.skin || !context.skin->model)
         return fallBack("no skin scan yet", false, left, right, context, projectorFrame);
     if (!context.calibrationHolds)
         return fallBack("the calibration does not hold (see the skin scan's log line)", false, left,
                         right, context, projectorFrame);
     if (!context.skinMatchesHand) {
-        if (auto followed = followOffScan(left, right, projectorFrame))
-            return *followed;
+        // Only from a frame drawn in 3D just before: the tracker starts its search where the
+        // last frame's motion put the veins, and frames it did not see could have moved them
+        // further than it reaches.
+        if (last3d)
+            if (auto followed = followOffScan(left, right, projectorFrame))
+                return *followed;
         return fallBack("the hand has moved since the skin scan", false, left, right, context,
                         projectorFrame);
     }
