@@ -3,10 +3,8 @@
 // every backend.)
 #include <spdlog/spdlog.h>
 
-#include "daemon/service/plane_overlay_pipeline.h"
+#include "daemon/service/overlay_pipeline_factory.h"
 #include "daemon/service/runtime.h"
-#include "daemon/service/stereo_overlay_pipeline.h"
-#include "pipeline/render/plane_warp.h"
 
 namespace vl::service {
 
@@ -34,23 +32,10 @@ Expected<std::unique_ptr<Runtime>> Runtime::create(const config::Config& config,
     // 2D overlay alone.
     std::unique_ptr<OverlayPipeline> pipeline;
     if (backends->calibrated) {
-        auto warp = render::buildPlaneWarp(backends->rig, config.pipeline.workingDistanceMm, 1.0);
-        if (!warp)
-            return warp.error().in("pipeline.calibration");
-        render::CenterlineBandParams band;
-        band.widthScale = config.pipeline.overlay2dWidthScale;
-        auto plane =
-            std::make_unique<PlaneOverlayPipeline>(config.segmentation, std::move(*warp), band);
-        if (config.pipeline.overlay == "stereo") {
-            auto stereo = StereoOverlayPipeline::create(
-                backends->rig, config.segmentation, config.stereo, config.pipeline.stereoMinPairs,
-                config.pipeline.threads, std::move(plane));
-            if (!stereo)
-                return stereo.error().in("pipeline.overlay");
-            pipeline = std::move(*stereo);
-        } else {
-            pipeline = std::move(plane);
-        }
+        auto made = makeOverlayPipeline(backends->rig, config);
+        if (!made)
+            return made.error();
+        pipeline = std::move(*made);
     }
     return std::make_unique<Runtime>(std::move(*backends), std::move(pipeline), config, clock);
 }

@@ -4,6 +4,7 @@ list(APPEND VL_CORE_SOURCES
     ${CMAKE_CURRENT_LIST_DIR}/mode_scheduler.cpp
     ${CMAKE_CURRENT_LIST_DIR}/notifier.cpp
     ${CMAKE_CURRENT_LIST_DIR}/output_thread.cpp
+    ${CMAKE_CURRENT_LIST_DIR}/overlay_pipeline_factory.cpp
     ${CMAKE_CURRENT_LIST_DIR}/plane_overlay_pipeline.cpp
     ${CMAKE_CURRENT_LIST_DIR}/scan_collector.cpp
     ${CMAKE_CURRENT_LIST_DIR}/scan_processor.cpp

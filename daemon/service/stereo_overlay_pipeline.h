@@ -9,7 +9,7 @@
 //  - no skin scan yet, or the hand has moved since it: without the skin the matcher has no
 //    depth range, and on simulated hands its veins are then 7-16 mm off (docs/stereo.md).
 //    A hand that moves off its scan is followed first: the tracker moves the last full
-//    reconstruction with it (frame to frame, from a frame drawn in 3D, for at most
+//    reconstruction with it (against its key frame, from a frame drawn in 3D, for at most
 //    TrackParams::maxFramesOffScan frames) and the 2D overlay is drawn once it loses them;
 //  - the reconstruction failed, or it rests on fewer than `minPairs` measured matches (a
 //    handful of matches is as likely a crease seen by both cameras as a vein).

@@ -48,7 +48,6 @@ void VeinTracker::start(const cv::Mat& left, const cv::Mat& right,
     }
     initial_ = static_cast<int>(pairs_.size());
     frames_ = 0;
-    rekeys_ = 0;
     last_ = {};
     keyMotion_ = {};
     active_ = initial_ >= params_.minPairs;
@@ -66,8 +65,8 @@ bool VeinTracker::predict(const cv::Vec3d& pointLeft, cv::Point2f& left, cv::Poi
 }
 
 bool VeinTracker::fitMotion(geometry::RigidTransform& motion, int& used) {
-    // Kabsch on the living pairs (start -> current), then again without the pairs it leaves
-    // further than maxResidualMm.
+    // Kabsch on this frame's measured pairs (key frame -> current), then again without the pairs
+    // it leaves further than maxResidualMm.
     for (int round = 0; round < 3; ++round) {
         Eigen::Vector3d ca = Eigen::Vector3d::Zero(), cb = Eigen::Vector3d::Zero();
         int n = 0;
@@ -196,7 +195,6 @@ void VeinTracker::rekey() {
     }
     keyMotion_ = last_.after(keyMotion_);
     last_ = {};
-    ++rekeys_;
 }
 
 } // namespace vl::tracking

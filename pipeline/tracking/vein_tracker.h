@@ -63,7 +63,6 @@ public:
     void stop() { active_ = false; }
     [[nodiscard]] bool active() const { return active_; }
     [[nodiscard]] int framesSinceStart() const { return frames_; }
-    [[nodiscard]] int rekeys() const { return rekeys_; } // key frames since start()
 
     // Follows the pairs into the new frames. On success `motion` is the rigid motion from the
     // start() frame to this one (left camera frame). Fails (ErrorKind::Failed, and the tracker
@@ -94,7 +93,6 @@ private:
     int initial_ = 0;
     int frames_ = 0;
     bool active_ = false;
-    int rekeys_ = 0;
     geometry::RigidTransform last_;      // key frame -> the last tracked frame
     geometry::RigidTransform keyMotion_; // start() frame -> key frame
 };

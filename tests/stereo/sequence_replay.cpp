@@ -3,9 +3,8 @@
 
 #include <memory>
 
-#include "daemon/service/plane_overlay_pipeline.h"
+#include "daemon/service/overlay_pipeline_factory.h"
 #include "daemon/service/skin_fit.h"
-#include "daemon/service/stereo_overlay_pipeline.h"
 #include "pipeline/render/plane_warp.h"
 #include "pipeline/render/surface_warp.h"
 #include "pipeline/structured_light/skin_scanner.h"
@@ -48,31 +47,13 @@ Expected<service::SkinState> scanSkin(const io::Capture& capture, const geometry
     return state;
 }
 
-namespace {
-
-Expected<std::unique_ptr<service::StereoOverlayPipeline>> makePipeline(const geometry::Rig& rig,
-                                                                       const config::Config& c) {
-    auto warp = render::buildPlaneWarp(rig, c.pipeline.workingDistanceMm, 1.0);
-    if (!warp)
-        return warp.error();
-    render::CenterlineBandParams band;
-    band.widthScale = c.pipeline.overlay2dWidthScale;
-    auto plane =
-        std::make_unique<service::PlaneOverlayPipeline>(c.segmentation, std::move(*warp), band);
-    return service::StereoOverlayPipeline::create(rig, c.segmentation, c.stereo,
-                                                  c.pipeline.stereoMinPairs, c.pipeline.threads,
-                                                  std::move(plane));
-}
-
-} // namespace
-
 Expected<std::vector<ReplayedFrame>> replaySequence(const SimulatedCapture& sequence,
                                                     const service::SkinState& skin,
                                                     const config::Config& config) {
     const io::Capture& capture = sequence.capture;
     const geometry::Rig& rig = sequence.rig;
     const sim::GroundTruth& gt = sequence.gt;
-    auto pipeline = makePipeline(rig, config);
+    auto pipeline = service::makeOverlayPipeline(rig, config);
     if (!pipeline)
         return pipeline.error();
     if (!rig.projector)
