@@ -6,6 +6,7 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 
 #include <opencv2/core.hpp>
 
@@ -24,6 +25,13 @@ struct OverlayContext {
     // The newest skin scan found the calibration holding (or did not check it). When it does
     // not, only what rests on a scan's own camera-projector correspondences may be drawn.
     bool calibrationHolds = true;
+    // The NIR pair from just before that scan began (the hand where its skin was scanned), when
+    // the worker kept it (OverlayPipeline::usesScanPair) and the skin is judged by it; else null.
+    const cv::Mat* scanLeft = nullptr;
+    const cv::Mat* scanRight = nullptr;
+    // How far the hand moved in the left view from scanLeft to this frame (the worker's global
+    // shift, full-resolution px), when measured; else nullopt.
+    std::optional<cv::Point2d> scanShiftPx;
 };
 
 struct OverlayResult {
@@ -41,6 +49,9 @@ class OverlayPipeline {
 public:
     virtual ~OverlayPipeline() = default;
     [[nodiscard]] virtual const char* name() const = 0;
+    // Whether process() reads OverlayContext::scanLeft/scanRight: the worker copies every NIR
+    // pair for them only then.
+    [[nodiscard]] virtual bool usesScanPair() const { return false; }
     // Draws the overlay for the pair into `projectorFrame` (CV_8UC3 at projector size,
     // preallocated).
     virtual Expected<OverlayResult> process(const cv::Mat& left, const cv::Mat& right,

@@ -9,7 +9,11 @@
 // from elsewhere) takes the first NIR frame after it arrives. Once the hand has moved by more
 // than kSkinMotionPx (or a frame cannot be measured) the skin stays stale until the next scan.
 //
-// No allocation per frame: the estimators' buffers are made once and swapped.
+// With `keepPairs` it also keeps that frame's stereo pair (both views, copied as they pass): the
+// 3D pipeline reconstructs the veins from it, where the skin was scanned, when the hand has moved
+// while the scan was decoded, and the tracker follows them from there (stereo_overlay_pipeline.h).
+//
+// No allocation per frame: the estimators' buffers and the pairs are made once and swapped.
 #pragma once
 
 #include <cstdint>
@@ -20,28 +24,46 @@
 
 namespace vl::service {
 
+// One NIR stereo pair, 8-bit, at the frame size.
+struct NirPair {
+    cv::Mat left, right;
+};
+
 class SkinFit {
 public:
     static constexpr double kSkinMotionPx = 3.0;
 
-    explicit SkinFit(cv::Size frameSize);
+    explicit SkinFit(cv::Size frameSize, bool keepPairs = false);
 
-    // Every NIR frame the worker analyses (the left view), before judge().
-    void nirFrame(const cv::Mat& left);
+    // Every NIR frame the worker analyses, before judge(); `right` is read only with keepPairs.
+    void nirFrame(const cv::Mat& left, const cv::Mat& right);
     // The first frame of scan `scanId` arrived: the last NIR frame becomes its reference.
     void scanStarted(uint32_t scanId);
     // The verdict for this NIR frame on the skin of scan `skinScanId` (0 = no skin yet):
     // true while the hand is where that scan saw it.
     bool judge(uint32_t skinScanId, const cv::Mat& left);
+    // With keepPairs: the pair the skin of the last judge() is judged by, when that was the frame
+    // before its scan (the hand where the skin was scanned); null otherwise (no such frame: the
+    // skin is judged from its arrival, when it fits by definition).
+    [[nodiscard]] const NirPair* scanPair() const;
+    // How far the hand moved (left view) from the skin's reference frame to the frame of the
+    // last judge(), measured there; invalid when that judge() did not measure it (no skin, or
+    // a skin already stale).
+    [[nodiscard]] const tracking::GlobalMotion& drift() const { return drift_; }
 
 private:
     tracking::GlobalMotionEstimator lastNir_;   // the newest NIR frame
     tracking::GlobalMotionEstimator pending_;   // the frame before the scan being acquired
     tracking::GlobalMotionEstimator reference_; // the frame the current skin is judged by
+    // The same frames' pairs (with keepPairs; empty otherwise).
+    NirPair lastPair_, pendingPair_, referencePair_;
+    bool keepPairs_ = false;
+    bool lastPairValid_ = false, pendingPairValid_ = false, haveReferencePair_ = false;
     bool haveLastNir_ = false;
     uint32_t pendingScanId_ = 0; // the scan pending_ belongs to (0 = none)
     uint32_t skinScanId_ = 0;    // the skin reference_ belongs to
     bool matches_ = false;
+    tracking::GlobalMotion drift_;
 };
 
 } // namespace vl::service

@@ -92,6 +92,83 @@ std::optional<OverlayResult> StereoOverlayPipeline::followOffScan(const cv::Mat&
     return r;
 }
 
+void StereoOverlayPipeline::adoptSkin(const SkinState& skin) {
+    if (haveSkin_ && skin.scanId == skinScanId_)
+        return;
+    reconstructor_.setSkin(skin.model); // once per scan (builds the prior)
+    // The scan's shading maps (empty ones clear the last scan's). The right view's thread is
+    // idle between frames.
+    leftSegmenter_.setShading(skin.shading[0]);
+    right_.setShading(skin.shading[1]);
+    skinScanId_ = skin.scanId;
+    haveSkin_ = true;
+}
+
+Expected<const char*> StereoOverlayPipeline::reconstructPair(const cv::Mat& left,
+                                                             const cv::Mat& right,
+                                                             bool& leftSegmented) {
+    const auto ts = std::chrono::steady_clock::now();
+    right_.start(right);
+    // However this scope is left (an exception included), the right view's thread is done
+    // reading `right` before the caller releases it; a no-op after wait().
+    const AbandonOnExit settle{right_};
+    const Status ls = leftSegmenter_.run(left, cv::Mat(), segLeft_, {.mask = false});
+    const Status rs = right_.wait();
+    if (!ls)
+        return ls.error().in("left view");
+    leftSegmented = true;
+    if (!rs)
+        return rs.error().in("right view");
+    const segmentation::SegmentationResult& segRight = right_.result();
+    // The tracker reads 8-bit frames; other formats reconstruct every frame.
+    const bool trackable = left.type() == CV_8UC1 && right.type() == CV_8UC1;
+    stereo::StereoFrame in;
+    in.left = &segLeft_.graph;
+    in.right = &segRight.graph;
+    in.leftImage = trackable ? &left : nullptr;
+    in.rightImage = trackable ? &right : nullptr;
+    in.segmentationMs = msSince(ts);
+    in.skinMatchesHand = true;
+    if (!reconstructor_.reconstruct(in, frame_))
+        return "the reconstruction failed";
+    if (frame_.report.pairs < minPairs_)
+        return "too few matched centreline points";
+    return "";
+}
+
+std::optional<OverlayResult> StereoOverlayPipeline::followFromScan(const cv::Mat& left,
+                                                                   const cv::Mat& right,
+                                                                   const OverlayContext& context,
+                                                                   cv::Mat& projectorFrame) {
+    // Once per scan: it costs a full reconstruction and the tracking in one frame.
+    if (!context.scanLeft || !context.scanRight || context.skin->scanId == scanPairTried_)
+        return std::nullopt;
+    scanPairTried_ = context.skin->scanId;
+    const auto t0 = std::chrono::steady_clock::now();
+    try {
+        adoptSkin(*context.skin);
+        bool leftSegmented = false; // segLeft_ holds the scan's pair, not this frame's
+        auto rebuilt = reconstructPair(*context.scanLeft, *context.scanRight, leftSegmented);
+        if (!rebuilt || **rebuilt) {
+            spdlog::debug("stereo overlay: no 3D veins at scan {}: {}", scanPairTried_,
+                          rebuilt ? *rebuilt : rebuilt.error().message.c_str());
+            return std::nullopt;
+        }
+        // The tracker starts its search where the worker's global shift puts the hand.
+        if (context.scanShiftPx)
+            reconstructor_.expectShift(*context.scanShiftPx);
+    } catch (const cv::Exception& e) {
+        spdlog::debug("stereo overlay (the scan's own pair): {}", e.what());
+        return std::nullopt;
+    }
+    auto r = followOffScan(left, right, projectorFrame);
+    if (r)
+        r->elapsedMs = msSince(t0);
+    spdlog::debug("stereo overlay: scan {}'s veins {} from its own pair ({:.1f} ms)",
+                  scanPairTried_, r ? "followed" : "not followed", msSince(t0));
+    return r;
+}
+
 Expected<OverlayResult> StereoOverlayPipeline::process(const cv::Mat& left, const cv::Mat& right,
                                                        const OverlayContext& context,
                                                        cv::Mat& projectorFrame) {
@@ -104,59 +181,31 @@ Expected<OverlayResult> StereoOverlayPipeline::process(const cv::Mat& left, cons
         return fallBack("the calibration does not hold (see the skin scan's log line)", false, left,
                         right, context, projectorFrame);
     if (!context.skinMatchesHand) {
-        // Only from a frame drawn in 3D just before: the tracker starts its search where the
-        // last frame's motion put the veins, and frames it did not see could have moved them
-        // further than it reaches.
-        if (last3d)
-            if (auto followed = followOffScan(left, right, projectorFrame))
-                return *followed;
+        // Followed from a frame drawn in 3D just before: the tracker starts its search where
+        // the last frame's motion put the veins, and after frames it did not see (a fallback)
+        // they may be further than it reaches. Or, once, from the scan's own pair: a skin that
+        // arrives when the hand has already moved (while its scan was decoded) has its veins
+        // reconstructed where it was scanned and followed from there into this frame; the
+        // tracker's checks then judge whether they reached it.
+        if (auto followed = last3d ? followOffScan(left, right, projectorFrame)
+                                   : followFromScan(left, right, context, projectorFrame))
+            return *followed;
         return fallBack("the hand has moved since the skin scan", false, left, right, context,
                         projectorFrame);
     }
     OverlayResult r;
     bool leftSegmented = false;
     try {
-        if (!haveSkin_ || context.skin->scanId != skinScanId_) {
-            reconstructor_.setSkin(context.skin->model); // once per scan (builds the prior)
-            // The scan's shading maps (empty ones clear the last scan's). The right view's
-            // thread is idle between frames.
-            leftSegmenter_.setShading(context.skin->shading[0]);
-            right_.setShading(context.skin->shading[1]);
-            skinScanId_ = context.skin->scanId;
-            haveSkin_ = true;
-        }
+        adoptSkin(*context.skin);
         bool tracked = false;
         if (reconstructor_.plan(context.budgetMs) == stereo::FrameMode::Tracked)
             tracked = reconstructor_.track(left, right, frame_).ok();
         if (!tracked) {
-            const auto ts = std::chrono::steady_clock::now();
-            right_.start(right);
-            // However this scope is left (an exception included), the right view's thread is
-            // done reading `right` before the caller releases it; a no-op after wait().
-            const AbandonOnExit settle{right_};
-            const Status ls = leftSegmenter_.run(left, cv::Mat(), segLeft_, {.mask = false});
-            const Status rs = right_.wait();
-            if (!ls)
-                return ls.error().in("left view");
-            leftSegmented = true;
-            if (!rs)
-                return rs.error().in("right view");
-            const segmentation::SegmentationResult& segRight = right_.result();
-            // The tracker reads 8-bit frames; other formats reconstruct every frame.
-            const bool trackable = left.type() == CV_8UC1 && right.type() == CV_8UC1;
-            stereo::StereoFrame in;
-            in.left = &segLeft_.graph;
-            in.right = &segRight.graph;
-            in.leftImage = trackable ? &left : nullptr;
-            in.rightImage = trackable ? &right : nullptr;
-            in.segmentationMs = msSince(ts);
-            in.skinMatchesHand = true;
-            if (!reconstructor_.reconstruct(in, frame_))
-                return fallBack("the reconstruction failed", true, left, right, context,
-                                projectorFrame);
-            if (frame_.report.pairs < minPairs_)
-                return fallBack("too few matched centreline points", true, left, right, context,
-                                projectorFrame);
+            auto rebuilt = reconstructPair(left, right, leftSegmented);
+            if (!rebuilt)
+                return rebuilt.error();
+            if (**rebuilt)
+                return fallBack(*rebuilt, true, left, right, context, projectorFrame);
         }
         const render::ProjectionStats drawn =
             projector_.draw(frame_.veins, projectorFrame, &frame_.unmeasured);

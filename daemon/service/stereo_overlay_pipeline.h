@@ -10,7 +10,11 @@
 //    depth range, and on simulated hands its veins are then 7-16 mm off (docs/stereo.md).
 //    A hand that moves off its scan is followed first: the tracker moves the last full
 //    reconstruction with it (against its key frame, from a frame drawn in 3D, for at most
-//    TrackParams::maxFramesOffScan frames) and the 2D overlay is drawn once it loses them;
+//    TrackParams::maxFramesOffScan frames) and the 2D overlay is drawn once it loses them.
+//    A skin that arrives when the hand has already moved (it moved while the scan was
+//    decoded, which on a loaded or slow board takes seconds) has its veins reconstructed once
+//    from the pair taken just before the scan (OverlayContext::scanLeft) and followed from
+//    there;
 //  - the reconstruction failed, or it rests on fewer than `minPairs` measured matches (a
 //    handful of matches is as likely a crease seen by both cameras as a vein).
 // The left view's segmentation is reused by the fallback, so it costs no second run. Both
@@ -44,6 +48,7 @@ public:
            std::unique_ptr<PlaneOverlayPipeline> fallback);
 
     [[nodiscard]] const char* name() const override { return "stereo"; }
+    [[nodiscard]] bool usesScanPair() const override { return true; }
     Expected<OverlayResult> process(const cv::Mat& left, const cv::Mat& right,
                                     const OverlayContext& context,
                                     cv::Mat& projectorFrame) override;
@@ -60,6 +65,17 @@ private:
     // (nothing drawn) when they cannot be followed into this frame.
     std::optional<OverlayResult> followOffScan(const cv::Mat& left, const cv::Mat& right,
                                                cv::Mat& projectorFrame);
+    // The skin has arrived with the hand already off it: the veins reconstructed from the
+    // scan's own pair and followed into this frame (once per scan), or nullopt.
+    std::optional<OverlayResult> followFromScan(const cv::Mat& left, const cv::Mat& right,
+                                                const OverlayContext& context,
+                                                cv::Mat& projectorFrame);
+    // The skin of this scan for the reconstructor and both segmenters (once per scan).
+    void adoptSkin(const SkinState& skin);
+    // A full reconstruction of the pair into frame_: why it cannot be drawn ("" when it can).
+    // `leftSegmented`: segLeft_ holds the pair's left view.
+    Expected<const char*> reconstructPair(const cv::Mat& left, const cv::Mat& right,
+                                          bool& leftSegmented);
     // The 2D overlay instead; `leftSegmented`: segLeft_ holds this frame's left view.
     Expected<OverlayResult> fallBack(const char* reason, bool leftSegmented, const cv::Mat& left,
                                      const cv::Mat& right, const OverlayContext& context,
@@ -74,6 +90,7 @@ private:
     std::unique_ptr<PlaneOverlayPipeline> fallback_;
     int minPairs_ = 0;
     uint32_t skinScanId_ = 0;
+    uint32_t scanPairTried_ = 0; // the scan whose own pair was last reconstructed from
     bool haveSkin_ = false;
     bool last3d_ = false; // the last frame was drawn from 3D veins (full or tracked)
 };

@@ -24,7 +24,7 @@ Worker::Worker(FrameRing& left, FrameRing& right, OverlayRing& overlays,
     , timeline_(timeline)
     , lit_(litTimeline)
     , skin_(skin)
-    , skinFit_(frameSize)
+    , skinFit_(frameSize, pipeline_ && pipeline_->usesScanPair())
     , metrics_(metrics)
     , control_(control)
     , frameSignal_(frameSignal)
@@ -157,7 +157,7 @@ void Worker::handleNir(const hal::FrameSlot& left, const hal::FrameSlot& right) 
     // presence so that the scheduler sees the hand arrive.
     if (control_.mode.load(std::memory_order_relaxed) != Mode::Nir || !hand || !pipeline_)
         return;
-    skinFit_.nirFrame(left.image);
+    skinFit_.nirFrame(left.image, right.image);
     OverlayFrame* out = overlays_.tryAcquire();
     if (!out) {
         metrics_.overlayRingFull.fetch_add(1, std::memory_order_relaxed);
@@ -180,6 +180,12 @@ void Worker::handleNir(const hal::FrameSlot& left, const hal::FrameSlot& right) 
     context.skin = skin.get();
     context.skinMatchesHand = skin && skinMatches;
     context.calibrationHolds = control_.calibrationHolds.load(std::memory_order_relaxed);
+    if (const NirPair* scanned = skin ? skinFit_.scanPair() : nullptr) {
+        context.scanLeft = &scanned->left;
+        context.scanRight = &scanned->right;
+        if (skinFit_.drift().valid)
+            context.scanShiftPx = skinFit_.drift().shiftPx;
+    }
     auto r = pipeline_->process(left.image, right.image, context, out->image);
     const int64_t t1 = clock_.nowNs();
     metrics_.workerUs.record(static_cast<double>(t1 - t0) * 1e-3);

@@ -121,6 +121,9 @@ public:
     // The last full reconstruction moved to these frames. Fails when there is none to track or
     // the tracker lost it (out.veins is then empty): reconstruct, or fall back.
     Status track(const cv::Mat& left, const cv::Mat& right, VeinFrame& out);
+    // The next track() starts its search this far (left view, px) beyond the last frame's
+    // motion: for a jump the tracker did not see (tracking::VeinTracker::expectShift).
+    void expectShift(cv::Point2d leftShiftPx) { tracker_.expectShift(leftShiftPx); }
 
     // Details of the last full reconstruction, index-aligned with matches().matches.
     [[nodiscard]] const MatchResult& matches() const { return match_; }

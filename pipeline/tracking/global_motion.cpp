@@ -109,8 +109,8 @@ GlobalMotion GlobalMotionEstimator::estimate(const cv::Mat& ref, const cv::Mat& 
         if (dx * dx + dy * dy < 1e-6)
             break;
     }
-    // cur(x + s) = ref(x): the content moved by -s.
-    m.shiftPx = {-sx * params_.downscale, -sy * params_.downscale};
+    // cur(x + s) = ref(x): what was at x in the reference is at x + s now.
+    m.shiftPx = {sx * params_.downscale, sy * params_.downscale};
     m.magnitudePx = std::hypot(m.shiftPx.x, m.shiftPx.y);
     m.valid = true;
     return m;

@@ -47,10 +47,26 @@ void VeinTracker::start(const cv::Mat& left, const cv::Mat& right,
         pairs_.push_back({s.left, s.right, s.point, s.point, false});
     }
     initial_ = static_cast<int>(pairs_.size());
+    depths_.reserve(pairs_.size());
     frames_ = 0;
     last_ = {};
     keyMotion_ = {};
     active_ = initial_ >= params_.minPairs;
+}
+
+void VeinTracker::expectShift(cv::Point2d leftShiftPx) {
+    if (!active_ || pairs_.empty())
+        return;
+    depths_.clear();
+    for (const Pair& p : pairs_)
+        depths_.push_back(last_.apply(p.start)[2]);
+    const auto mid = depths_.begin() + static_cast<long>(depths_.size() / 2);
+    std::nth_element(depths_.begin(), mid, depths_.end());
+    const geometry::CameraModel& cam = geometry_->rig().left;
+    const geometry::RigidTransform shift{
+        cv::Matx33d::eye(),
+        cv::Vec3d(leftShiftPx.x * *mid / cam.fx(), leftShiftPx.y * *mid / cam.fy(), 0)};
+    last_ = shift.after(last_);
 }
 
 bool VeinTracker::predict(const cv::Vec3d& pointLeft, cv::Point2f& left, cv::Point2f& right) const {

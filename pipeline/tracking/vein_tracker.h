@@ -64,6 +64,11 @@ public:
     [[nodiscard]] bool active() const { return active_; }
     [[nodiscard]] int framesSinceStart() const { return frames_; }
 
+    // The hand is known to have moved by `leftShiftPx` in the left view since the last frame
+    // tracked (the key frame before the first) - a jump the tracker did not see, such as the
+    // frames between a skin scan and its decoding: the next search starts from the translation
+    // parallel to the image that moves the pairs' median depth by that shift.
+    void expectShift(cv::Point2d leftShiftPx);
     // Follows the pairs into the new frames. On success `motion` is the rigid motion from the
     // start() frame to this one (left camera frame). Fails (ErrorKind::Failed, and the tracker
     // stops) when too few pairs survive: the caller needs a full reconstruction.
@@ -90,6 +95,7 @@ private:
     ImagePyramid keyPyramids_[2]; // the key frame [view]
     ImagePyramid pyramids_[2];    // the newest frame [view]
     std::vector<Pair> pairs_;
+    std::vector<double> depths_; // expectShift()'s scratch
     int initial_ = 0;
     int frames_ = 0;
     bool active_ = false;

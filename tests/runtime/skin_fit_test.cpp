@@ -22,13 +22,13 @@ cv::Mat hand(int shift) {
 
 TEST(SkinFit, NoSkinNeverFits) {
     SkinFit fit(kSize);
-    fit.nirFrame(hand(0));
+    fit.nirFrame(hand(0), hand(0));
     EXPECT_FALSE(fit.judge(0, hand(0)));
 }
 
 TEST(SkinFit, StillHandFitsUntilItMovesAndThenStaysStale) {
     SkinFit fit(kSize);
-    fit.nirFrame(hand(0));
+    fit.nirFrame(hand(0), hand(0));
     fit.scanStarted(1);
     fit.scanStarted(1); // every frame of the scan says so
     EXPECT_TRUE(fit.judge(1, hand(0)));
@@ -41,15 +41,15 @@ TEST(SkinFit, MotionWhileTheScanIsDecodedIsSeen) {
     // The skin of scan 1 arrives after the hand has moved: judged by the frame before the scan,
     // it does not fit (judged by its first frame after arrival, it would have).
     SkinFit fit(kSize);
-    fit.nirFrame(hand(0));
+    fit.nirFrame(hand(0), hand(0));
     fit.scanStarted(1);
-    fit.nirFrame(hand(8)); // NIR frames between the scan and its skin
+    fit.nirFrame(hand(8), hand(8)); // NIR frames between the scan and its skin
     EXPECT_FALSE(fit.judge(1, hand(8)));
 }
 
 TEST(SkinFit, ASkinWithoutAFrameBeforeItsScanIsJudgedFromItsArrival) {
     SkinFit fit(kSize);
-    fit.nirFrame(hand(4));
+    fit.nirFrame(hand(4), hand(4));
     EXPECT_TRUE(fit.judge(7, hand(4)));
     EXPECT_TRUE(fit.judge(7, hand(5)));
     EXPECT_FALSE(fit.judge(7, hand(12)));
@@ -57,15 +57,50 @@ TEST(SkinFit, ASkinWithoutAFrameBeforeItsScanIsJudgedFromItsArrival) {
 
 TEST(SkinFit, ANewScanFitsTheHandWhereItNowIs) {
     SkinFit fit(kSize);
-    fit.nirFrame(hand(0));
+    fit.nirFrame(hand(0), hand(0));
     fit.scanStarted(1);
     EXPECT_TRUE(fit.judge(1, hand(0)));
-    fit.nirFrame(hand(10));
+    fit.nirFrame(hand(10), hand(10));
     EXPECT_FALSE(fit.judge(1, hand(10)));
     fit.scanStarted(2);
-    fit.nirFrame(hand(10));
+    fit.nirFrame(hand(10), hand(10));
     EXPECT_TRUE(fit.judge(2, hand(10)));
     EXPECT_FALSE(fit.judge(2, hand(20)));
+}
+
+// With keepPairs the pair of the frame before the scan is kept for the 3D pipeline: the hand
+// where the skin was scanned, however far it has moved since.
+TEST(SkinFit, KeepsThePairTheSkinWasScannedAt) {
+    SkinFit fit(kSize, true);
+    fit.nirFrame(hand(0), hand(2));
+    fit.scanStarted(1);
+    fit.nirFrame(hand(8), hand(10)); // the hand moves while the scan is decoded
+    EXPECT_EQ(fit.scanPair(), nullptr) << "no skin judged yet";
+    EXPECT_FALSE(fit.judge(1, hand(8)));
+    const NirPair* pair = fit.scanPair();
+    ASSERT_NE(pair, nullptr);
+    EXPECT_EQ(cv::norm(pair->left, hand(0), cv::NORM_INF), 0.0);
+    EXPECT_EQ(cv::norm(pair->right, hand(2), cv::NORM_INF), 0.0);
+    fit.nirFrame(hand(12), hand(14));
+    EXPECT_FALSE(fit.judge(1, hand(12)));
+    EXPECT_EQ(cv::norm(fit.scanPair()->left, hand(0), cv::NORM_INF), 0.0) << "kept until the next";
+    fit.scanStarted(2);
+    fit.nirFrame(hand(12), hand(14));
+    EXPECT_TRUE(fit.judge(2, hand(12)));
+    EXPECT_EQ(cv::norm(fit.scanPair()->left, hand(12), cv::NORM_INF), 0.0);
+}
+
+TEST(SkinFit, KeepsNoPairUnlessAskedOrWithoutAFrameBeforeTheScan) {
+    SkinFit plain(kSize);
+    plain.nirFrame(hand(0), hand(0));
+    plain.scanStarted(1);
+    EXPECT_TRUE(plain.judge(1, hand(0)));
+    EXPECT_EQ(plain.scanPair(), nullptr);
+
+    SkinFit fit(kSize, true);
+    fit.nirFrame(hand(4), hand(4));
+    EXPECT_TRUE(fit.judge(7, hand(4))) << "judged from its arrival";
+    EXPECT_EQ(fit.scanPair(), nullptr);
 }
 
 } // namespace

@@ -49,7 +49,8 @@ Expected<service::SkinState> scanSkin(const io::Capture& capture, const geometry
 
 Expected<std::vector<ReplayedFrame>> replaySequence(const SimulatedCapture& sequence,
                                                     const service::SkinState& skin,
-                                                    const config::Config& config) {
+                                                    const config::Config& config,
+                                                    int skinFromFrame) {
     const io::Capture& capture = sequence.capture;
     const geometry::Rig& rig = sequence.rig;
     const sim::GroundTruth& gt = sequence.gt;
@@ -58,7 +59,7 @@ Expected<std::vector<ReplayedFrame>> replaySequence(const SimulatedCapture& sequ
         return pipeline.error();
     if (!rig.projector)
         return Error::badInput("replay: the rig has no projector");
-    service::SkinFit fit(rig.left.size);
+    service::SkinFit fit(rig.left.size, (*pipeline)->usesScanPair());
     cv::Mat projectorFrame(rig.projector->size, CV_8UC3);
     std::vector<ReplayedFrame> out;
     for (size_t i = 0; i < capture.nirFrames.size(); ++i) {
@@ -79,20 +80,27 @@ Expected<std::vector<ReplayedFrame>> replaySequence(const SimulatedCapture& sequ
         auto footprint = gt.projectorVeinMask(index);
         if (!footprint)
             return footprint.error();
-        fit.nirFrame(*left);
+        fit.nirFrame(*left, *right);
         if (i == 0) // the scan is of frame 0's pose, right after it
             fit.scanStarted(skin.scanId);
+        const bool decoded = index >= skinFromFrame;
         service::OverlayContext context;
-        context.skin = &skin;
-        context.skinMatchesHand = fit.judge(skin.scanId, *left);
+        context.skin = decoded ? &skin : nullptr;
+        context.skinMatchesHand = fit.judge(decoded ? skin.scanId : 0, *left);
         context.calibrationHolds = true;
+        if (const service::NirPair* scanned = decoded ? fit.scanPair() : nullptr) {
+            context.scanLeft = &scanned->left;
+            context.scanRight = &scanned->right;
+            if (fit.drift().valid)
+                context.scanShiftPx = fit.drift().shiftPx;
+        }
         context.budgetMs = 1000;
         projectorFrame.setTo(cv::Scalar::all(0));
         auto r = (*pipeline)->process(*left, *right, context, projectorFrame);
         if (!r)
             return r.error().in("frame " + std::to_string(frame));
         const TruthIndex truth(gt.veins(index), lv->centrelines, rv->centrelines);
-        out.push_back({frame, context.skinMatchesHand, *r,
+        out.push_back({frame, decoded, context.skinMatchesHand, *r,
                        evaluateProjector(gt, truth, projectorFrame, *footprint)});
     }
     return out;

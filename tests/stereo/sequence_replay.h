@@ -29,13 +29,17 @@ Expected<service::SkinState> scanSkin(const io::Capture& capture, const geometry
 
 struct ReplayedFrame {
     int frame = 0;
-    bool onScan = false; // the worker's verdict: the hand is where the skin was scanned
+    bool skinKnown = false; // the skin had reached the pipeline (skinFromFrame)
+    bool onScan = false;    // the worker's verdict: the hand is where the skin was scanned
     service::OverlayResult result;
     ProjectorFigures figures; // against this frame's footprint and centreline
 };
 
+// `skinFromFrame`: the frame at which the decoded skin reaches the pipeline (the worker sees no
+// skin before it, as while a scan is decoded); the scan itself is always of frame 0's pose.
 Expected<std::vector<ReplayedFrame>> replaySequence(const SimulatedCapture& sequence,
                                                     const service::SkinState& skin,
-                                                    const config::Config& config);
+                                                    const config::Config& config,
+                                                    int skinFromFrame = 0);
 
 } // namespace vl::stereo_test

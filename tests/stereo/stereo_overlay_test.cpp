@@ -263,6 +263,56 @@ TEST(StereoOverlay, AHandMovedOffItsScanIsFollowedIn3dByTheTracker) {
     }
 }
 
+// A skin that arrives after the hand has moved (while its scan was decoded): the veins are
+// reconstructed from the pair taken before the scan and followed into the frame, drawn where they
+// are now - once per scan, and only with that pair; a hand moved further than the tracker
+// reaches gets the 2D overlay, never veins drawn where they were.
+TEST(StereoOverlay, ASkinThatArrivesAfterTheHandMovedIsFollowedFromItsScansPair) {
+    const Fixture f;
+    // 4 mm and 1 degree since the scan.
+    const double a = 1.0 * CV_PI / 180.0;
+    const geometry::RigidTransform motion{
+        cv::Matx33d(std::cos(a), -std::sin(a), 0, std::sin(a), std::cos(a), 0, 0, 0, 1),
+        cv::Vec3d(3.0, 2.5, 0)};
+    const cv::Mat left = nirView(f.hand.rig.left, movedLines(f.hand, motion, false));
+    const cv::Mat right = nirView(f.hand.rig.right, movedLines(f.hand, motion, true));
+    OverlayContext arrived = f.stillOnTheScan();
+    arrived.skinMatchesHand = false;
+    cv::Mat frame;
+    {
+        auto pipeline = f.pipeline(12, 1);
+        auto r = pipeline->process(left, right, arrived, frame);
+        ASSERT_TRUE(r.ok()) << r.error().message;
+        EXPECT_TRUE(r->fallback) << "without the scan's pair";
+        EXPECT_STREQ(r->fallbackReason, "the hand has moved since the skin scan");
+    }
+    arrived.scanLeft = &f.left;
+    arrived.scanRight = &f.right;
+    auto pipeline = f.pipeline(12, 1);
+    auto r = pipeline->process(left, right, arrived, frame);
+    ASSERT_TRUE(r.ok()) << r.error().message;
+    ASSERT_TRUE(r->stereo && r->tracked && r->offScan) << r->fallbackReason;
+    EXPECT_GT(projectorCentreDrawn(f.hand, motion, frame), 0.8);
+    EXPECT_LT(projectorCentreDrawn(f.hand, {}, frame), 0.5) << "drawn where the veins are now";
+    // Followed on from there like any frame off the scan.
+    r = pipeline->process(left, right, arrived, frame);
+    ASSERT_TRUE(r.ok());
+    EXPECT_TRUE(r->stereo && r->tracked && r->offScan) << r->fallbackReason;
+
+    // 30 mm away: beyond the tracker's reach.
+    const geometry::RigidTransform far{cv::Matx33d::eye(), cv::Vec3d(30, 0, 0)};
+    const cv::Mat farLeft = nirView(f.hand.rig.left, movedLines(f.hand, far, false));
+    const cv::Mat farRight = nirView(f.hand.rig.right, movedLines(f.hand, far, true));
+    auto fresh = f.pipeline(12, 1);
+    r = fresh->process(farLeft, farRight, arrived, frame);
+    ASSERT_TRUE(r.ok());
+    EXPECT_TRUE(r->fallback) << "veins drawn " << projectorCentreDrawn(f.hand, far, frame);
+    // Tried once per scan: the next frame does not reconstruct the scan's pair again.
+    r = fresh->process(left, right, arrived, frame);
+    ASSERT_TRUE(r.ok());
+    EXPECT_TRUE(r->fallback);
+}
+
 // The left pixel the warp reads for projector pixel (u, v): map1 + map2's 1/32 px fraction.
 cv::Point2d warpSource(const render::PlaneWarp& warp, int u, int v) {
     const cv::Vec2s whole = warp.map1.at<cv::Vec2s>(v, u);

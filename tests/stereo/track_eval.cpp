@@ -2,14 +2,16 @@
 // simulated sequences (sequence_replay.h; `veinlight simulate --kind hand --frames K --motion M`
 // writes each frame's projector footprint in gt/frames/NNNN/).
 //
-//   track_eval CAPTURE... [--set section.key=value]...
+//   track_eval CAPTURE... [--skin-at K] [--set section.key=value]...
 //
 // The pipeline is configured by config/veinlight.toml and the --set overrides. Each capture is
 // replayed twice: as configured, and with stereo.track_max_frames_off_scan = 0 (the 2D overlay as
 // soon as the hand leaves its scan). Each projector frame is scored like stereo_eval's: drawn
 // pixels within 1 px of that frame's true footprint / true projector centreline drawn within
 // 2 px, then averaged over the frames on and off the scan. TRACK_EVAL_FRAMES=1 prints every
-// frame, and the pipeline's debug log (why the veins were lost).
+// frame, and the pipeline's debug log (why the veins were lost). `--skin-at K`: the skin (always
+// scanned at frame 0's pose) reaches the pipeline only at frame K, as when the hand moves while
+// its scan is decoded; frames before K are left out of the figures.
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
@@ -76,7 +78,8 @@ const char* modeName(const service::OverlayResult& r) {
 }
 
 int usage() {
-    std::fprintf(stderr, "usage: track_eval CAPTURE... [--set section.key=value]...\n");
+    std::fprintf(stderr,
+                 "usage: track_eval CAPTURE... [--skin-at K] [--set section.key=value]...\n");
     return 2;
 }
 
@@ -85,6 +88,7 @@ int usage() {
 int main(int argc, char** argv) {
     std::vector<fs::path> captures;
     std::vector<config::Override> overrides;
+    int skinAt = 0;
     for (int i = 1; i < argc; ++i) {
         const std::string a = argv[i];
         if (a == "--set" && i + 1 < argc) {
@@ -94,6 +98,10 @@ int main(int argc, char** argv) {
                 return 2;
             }
             overrides.push_back(*o);
+        } else if (a == "--skin-at" && i + 1 < argc) {
+            skinAt = std::atoi(argv[++i]);
+            if (skinAt < 0)
+                return usage();
         } else if (a.starts_with("-")) {
             return usage();
         } else {
@@ -129,21 +137,23 @@ int main(int argc, char** argv) {
         }
         std::printf("%s: %zu frames\n", dir.c_str(), sim->capture.nirFrames.size());
         for (Variant& v : variants) {
-            auto frames = stereo_test::replaySequence(*sim, *skin, v.config);
+            auto frames = stereo_test::replaySequence(*sim, *skin, v.config, skinAt);
             if (!frames) {
                 std::fprintf(stderr, "%s: %s\n", dir.c_str(), frames.error().message.c_str());
                 return 2;
             }
             Tally on, off;
             for (const stereo_test::ReplayedFrame& f : *frames) {
+                if (!f.skinKnown)
+                    continue;
                 (f.onScan ? on : off).add(f);
                 (f.onScan ? v.onScan : v.offScan).add(f);
                 if (perFrame)
                     std::printf("  %-22s frame %4d %s %-8s drawn %6d within 1 px %.3f, centreline "
-                                "%.3f\n",
+                                "%.3f, %.1f ms\n",
                                 v.name.c_str(), f.frame, f.onScan ? "on " : "off",
                                 modeName(f.result), f.figures.drawnPixels, f.figures.drawnWithin1px,
-                                f.figures.centreDrawnWithin2px);
+                                f.figures.centreDrawnWithin2px, f.result.elapsedMs);
             }
             on.print(v.name + ", on the scan");
             off.print(v.name + ", off it");
