@@ -201,9 +201,11 @@ void Worker::handleNir(const hal::FrameSlot& left, const hal::FrameSlot& right) 
         metrics_.overlayWithheld.fetch_add(1, std::memory_order_relaxed);
     else if (r->fallback)
         metrics_.fallbackPlane.fetch_add(1, std::memory_order_relaxed);
-    else if (r->tracked)
+    else if (r->tracked) {
         metrics_.stereoTracked.fetch_add(1, std::memory_order_relaxed);
-    else if (r->stereo)
+        if (r->offScan)
+            metrics_.stereoOffScan.fetch_add(1, std::memory_order_relaxed);
+    } else if (r->stereo)
         metrics_.stereoFull.fetch_add(1, std::memory_order_relaxed);
     // Say when the overlay changes how it is drawn, not on every frame, and at most once a
     // second: a borderline frame stream that flips between 3D and 2D must not flood the log

@@ -209,6 +209,14 @@ TEST(Daemon, RescansAHandThatMovedOffItsSkinScanOnceItIsStillAgain) {
     ASSERT_TRUE(status.has_value());
     EXPECT_EQ(*status, 0);
 
+    // Frames followed off the scan are counted apart (metrics line `off_scan=`, every 2 s).
+    const std::string followed = readFile(log);
+    const size_t follow = after(followed, 0, "the 3D veins follow the hand off its skin scan");
+    if (follow != std::string::npos) {
+        EXPECT_NE(after(followed, follow, "tracked=[0-9]+ off_scan=[1-9]"), std::string::npos)
+            << followed;
+    }
+
     // No scan starts while the one before it is still on its way to a skin model: the moved
     // hand's skin stays stale until the new one is decoded, and rescan_after_move_s (1 s here)
     // is shorter than a decoding; scans piled up behind one another before.
