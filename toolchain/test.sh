@@ -38,7 +38,8 @@ fi
 # The segmentation's unit tests too: its kernels index pixels by hand (~15 s under ASan).
 # The damaged-file suite feeds every reader cut and overwritten files (~25 s under ASan).
 # The projector renderer and the 2D overlay's band rasterise by hand too, and so does the
-# tracker's Lucas-Kanade (the hand followed off its scan, ~13 s under ASan).
+# tracker's Lucas-Kanade (the hand followed off its scan, and from the scan's own pair once the
+# skin arrives late; ~19 s and ~9 s under ASan, beside a CI run).
 stage "ASan + UBSan: runtime, segmentation, damaged-file, renderer and tracker tests"
 cmake --preset asan
 cmake --build --preset asan -j "$jobs" --target runtime_test segmentation_test damaged_file_test \
@@ -49,7 +50,7 @@ for t in runtime/runtime_test segmentation/segmentation_test io/damaged_file_tes
     "./build-asan/tests/$t"
 done
 ./build-asan/tests/stereo/stereo_overlay_test \
-    --gtest_filter='StereoOverlay.AHandMovedOffItsScanIsFollowedIn3dByTheTracker'
+    --gtest_filter='StereoOverlay.AHandMovedOffItsScanIsFollowedIn3dByTheTracker:StereoOverlay.ASkinThatArrivesAfterTheHandMovedIsFollowedFromItsScansPair'
 unset ASAN_OPTIONS UBSAN_OPTIONS
 
 stage "TSan: runtime tests"
