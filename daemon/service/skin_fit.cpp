@@ -71,4 +71,14 @@ const NirPair* SkinFit::scanPair() const {
     return haveReferencePair_ ? &referencePair_ : nullptr;
 }
 
+void SkinFit::handOverScanPair(OverlayContext& context) const {
+    const NirPair* pair = scanPair();
+    if (!pair)
+        return;
+    context.scanLeft = &pair->left;
+    context.scanRight = &pair->right;
+    if (drift_.valid)
+        context.scanShiftPx = drift_.shiftPx;
+}
+
 } // namespace vl::service

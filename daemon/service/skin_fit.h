@@ -20,6 +20,7 @@
 
 #include <opencv2/core.hpp>
 
+#include "daemon/service/overlay_pipeline.h"
 #include "pipeline/tracking/global_motion.h"
 
 namespace vl::service {
@@ -46,10 +47,9 @@ public:
     // before its scan (the hand where the skin was scanned); null otherwise (no such frame: the
     // skin is judged from its arrival, when it fits by definition).
     [[nodiscard]] const NirPair* scanPair() const;
-    // How far the hand moved (left view) from the skin's reference frame to the frame of the
-    // last judge(), measured there; invalid when that judge() did not measure it (no skin, or
-    // a skin already stale).
-    [[nodiscard]] const tracking::GlobalMotion& drift() const { return drift_; }
+    // Hands scanPair() and, when the last judge() measured it (the skin not yet stale), the
+    // hand's shift since that pair to the pipeline (OverlayContext::scanLeft, scanShiftPx).
+    void handOverScanPair(OverlayContext& context) const;
 
 private:
     tracking::GlobalMotionEstimator lastNir_;   // the newest NIR frame
@@ -63,7 +63,7 @@ private:
     uint32_t pendingScanId_ = 0; // the scan pending_ belongs to (0 = none)
     uint32_t skinScanId_ = 0;    // the skin reference_ belongs to
     bool matches_ = false;
-    tracking::GlobalMotion drift_;
+    tracking::GlobalMotion drift_; // reference -> the last judge()'s frame; invalid if unmeasured
 };
 
 } // namespace vl::service

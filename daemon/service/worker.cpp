@@ -180,12 +180,8 @@ void Worker::handleNir(const hal::FrameSlot& left, const hal::FrameSlot& right) 
     context.skin = skin.get();
     context.skinMatchesHand = skin && skinMatches;
     context.calibrationHolds = control_.calibrationHolds.load(std::memory_order_relaxed);
-    if (const NirPair* scanned = skin ? skinFit_.scanPair() : nullptr) {
-        context.scanLeft = &scanned->left;
-        context.scanRight = &scanned->right;
-        if (skinFit_.drift().valid)
-            context.scanShiftPx = skinFit_.drift().shiftPx;
-    }
+    if (skin)
+        skinFit_.handOverScanPair(context);
     auto r = pipeline_->process(left.image, right.image, context, out->image);
     const int64_t t1 = clock_.nowNs();
     metrics_.workerUs.record(static_cast<double>(t1 - t0) * 1e-3);

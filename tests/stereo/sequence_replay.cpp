@@ -88,12 +88,8 @@ Expected<std::vector<ReplayedFrame>> replaySequence(const SimulatedCapture& sequ
         context.skin = decoded ? &skin : nullptr;
         context.skinMatchesHand = fit.judge(decoded ? skin.scanId : 0, *left);
         context.calibrationHolds = true;
-        if (const service::NirPair* scanned = decoded ? fit.scanPair() : nullptr) {
-            context.scanLeft = &scanned->left;
-            context.scanRight = &scanned->right;
-            if (fit.drift().valid)
-                context.scanShiftPx = fit.drift().shiftPx;
-        }
+        if (decoded)
+            fit.handOverScanPair(context);
         context.budgetMs = 1000;
         projectorFrame.setTo(cv::Scalar::all(0));
         auto r = (*pipeline)->process(*left, *right, context, projectorFrame);
