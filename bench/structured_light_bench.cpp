@@ -11,6 +11,7 @@
 
 #include <benchmark/benchmark.h>
 
+#include "daemon/service/skin_state_builder.h"
 #include "hal/io/capture_dir.h"
 #include "hal/sim/capture_renderer.h"
 #include "pipeline/calibration/calibration_check.h"
@@ -277,6 +278,35 @@ void BM_ScanWarps(benchmark::State& state) {
     }
 }
 BENCHMARK(BM_ScanWarps)->Arg(0)->Arg(1)->ArgName("surface")->Unit(benchmark::kMillisecond);
+
+// All that the daemon builds from a scan's model for the worker (buildSkinState: both warps
+// and both views' shading maps), on one thread and with the shading beside the warps.
+void BM_SkinState(benchmark::State& state) {
+    const SimScan* s = simScanOrSkip(state);
+    if (!s)
+        return;
+    sl::SkinScanner scanner(s->rig, s->layout, sl::StructuredLightParams{});
+    auto model = scanner.scan(s->left, s->right, 2);
+    if (!model) {
+        state.SkipWithError("scan failed");
+        return;
+    }
+    vl::service::SkinStateSettings settings;
+    settings.threads = static_cast<int>(state.range(0));
+    vl::service::SkinStateReport report;
+    for (auto _ : state) {
+        auto built = vl::service::buildSkinState(s->rig, *model, 1, settings, &report);
+        benchmark::DoNotOptimize(built.get());
+    }
+    state.counters["warps_ms"] = report.warpMs;
+    state.counters["shading_ms"] = report.shadingMs;
+}
+BENCHMARK(BM_SkinState)
+    ->Arg(1)
+    ->Arg(2)
+    ->ArgName("threads")
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 
 // Real captures: ours and OpenCV's decoder on the same images; counters hold the decoded and
 // the correct (locally consistent) pixels of each.

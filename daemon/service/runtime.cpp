@@ -9,8 +9,6 @@
 #include <spdlog/spdlog.h>
 
 #include "hal/io/capture_dir.h"
-#include "pipeline/render/surface_warp.h"
-#include "pipeline/structured_light/skin_shading.h"
 
 namespace vl::service {
 
@@ -91,11 +89,8 @@ Runtime::Runtime(Backends backends, std::unique_ptr<OverlayPipeline> pipeline,
     , nirExposure_(nirExposure(config)) {
     const cv::Size frameSize = backends_.left->size();
     const bool canProject = pipeline != nullptr;
-    workingDistanceMm_ = config.pipeline.workingDistanceMm;
-    overlayVeinDepthMm_ = config.pipeline.overlay2dVeinDepthMm;
     scanThreads_ = std::clamp(config.pipeline.threads, 1, 2);
-    skinShading_ = config.segmentation.skinShading;
-    shadingParams_.lightOffsetMm = config.segmentation.ledRingOffsetMm;
+    skinSettings_ = SkinStateSettings::fromConfig(config);
     if (config.metrics.recordScans)
         recordDir_ = (std::filesystem::path(config.metrics.stateDir) / "last-scan").string();
     if (backends_.calibrated) {
@@ -220,44 +215,22 @@ Expected<std::string> Runtime::decodeScan(const ScanImages& images) {
         e.message += calibration;
         return e;
     }
-    auto state = std::make_shared<SkinState>();
-    state->scanId = images.scanId;
-    state->model = *model;
-    const auto warpStart = std::chrono::steady_clock::now();
-    render::SurfaceWarpStats st;
-    auto surface = render::buildSurfaceWarp(backends_.rig, **model, workingDistanceMm_, 8, &st,
-                                            overlayVeinDepthMm_);
-    if (surface)
-        state->surfaceWarp = std::make_shared<const render::PlaneWarp>(std::move(*surface));
-    state->medianDepthMm = st.medianDepthMm > 0 ? st.medianDepthMm : workingDistanceMm_;
-    auto plane = render::buildPlaneWarp(backends_.rig, state->medianDepthMm, 1.0);
-    if (plane)
-        state->planeWarp = std::make_shared<const render::PlaneWarp>(std::move(*plane));
-    const double warpMs =
-        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - warpStart)
-            .count();
-    const auto shadingStart = std::chrono::steady_clock::now();
-    std::string shading = skinShading_ ? "" : " (off)";
-    for (int view = 0; view < 2 && skinShading_; ++view) {
-        auto map = structured_light::skinShading(**model, backends_.rig, view, shadingParams_);
-        if (map)
-            state->shading[static_cast<size_t>(view)] = std::move(*map);
-        else
-            shading += "; " + map.error().message;
-    }
-    const double shadingMs =
-        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - shadingStart)
-            .count();
+    SkinStateReport built;
+    auto state = buildSkinState(backends_.rig, *model, images.scanId, skinSettings_, &built);
     skin_.publish(state);
     const structured_light::ScanReport& rep = scanner_->report();
     return fmt::format("skin model of {} nodes from {} points (left decoded {}), skin under "
                        "{:.0f} % of the projector, median depth {:.1f} mm; decode {:.0f} ms "
                        "(both views), reconstruct {:.0f} ms, model {:.0f} ms, warps {:.0f} ms, "
-                       "shading {:.0f} ms{}{}",
+                       "shading {:.0f} ms{}{}{}",
                        rep.modelNodes, scanner_->cloud().points.size(),
-                       rep.reconstruction.leftDecoded, st.skinShare * 100.0, state->medianDepthMm,
-                       rep.decodeMs, rep.reconstructMs, rep.modelMs, warpMs, shadingMs, shading,
-                       calibration);
+                       rep.reconstruction.leftDecoded, built.skinShare * 100.0,
+                       state->medianDepthMm, rep.decodeMs, rep.reconstructMs, rep.modelMs,
+                       built.warpMs, built.shadingMs,
+                       !skinSettings_.shading       ? " (off)"
+                       : skinSettings_.threads >= 2 ? " (beside the warps)"
+                                                    : "",
+                       built.problems.empty() ? "" : "; " + built.problems, calibration);
 }
 
 void Runtime::start() {

@@ -21,9 +21,9 @@
 #include "daemon/service/runtime_metrics.h"
 #include "daemon/service/scan_processor.h"
 #include "daemon/service/skin_state.h"
+#include "daemon/service/skin_state_builder.h"
 #include "daemon/service/worker.h"
 #include "pipeline/structured_light/skin_scanner.h"
-#include "pipeline/structured_light/skin_shading.h"
 
 namespace vl::service {
 
@@ -74,14 +74,9 @@ private:
     // Decodes completed scans (on the scan processor's thread); null without a calibration.
     std::unique_ptr<structured_light::SkinScanner> scanner_;
     std::unique_ptr<CalibrationMonitor> calibrationMonitor_; // null: pipeline.check_calibration off
-    double workingDistanceMm_ = 350.0;
-    // pipeline.overlay_2d_vein_depth_mm: the skin warp draws the veins this far under the skin.
-    double overlayVeinDepthMm_ = 2.0;
-    int scanThreads_ = 1;     // a skin scan's threads: pipeline.threads, at most 2
-    bool skinShading_ = true; // segmentation.skin_shading: each scan builds the views' maps
-    // The maps' LED ring: segmentation.led_ring_offset_{x,y,z}_mm.
-    structured_light::SkinShadingParams shadingParams_;
-    std::string recordDir_; // where the last scan is kept as a capture; empty = not kept
+    int scanThreads_ = 1;            // a skin scan's threads: pipeline.threads, at most 2
+    SkinStateSettings skinSettings_; // what each scan's SkinState is made with
+    std::string recordDir_;          // where the last scan is kept as a capture; empty = not kept
     SpscRing<hal::FrameSlot> leftRing_, rightRing_;
     SpscRing<OverlayFrame> overlayRing_;
     std::unique_ptr<ScanProcessor> scans_;

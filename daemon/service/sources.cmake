@@ -10,6 +10,7 @@ list(APPEND VL_CORE_SOURCES
     ${CMAKE_CURRENT_LIST_DIR}/scan_processor.cpp
     ${CMAKE_CURRENT_LIST_DIR}/segmentation_thread.cpp
     ${CMAKE_CURRENT_LIST_DIR}/skin_fit.cpp
+    ${CMAKE_CURRENT_LIST_DIR}/skin_state_builder.cpp
     ${CMAKE_CURRENT_LIST_DIR}/stereo_overlay_pipeline.cpp
     ${CMAKE_CURRENT_LIST_DIR}/stereo_pairer.cpp
     ${CMAKE_CURRENT_LIST_DIR}/worker.cpp)

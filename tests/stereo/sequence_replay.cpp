@@ -5,10 +5,8 @@
 
 #include "daemon/service/overlay_pipeline_factory.h"
 #include "daemon/service/skin_fit.h"
-#include "pipeline/render/plane_warp.h"
-#include "pipeline/render/surface_warp.h"
+#include "daemon/service/skin_state_builder.h"
 #include "pipeline/structured_light/skin_scanner.h"
-#include "pipeline/structured_light/skin_shading.h"
 
 namespace vl::stereo_test {
 
@@ -26,25 +24,10 @@ Expected<service::SkinState> scanSkin(const io::Capture& capture, const geometry
     auto model = scanner.scan(*l, *r);
     if (!model)
         return model.error().in("skin scan");
-    service::SkinState state;
-    state.scanId = 1;
-    state.model = *model;
-    render::SurfaceWarpStats st;
-    auto surface = render::buildSurfaceWarp(rig, **model, config.pipeline.workingDistanceMm, 8, &st,
-                                            config.pipeline.overlay2dVeinDepthMm);
-    if (surface)
-        state.surfaceWarp = std::make_shared<const render::PlaneWarp>(std::move(*surface));
-    state.medianDepthMm =
-        st.medianDepthMm > 0 ? st.medianDepthMm : config.pipeline.workingDistanceMm;
-    auto plane = render::buildPlaneWarp(rig, state.medianDepthMm, 1.0);
-    if (plane)
-        state.planeWarp = std::make_shared<const render::PlaneWarp>(std::move(*plane));
-    structured_light::SkinShadingParams shading;
-    shading.lightOffsetMm = config.segmentation.ledRingOffsetMm;
-    for (int view = 0; view < 2 && config.segmentation.skinShading; ++view)
-        if (auto map = structured_light::skinShading(**model, rig, view, shading))
-            state.shading[static_cast<size_t>(view)] = std::move(*map);
-    return state;
+    // As the daemon makes it (Runtime::decodeScan), on one thread.
+    auto settings = service::SkinStateSettings::fromConfig(config);
+    settings.threads = 1;
+    return *service::buildSkinState(rig, *model, 1, settings);
 }
 
 Expected<std::vector<ReplayedFrame>> replaySequence(const SimulatedCapture& sequence,
