@@ -64,7 +64,7 @@ if [ "$only" != 2d ]; then
     # weighs less than in the mean over hands).
     for s in $(seq "$first" "$last"); do
         "$build/tests/stereo/stereo_eval" "$split/hand_$s" --skin scan "$@" 2>&1 |
-            grep -E '^(veins|accuracy|projector):' | tr '\n' ' '
+            grep -E '^(veins|accuracy|radius|projector):' | tr '\n' ' '
         echo
     done | awk '
         match($0, /within 1 mm [0-9.]+; completeness [0-9.]+/) {
@@ -75,6 +75,15 @@ if [ "$only" != 2d ]; then
             if (match($0, /^veins: [0-9]+, [0-9]+ samples/)) {
                 split(substr($0, RSTART, RLENGTH), v, /[ ,]+/); pooled += f[4] * v[3]; samples += v[3]
             }
+            # The radius and the depth below the skin: the median error of each hand, averaged.
+            if (match($0, /radius: median error [0-9.]+/)) {
+                split(substr($0, RSTART, RLENGTH), r, " "); radius += r[4]; nr++
+                if (r[4] > 0.3) radiusOver++
+            }
+            if (match($0, /depth: median error [0-9.]+ mm \(bias [-+0-9.]+, [1-9]/)) {
+                split(substr($0, RSTART, RLENGTH), d, " "); depth += d[4]; nd++
+                if (d[4] > 0.5) depthOver++
+            }
             if (match($0, /within 1 px of the footprint [0-9.]+/)) {
                 split(substr($0, RSTART, RLENGTH), g, " "); projector += g[7]; np++
             }
@@ -83,5 +92,7 @@ if [ "$only" != 2d ]; then
             if (hands == 0) { print "no hand scored"; exit 1 }
             printf "%d hands (%d with veins): within 1 mm %.3f (pooled %.3f), completeness %.3f, projector pixels within 1 px %.3f\n",
                    hands, n, n ? within / n : 0, samples ? pooled / samples : 0, complete / hands, np ? projector / np : 0
+            printf "radius median error %.3f mm (%d of %d hands over 0.3), depth median error %.3f mm (%d of %d over 0.5)\n",
+                   nr ? radius / nr : 0, radiusOver, nr, nd ? depth / nd : 0, depthOver, nd
         }'
 fi
