@@ -20,6 +20,9 @@
 //   BM_Frame_TwoThreads        the same with the right view segmented on a second thread while
 //                              the left is segmented on this one (target <= 25 ms), through the
 //                              daemon's own SegmentationThread (daemon/service).
+//   BM_TrackedFrame            a frame the tracker follows off the skin scan (LK on the pairs
+//                              in both views, the rigid motion, the veins drawn), the scene
+//                              shifted 2 and 5 px in turn; counters split tracking / rendering
 //   BM_Fallback2d              the 2D overlay the worker draws while the hand moves (no 3D):
 //                              the left view segmented (graph only) and its centreline band
 //                              warped into the projector through the working-distance plane
@@ -43,6 +46,7 @@
 
 #include <benchmark/benchmark.h>
 #include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "daemon/service/plane_overlay_pipeline.h"
 #include "daemon/service/segmentation_thread.h"
@@ -306,6 +310,64 @@ void BM_Render(benchmark::State& state) {
     state.counters["pixels"] = ps.pixels;
 }
 BENCHMARK(BM_Render)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// A frame the tracker follows (VeinReconstructor::track, then the veins drawn), as the daemon
+// draws the hand while it moves off its skin scan: started from a full reconstruction of the
+// scene, it follows the pair shifted by 2 and by 5 px in turn, so that each frame lies 3 px
+// from where the last one put the hand (a brisk hand at 30 fps; the simulated `moving` hand
+// moves 4 mm, ~25 px, in 1.5 s).
+void BM_TrackedFrame(benchmark::State& state) {
+    cv::setNumThreads(1);
+    const Scene* s = sceneOrSkip(state);
+    if (!s)
+        return;
+    auto projector = vl::render::VeinProjector::create(s->rig);
+    if (!projector) {
+        state.SkipWithError(projector.error().message.c_str());
+        return;
+    }
+    Stream k(*s);
+    if (auto r = segmentBoth(*s, k); !r) {
+        state.SkipWithError(r.error().message.c_str());
+        return;
+    }
+    if (auto r = reconstruct(*s, k, 0, true); !r) {
+        state.SkipWithError(r.error().message.c_str());
+        return;
+    }
+    std::array<std::array<cv::Mat, 2>, 2> shifted;
+    for (size_t i = 0; i < 2; ++i) {
+        const cv::Matx23d by(1, 0, i == 0 ? 2.0 : 5.0, 0, 1, 0);
+        cv::warpAffine(s->left, shifted[i][0], by, s->left.size(), cv::INTER_LINEAR,
+                       cv::BORDER_REPLICATE);
+        cv::warpAffine(s->right, shifted[i][1], by, s->right.size(), cv::INTER_LINEAR,
+                       cv::BORDER_REPLICATE);
+    }
+    double trackMs = 0, drawMs = 0;
+    int survivors = 0;
+    size_t next = 0;
+    for (auto _ : state) {
+        const auto& pair = shifted[next];
+        next ^= 1;
+        const auto t = Clock::now();
+        if (auto r = k.reconstructor.track(pair[0], pair[1], k.frame); !r) {
+            state.SkipWithError(r.error().message.c_str());
+            return;
+        }
+        const auto t1 = Clock::now();
+        (void)projector->draw(k.frame.veins, k.projectorFrame, &k.frame.unmeasured);
+        trackMs += std::chrono::duration<double, std::milli>(t1 - t).count();
+        drawMs += msSince(t1);
+        survivors = k.frame.report.track.survivors;
+        benchmark::DoNotOptimize(k.projectorFrame.data);
+    }
+    const double n = static_cast<double>(state.iterations());
+    state.counters["tracking_ms"] = trackMs / n;
+    state.counters["rendering_ms"] = drawMs / n;
+    state.counters["pairs"] = k.frame.report.track.pairs;
+    state.counters["survivors"] = survivors;
+}
+BENCHMARK(BM_TrackedFrame)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 void BM_Fallback2d(benchmark::State& state) {
     cv::setNumThreads(1);

@@ -7,21 +7,28 @@ namespace vl::tracking {
 
 namespace {
 
+// Central differences, one-sided at the border (the edge pixel repeated). The interior of each
+// row is a plain loop (vectorised); the two edge columns are done apart.
 void gradients(const cv::Mat1f& img, cv::Mat1f& gx, cv::Mat1f& gy) {
     gx.create(img.size());
     gy.create(img.size());
     const int w = img.cols, h = img.rows;
     for (int y = 0; y < h; ++y) {
-        const float* r = img.ptr<float>(y);
-        const float* up = img.ptr<float>(std::max(0, y - 1));
-        const float* dn = img.ptr<float>(std::min(h - 1, y + 1));
-        float* ox = gx.ptr<float>(y);
-        float* oy = gy.ptr<float>(y);
-        for (int x = 0; x < w; ++x) {
-            const int xl = std::max(0, x - 1), xr = std::min(w - 1, x + 1);
-            ox[x] = 0.5f * (r[xr] - r[xl]);
+        const float* __restrict r = img.ptr<float>(y);
+        const float* __restrict up = img.ptr<float>(std::max(0, y - 1));
+        const float* __restrict dn = img.ptr<float>(std::min(h - 1, y + 1));
+        float* __restrict ox = gx.ptr<float>(y);
+        float* __restrict oy = gy.ptr<float>(y);
+        for (int x = 0; x < w; ++x)
             oy[x] = 0.5f * (dn[x] - up[x]);
+        if (w == 1) {
+            ox[0] = 0.f;
+            continue;
         }
+        ox[0] = 0.5f * (r[1] - r[0]);
+        for (int x = 1; x + 1 < w; ++x)
+            ox[x] = 0.5f * (r[x + 1] - r[x - 1]);
+        ox[w - 1] = 0.5f * (r[w - 1] - r[w - 2]);
     }
 }
 

@@ -13,14 +13,22 @@ inline bool inside(const cv::Mat1f& img, float x, float y, int r) {
            y + r < static_cast<float>(img.rows - 1);
 }
 
-inline float sample(const cv::Mat1f& img, float x, float y) {
+// The bilinear samples of the side x side window whose first sample is at (x, y), row by row.
+// All its samples share one fractional offset, so the weights are found once and each row is a
+// plain loop over neighbouring pixels (vectorised); `inside` has checked the bounds.
+inline void sampleWindow(const cv::Mat1f& img, float x, float y, int side, float* out) {
     const int x0 = static_cast<int>(x), y0 = static_cast<int>(y);
     const float fx = x - static_cast<float>(x0), fy = y - static_cast<float>(y0);
-    const float* a = img.ptr<float>(y0) + x0;
-    const float* b = img.ptr<float>(y0 + 1) + x0;
-    const float top = a[0] + fx * (a[1] - a[0]);
-    const float bot = b[0] + fx * (b[1] - b[0]);
-    return top + fy * (bot - top);
+    for (int v = 0; v < side; ++v) {
+        const float* __restrict a = img.ptr<float>(y0 + v) + x0;
+        const float* __restrict b = img.ptr<float>(y0 + v + 1) + x0;
+        float* __restrict o = out + v * side;
+        for (int u = 0; u < side; ++u) {
+            const float top = a[u] + fx * (a[u + 1] - a[u]);
+            const float bot = b[u] + fx * (b[u + 1] - b[u]);
+            o[u] = top + fy * (bot - top);
+        }
+    }
 }
 
 } // namespace
@@ -32,6 +40,7 @@ bool LucasKanade::track(const ImagePyramid& prev, const ImagePyramid& next, cv::
     float tI[(2 * kMaxRadius + 1) * (2 * kMaxRadius + 1)];
     float tX[(2 * kMaxRadius + 1) * (2 * kMaxRadius + 1)];
     float tY[(2 * kMaxRadius + 1) * (2 * kMaxRadius + 1)];
+    float tJ[(2 * kMaxRadius + 1) * (2 * kMaxRadius + 1)];
     const int levels = std::min(prev.levels(), next.levels());
     // Displacement at the current level, in that level's pixels.
     cv::Point2f d =
@@ -43,17 +52,16 @@ bool LucasKanade::track(const ImagePyramid& prev, const ImagePyramid& next, cv::
         const cv::Point2f p = ImagePyramid::toLevel(from, l);
         if (!inside(I, p.x, p.y, r))
             return false;
+        const float rf = static_cast<float>(r);
+        sampleWindow(I, p.x - rf, p.y - rf, side, tI);
+        sampleWindow(prev.gradX(l), p.x - rf, p.y - rf, side, tX);
+        sampleWindow(prev.gradY(l), p.x - rf, p.y - rf, side, tY);
         double gxx = 0, gxy = 0, gyy = 0;
-        for (int v = -r, k = 0; v <= r; ++v)
-            for (int u = -r; u <= r; ++u, ++k) {
-                const float x = p.x + static_cast<float>(u), y = p.y + static_cast<float>(v);
-                tI[k] = sample(I, x, y);
-                tX[k] = sample(prev.gradX(l), x, y);
-                tY[k] = sample(prev.gradY(l), x, y);
-                gxx += tX[k] * tX[k];
-                gxy += tX[k] * tY[k];
-                gyy += tY[k] * tY[k];
-            }
+        for (int k = 0; k < side * side; ++k) {
+            gxx += tX[k] * tX[k];
+            gxy += tX[k] * tY[k];
+            gyy += tY[k] * tY[k];
+        }
         const double det = gxx * gyy - gxy * gxy;
         const double tr = gxx + gyy;
         const double minEig = 0.5 * (tr - std::sqrt(std::max(0.0, tr * tr - 4 * det)));
@@ -63,15 +71,14 @@ bool LucasKanade::track(const ImagePyramid& prev, const ImagePyramid& next, cv::
             const float qx = p.x + d.x, qy = p.y + d.y;
             if (!inside(J, qx, qy, r))
                 return false;
+            sampleWindow(J, qx - rf, qy - rf, side, tJ);
             double bx = 0, by = 0, e = 0;
-            for (int v = -r, k = 0; v <= r; ++v)
-                for (int u = -r; u <= r; ++u, ++k) {
-                    const float diff =
-                        tI[k] - sample(J, qx + static_cast<float>(u), qy + static_cast<float>(v));
-                    bx += diff * tX[k];
-                    by += diff * tY[k];
-                    e += std::abs(diff);
-                }
+            for (int k = 0; k < side * side; ++k) {
+                const float diff = tI[k] - tJ[k];
+                bx += diff * tX[k];
+                by += diff * tY[k];
+                e += std::abs(diff);
+            }
             err = static_cast<float>(e / (side * side));
             const double sx = (gyy * bx - gxy * by) / det;
             const double sy = (gxx * by - gxy * bx) / det;
