@@ -84,6 +84,7 @@ std::shared_ptr<SkinState> buildSkinState(const geometry::Rig& rig,
     state->model = std::move(model);
     SkinStateReport r;
     if (!state->model) {
+        state->medianDepthMm = settings.workingDistanceMm;
         r.problems = "no skin model";
         if (report)
             *report = r;

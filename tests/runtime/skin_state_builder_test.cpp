@@ -96,6 +96,7 @@ TEST_F(SkinStateBuilderTest, WhatCannotBeBuiltIsNamedAndTheRestKept) {
     ASSERT_NE(none, nullptr);
     EXPECT_EQ(none->scanId, 3u);
     EXPECT_EQ(none->surfaceWarp, nullptr);
+    EXPECT_DOUBLE_EQ(none->medianDepthMm, SkinStateSettings{}.workingDistanceMm);
     EXPECT_NE(report.problems.find("no skin model"), std::string::npos) << report.problems;
 
     // A model with no skin: nothing to shade, no skin under the projector; the plane at the
