@@ -22,7 +22,10 @@ struct MetricsSnapshot {
     uint64_t budgetOverruns = 0; // since start
     uint64_t stereoFull = 0, stereoTracked = 0, fallback2d = 0; // frames by overlay, since start
     uint64_t stereoOffScan = 0; // of the tracked ones, followed off the skin scan
-    uint64_t withheld = 0;      // black frames: nothing could be drawn safely (calibration off)
+    // Of those, the frames that reconstructed the scan's own pair (a skin that arrived after the
+    // hand had moved): one per such scan.
+    uint64_t stereoFromScanPair = 0;
+    uint64_t withheld = 0; // black frames: nothing could be drawn safely (calibration off)
     uint64_t staleBlanks = 0;
     uint64_t restarts = 0;
     uint64_t scansCompleted = 0, scansAbandoned = 0, scansFailed = 0;

@@ -37,10 +37,12 @@ struct RuntimeMetrics {
     std::atomic<uint64_t> processed{0};
     std::atomic<uint64_t> budgetOverruns{0};
     std::atomic<uint64_t> overlayRingFull{0};
-    std::atomic<uint64_t> fallbackPlane{0};   // frames shown with the 2D plane overlay
-    std::atomic<uint64_t> stereoFull{0};      // ... with 3D veins from a full reconstruction
-    std::atomic<uint64_t> stereoTracked{0};   // ... with 3D veins moved by the tracker
-    std::atomic<uint64_t> stereoOffScan{0};   // ... of them, the hand off its skin scan
+    std::atomic<uint64_t> fallbackPlane{0}; // frames shown with the 2D plane overlay
+    std::atomic<uint64_t> stereoFull{0};    // ... with 3D veins from a full reconstruction
+    std::atomic<uint64_t> stereoTracked{0}; // ... with 3D veins moved by the tracker
+    std::atomic<uint64_t> stereoOffScan{0}; // ... of them, the hand off its skin scan
+    std::atomic<uint64_t> stereoFromScanPair{
+        0};                                   // ... of those, first followed from the scan's pair
     std::atomic<uint64_t> overlayWithheld{0}; // black: nothing may be drawn (calibration off)
     std::atomic<uint64_t> pipelineErrors{0};
     std::atomic<uint64_t> nirFramesLitByProjector{0}; // free-running: dropped, overlay in them

@@ -162,8 +162,10 @@ std::optional<OverlayResult> StereoOverlayPipeline::followFromScan(const cv::Mat
         return std::nullopt;
     }
     auto r = followOffScan(left, right, projectorFrame);
-    if (r)
+    if (r) {
+        r->fromScanPair = true;
         r->elapsedMs = msSince(t0);
+    }
     spdlog::debug("stereo overlay: scan {}'s veins {} from its own pair ({:.1f} ms)",
                   scanPairTried_, r ? "followed" : "not followed", msSince(t0));
     return r;

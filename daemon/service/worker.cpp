@@ -201,6 +201,8 @@ void Worker::handleNir(const hal::FrameSlot& left, const hal::FrameSlot& right) 
         metrics_.stereoTracked.fetch_add(1, std::memory_order_relaxed);
         if (r->offScan)
             metrics_.stereoOffScan.fetch_add(1, std::memory_order_relaxed);
+        if (r->fromScanPair)
+            metrics_.stereoFromScanPair.fetch_add(1, std::memory_order_relaxed);
     } else if (r->stereo)
         metrics_.stereoFull.fetch_add(1, std::memory_order_relaxed);
     // Say when the overlay changes how it is drawn, not on every frame, and at most once a

@@ -292,12 +292,14 @@ TEST(StereoOverlay, ASkinThatArrivesAfterTheHandMovedIsFollowedFromItsScansPair)
     auto r = pipeline->process(left, right, arrived, frame);
     ASSERT_TRUE(r.ok()) << r.error().message;
     ASSERT_TRUE(r->stereo && r->tracked && r->offScan) << r->fallbackReason;
+    EXPECT_TRUE(r->fromScanPair);
     EXPECT_GT(projectorCentreDrawn(f.hand, motion, frame), 0.8);
     EXPECT_LT(projectorCentreDrawn(f.hand, {}, frame), 0.5) << "drawn where the veins are now";
     // Followed on from there like any frame off the scan.
     r = pipeline->process(left, right, arrived, frame);
     ASSERT_TRUE(r.ok());
     EXPECT_TRUE(r->stereo && r->tracked && r->offScan) << r->fallbackReason;
+    EXPECT_FALSE(r->fromScanPair);
 
     // 30 mm away: beyond the tracker's reach.
     const geometry::RigidTransform far{cv::Matx33d::eye(), cv::Vec3d(30, 0, 0)};
