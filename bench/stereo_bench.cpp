@@ -183,6 +183,20 @@ vl::Status reconstruct(const Scene& s, Stream& k, double segmentationMs, bool wi
     return k.reconstructor.reconstruct(f, k.frame);
 }
 
+// Both views segmented and reconstructed once, as the benchmarks that start from a full
+// reconstruction need; false with the benchmark marked skipped.
+bool reconstructedOrSkip(benchmark::State& state, const Scene& s, Stream& k, bool withImages) {
+    if (auto r = segmentBoth(s, k); !r) {
+        state.SkipWithError(r.error().message.c_str());
+        return false;
+    }
+    if (auto r = reconstruct(s, k, 0, withImages); !r) {
+        state.SkipWithError(r.error().message.c_str());
+        return false;
+    }
+    return true;
+}
+
 // Means of the per-frame figures over the timed iterations.
 struct Sums {
     double segmentation = 0, matching = 0, triangulation = 0, fitting = 0, depth = 0, tracking = 0,
@@ -291,14 +305,8 @@ void BM_Render(benchmark::State& state) {
         return;
     }
     Stream k(*s);
-    if (auto r = segmentBoth(*s, k); !r) {
-        state.SkipWithError(r.error().message.c_str());
+    if (!reconstructedOrSkip(state, *s, k, false))
         return;
-    }
-    if (auto r = reconstruct(*s, k, 0, false); !r) {
-        state.SkipWithError(r.error().message.c_str());
-        return;
-    }
     for (int i = 0; i < kWarmUp; ++i)
         (void)projector->draw(k.frame.veins, k.projectorFrame);
     vl::render::ProjectionStats ps;
@@ -327,14 +335,8 @@ void BM_TrackedFrame(benchmark::State& state) {
         return;
     }
     Stream k(*s);
-    if (auto r = segmentBoth(*s, k); !r) {
-        state.SkipWithError(r.error().message.c_str());
+    if (!reconstructedOrSkip(state, *s, k, true))
         return;
-    }
-    if (auto r = reconstruct(*s, k, 0, true); !r) {
-        state.SkipWithError(r.error().message.c_str());
-        return;
-    }
     std::array<std::array<cv::Mat, 2>, 2> shifted;
     for (size_t i = 0; i < 2; ++i) {
         const cv::Matx23d by(1, 0, i == 0 ? 2.0 : 5.0, 0, 1, 0);

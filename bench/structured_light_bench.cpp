@@ -225,30 +225,39 @@ BENCHMARK(BM_Reconstruct)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 
+// The capture's skin model (two threads, as the daemon scans), or null with the benchmark
+// marked skipped.
+std::shared_ptr<const sl::SkinModel> scannedOrSkip(benchmark::State& state, const SimScan& s) {
+    sl::SkinScanner scanner(s.rig, s.layout, sl::StructuredLightParams{});
+    auto model = scanner.scan(s.left, s.right, 2);
+    if (!model) {
+        state.SkipWithError("scan failed");
+        return nullptr;
+    }
+    return *model;
+}
+
 void BM_SkinModelQueries(benchmark::State& state) {
     const SimScan* s = simScanOrSkip(state);
     if (!s)
         return;
-    sl::SkinScanner scanner(s->rig, s->layout, sl::StructuredLightParams{});
-    auto model = scanner.scan(s->left, s->right);
-    if (!model) {
-        state.SkipWithError("scan failed");
+    const auto model = scannedOrSkip(state, *s);
+    if (!model)
         return;
-    }
     // Points 3 mm below the skin seen at a grid of left pixels.
     std::vector<cv::Vec3d> below;
     for (int y = 100; y < 1000; y += 40)
         for (int x = 100; x < 1200; x += 40)
-            if (auto p = (*model)->atPixel({double(x), double(y)}))
+            if (auto p = model->atPixel({double(x), double(y)}))
                 below.push_back(p->point - 3.0 * p->normal);
     const cv::Vec3d projector = s->rig.leftToProjector->centre();
     size_t i = 0;
     for (auto _ : state) {
         const cv::Vec3d& p = below[i++ % below.size()];
         if (state.range(0) == 0)
-            benchmark::DoNotOptimize((*model)->skinAbove(p));
+            benchmark::DoNotOptimize(model->skinAbove(p));
         else
-            benchmark::DoNotOptimize((*model)->alongRay(projector, p - projector));
+            benchmark::DoNotOptimize(model->alongRay(projector, p - projector));
     }
 }
 BENCHMARK(BM_SkinModelQueries)->Arg(0)->Arg(1)->ArgName("along_ray")->Unit(benchmark::kMicrosecond);
@@ -260,15 +269,12 @@ void BM_ScanWarps(benchmark::State& state) {
     const SimScan* s = simScanOrSkip(state);
     if (!s)
         return;
-    sl::SkinScanner scanner(s->rig, s->layout, sl::StructuredLightParams{});
-    auto model = scanner.scan(s->left, s->right, 2);
-    if (!model) {
-        state.SkipWithError("scan failed");
+    const auto model = scannedOrSkip(state, *s);
+    if (!model)
         return;
-    }
     const bool surface = state.range(0) == 1;
     for (auto _ : state) {
-        auto warp = surface ? vl::render::buildSurfaceWarp(s->rig, **model, 350.0, 8)
+        auto warp = surface ? vl::render::buildSurfaceWarp(s->rig, *model, 350.0, 8)
                             : vl::render::buildPlaneWarp(s->rig, 350.0, 1.0);
         if (!warp) {
             state.SkipWithError(warp.error().message.c_str());
@@ -285,17 +291,14 @@ void BM_SkinState(benchmark::State& state) {
     const SimScan* s = simScanOrSkip(state);
     if (!s)
         return;
-    sl::SkinScanner scanner(s->rig, s->layout, sl::StructuredLightParams{});
-    auto model = scanner.scan(s->left, s->right, 2);
-    if (!model) {
-        state.SkipWithError("scan failed");
+    const auto model = scannedOrSkip(state, *s);
+    if (!model)
         return;
-    }
     vl::service::SkinStateSettings settings;
     settings.threads = static_cast<int>(state.range(0));
     vl::service::SkinStateReport report;
     for (auto _ : state) {
-        auto built = vl::service::buildSkinState(s->rig, *model, 1, settings, &report);
+        auto built = vl::service::buildSkinState(s->rig, model, 1, settings, &report);
         benchmark::DoNotOptimize(built.get());
     }
     state.counters["warps_ms"] = report.warpMs;
