@@ -6,7 +6,7 @@ veinlight_add_gtest(runtime_test
             threads_test.cpp sim_loop_test.cpp free_running_test.cpp fake_devices.cpp
             segmentation_thread_test.cpp skin_fit_test.cpp scan_processor_test.cpp
             sim_rest_threads_test.cpp global_motion_test.cpp skin_state_builder_test.cpp
-            lucas_kanade_test.cpp
+            lucas_kanade_test.cpp worker_scan_pair_test.cpp
     LIBS veinlight_core structured_light_synthetic)
 # Counts heap allocations over many frames of the running capture -> worker -> output path;
 # its own binary because it replaces the global operator new.
