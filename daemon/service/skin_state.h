@@ -1,15 +1,15 @@
 // skin_state.h - the newest skin scan, as the worker's pipeline uses it.
 //
 // Made by the scan processor once per completed scan, immutable after, and shared through
-// an atomic shared_ptr (the worker takes the newest with one atomic load per frame; the
-// processor publishes a new one). The worker judges, frame by frame, whether the hand is still
-// where it was scanned; only then is the skin used.
+// SkinStore (the worker takes the newest once per frame; the processor publishes a new one).
+// The worker judges, frame by frame, whether the hand is still where it was scanned; only then
+// is the skin used.
 #pragma once
 
 #include <array>
-#include <atomic>
 #include <cstdint>
 #include <memory>
+#include <mutex>
 
 #include "pipeline/render/plane_warp.h"
 #include "pipeline/structured_light/skin_model.h"
@@ -30,17 +30,28 @@ struct SkinState {
     std::array<cv::Mat1f, 2> shading;
 };
 
+// One writer (the scan processor, once per scan), one reader (the worker, once per frame).
+// A mutex held for a pointer copy, not std::atomic<std::shared_ptr>: GCC 12's is itself a
+// lock (a spin on the pointer's low bit) that ThreadSanitizer cannot see, so every publish
+// beside a load was reported as a race (google/sanitizers#1558); this one costs the same and
+// TSan checks it. The old state is released outside the lock.
 class SkinStore {
 public:
     void publish(std::shared_ptr<const SkinState> state) {
-        current_.store(std::move(state), std::memory_order_release);
+        {
+            const std::lock_guard lock(mutex_);
+            current_.swap(state);
+        }
+        // `state` now holds the previous skin, freed here if the worker no longer uses it.
     }
     [[nodiscard]] std::shared_ptr<const SkinState> load() const {
-        return current_.load(std::memory_order_acquire);
+        const std::lock_guard lock(mutex_);
+        return current_;
     }
 
 private:
-    std::atomic<std::shared_ptr<const SkinState>> current_;
+    mutable std::mutex mutex_;
+    std::shared_ptr<const SkinState> current_;
 };
 
 } // namespace vl::service
