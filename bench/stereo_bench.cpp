@@ -197,6 +197,16 @@ bool reconstructedOrSkip(benchmark::State& state, const Scene& s, Stream& k, boo
     return true;
 }
 
+// The scene's projector renderer, or none with the benchmark marked skipped.
+std::optional<vl::render::VeinProjector> projectorOrSkip(benchmark::State& state, const Scene& s) {
+    auto projector = vl::render::VeinProjector::create(s.rig);
+    if (!projector) {
+        state.SkipWithError(projector.error().message.c_str());
+        return std::nullopt;
+    }
+    return std::move(*projector);
+}
+
 // Means of the per-frame figures over the timed iterations.
 struct Sums {
     double segmentation = 0, matching = 0, triangulation = 0, fitting = 0, depth = 0, tracking = 0,
@@ -299,11 +309,9 @@ void BM_Render(benchmark::State& state) {
     const Scene* s = sceneOrSkip(state);
     if (!s)
         return;
-    auto projector = vl::render::VeinProjector::create(s->rig);
-    if (!projector) {
-        state.SkipWithError(projector.error().message.c_str());
+    auto projector = projectorOrSkip(state, *s);
+    if (!projector)
         return;
-    }
     Stream k(*s);
     if (!reconstructedOrSkip(state, *s, k, false))
         return;
@@ -329,11 +337,9 @@ void BM_TrackedFrame(benchmark::State& state) {
     const Scene* s = sceneOrSkip(state);
     if (!s)
         return;
-    auto projector = vl::render::VeinProjector::create(s->rig);
-    if (!projector) {
-        state.SkipWithError(projector.error().message.c_str());
+    auto projector = projectorOrSkip(state, *s);
+    if (!projector)
         return;
-    }
     Stream k(*s);
     if (!reconstructedOrSkip(state, *s, k, true))
         return;

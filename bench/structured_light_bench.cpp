@@ -225,23 +225,27 @@ BENCHMARK(BM_Reconstruct)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 
-// The capture's skin model (two threads, as the daemon scans), or null with the benchmark
-// marked skipped.
-std::shared_ptr<const sl::SkinModel> scannedOrSkip(benchmark::State& state, const SimScan& s) {
-    sl::SkinScanner scanner(s.rig, s.layout, sl::StructuredLightParams{});
-    auto model = scanner.scan(s.left, s.right, 2);
+// The capture and its skin model (two threads, as the daemon scans); a null model with the
+// benchmark marked skipped.
+struct Scanned {
+    const SimScan* scan = nullptr;
+    std::shared_ptr<const sl::SkinModel> model;
+};
+Scanned scannedOrSkip(benchmark::State& state) {
+    const SimScan* s = simScanOrSkip(state);
+    if (!s)
+        return {};
+    sl::SkinScanner scanner(s->rig, s->layout, sl::StructuredLightParams{});
+    auto model = scanner.scan(s->left, s->right, 2);
     if (!model) {
         state.SkipWithError("scan failed");
-        return nullptr;
+        return {};
     }
-    return *model;
+    return {s, *model};
 }
 
 void BM_SkinModelQueries(benchmark::State& state) {
-    const SimScan* s = simScanOrSkip(state);
-    if (!s)
-        return;
-    const auto model = scannedOrSkip(state, *s);
+    const auto [s, model] = scannedOrSkip(state);
     if (!model)
         return;
     // Points 3 mm below the skin seen at a grid of left pixels.
@@ -266,10 +270,7 @@ BENCHMARK(BM_SkinModelQueries)->Arg(0)->Arg(1)->ArgName("along_ray")->Unit(bench
 // the left view through the scanned skin (projector rays cut with the skin on a grid of 8 px)
 // and through the plane at the skin's median depth.
 void BM_ScanWarps(benchmark::State& state) {
-    const SimScan* s = simScanOrSkip(state);
-    if (!s)
-        return;
-    const auto model = scannedOrSkip(state, *s);
+    const auto [s, model] = scannedOrSkip(state);
     if (!model)
         return;
     const bool surface = state.range(0) == 1;
@@ -288,10 +289,7 @@ BENCHMARK(BM_ScanWarps)->Arg(0)->Arg(1)->ArgName("surface")->Unit(benchmark::kMi
 // All that the daemon builds from a scan's model for the worker (buildSkinState: both warps
 // and both views' shading maps), on one thread and with the shading beside the warps.
 void BM_SkinState(benchmark::State& state) {
-    const SimScan* s = simScanOrSkip(state);
-    if (!s)
-        return;
-    const auto model = scannedOrSkip(state, *s);
+    const auto [s, model] = scannedOrSkip(state);
     if (!model)
         return;
     vl::service::SkinStateSettings settings;

@@ -89,7 +89,6 @@ Runtime::Runtime(Backends backends, std::unique_ptr<OverlayPipeline> pipeline,
     , nirExposure_(nirExposure(config)) {
     const cv::Size frameSize = backends_.left->size();
     const bool canProject = pipeline != nullptr;
-    scanThreads_ = std::clamp(config.pipeline.threads, 1, 2);
     skinSettings_ = SkinStateSettings::fromConfig(config);
     if (config.metrics.recordScans)
         recordDir_ = (std::filesystem::path(config.metrics.stateDir) / "last-scan").string();
@@ -198,7 +197,7 @@ void Runtime::recordScan(const ScanImages& images) const {
 Expected<std::string> Runtime::decodeScan(const ScanImages& images) {
     if (!scanner_)
         return Error::failed("no calibration: the scan cannot be decoded");
-    auto model = scanner_->scan(images.left, images.right, scanThreads_);
+    auto model = scanner_->scan(images.left, images.right, skinSettings_.threads);
     // Before the skin is published (see calibration_monitor.h); a scan whose model failed still
     // shows whether the calibration holds, when its stripes decoded.
     using structured_light::ScanView;
@@ -227,9 +226,9 @@ Expected<std::string> Runtime::decodeScan(const ScanImages& images) {
                        rep.reconstruction.leftDecoded, built.skinShare * 100.0,
                        state->medianDepthMm, rep.decodeMs, rep.reconstructMs, rep.modelMs,
                        built.warpMs, built.shadingMs,
-                       !skinSettings_.shading       ? " (off)"
-                       : skinSettings_.threads >= 2 ? " (beside the warps)"
-                                                    : "",
+                       !skinSettings_.shading ? " (off)"
+                       : built.shadingBeside  ? " (beside the warps)"
+                                              : "",
                        built.problems.empty() ? "" : "; " + built.problems, calibration);
 }
 

@@ -74,9 +74,10 @@ private:
     // Decodes completed scans (on the scan processor's thread); null without a calibration.
     std::unique_ptr<structured_light::SkinScanner> scanner_;
     std::unique_ptr<CalibrationMonitor> calibrationMonitor_; // null: pipeline.check_calibration off
-    int scanThreads_ = 1;            // a skin scan's threads: pipeline.threads, at most 2
-    SkinStateSettings skinSettings_; // what each scan's SkinState is made with
-    std::string recordDir_;          // where the last scan is kept as a capture; empty = not kept
+    // What each scan's SkinState is made with; its threads (pipeline.threads, at most 2) also
+    // decode the scan.
+    SkinStateSettings skinSettings_;
+    std::string recordDir_; // where the last scan is kept as a capture; empty = not kept
     SpscRing<hal::FrameSlot> leftRing_, rightRing_;
     SpscRing<OverlayFrame> overlayRing_;
     std::unique_ptr<ScanProcessor> scans_;

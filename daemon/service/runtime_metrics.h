@@ -41,8 +41,8 @@ struct RuntimeMetrics {
     std::atomic<uint64_t> stereoFull{0};    // ... with 3D veins from a full reconstruction
     std::atomic<uint64_t> stereoTracked{0}; // ... with 3D veins moved by the tracker
     std::atomic<uint64_t> stereoOffScan{0}; // ... of them, the hand off its skin scan
-    std::atomic<uint64_t> stereoFromScanPair{
-        0};                                   // ... of those, first followed from the scan's pair
+    // ... of those, the frames first followed from a late skin's own scan pair
+    std::atomic<uint64_t> stereoFromScanPair{0};
     std::atomic<uint64_t> overlayWithheld{0}; // black: nothing may be drawn (calibration off)
     std::atomic<uint64_t> pipelineErrors{0};
     std::atomic<uint64_t> nirFramesLitByProjector{0}; // free-running: dropped, overlay in them

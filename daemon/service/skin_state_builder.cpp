@@ -78,7 +78,6 @@ std::shared_ptr<SkinState> buildSkinState(const geometry::Rig& rig,
                                           std::shared_ptr<const structured_light::SkinModel> model,
                                           uint32_t scanId, const SkinStateSettings& settings,
                                           SkinStateReport* report) {
-    const Clock::time_point start = Clock::now();
     auto state = std::make_shared<SkinState>();
     state->scanId = scanId;
     state->model = std::move(model);
@@ -109,6 +108,7 @@ std::shared_ptr<SkinState> buildSkinState(const geometry::Rig& rig,
     r.warpMs = msSince(warpStart);
     if (helper) {
         helper.reset(); // joins
+        r.shadingBeside = true;
     } else if (settings.shading) {
         const Clock::time_point t = Clock::now();
         buildShading(rig, skin, settings.shadingParams, *state, shadingProblems);
@@ -117,7 +117,6 @@ std::shared_ptr<SkinState> buildSkinState(const geometry::Rig& rig,
     r.problems += shadingProblems;
     if (r.problems.starts_with("; "))
         r.problems.erase(0, 2);
-    r.wallMs = msSince(start);
     if (report)
         *report = std::move(r);
     return state;

@@ -7,7 +7,7 @@
 //
 // With two threads the views' shading maps are made on a helper thread while this one builds
 // the warps (they share nothing but the read-only model and rig), which brings each skin to
-// the worker sooner (the figures: docs/stereo.md, "In the daemon").
+// the worker sooner (the figures: docs/structured_light.md).
 #pragma once
 
 #include <cstdint>
@@ -36,10 +36,10 @@ struct SkinStateSettings {
 
 // What one build did, for the scan's log line.
 struct SkinStateReport {
-    double skinShare = 0.0; // of the projector frame that the skin warp covers
-    double warpMs = 0.0;    // the skin and plane warps
-    double shadingMs = 0.0; // both views' shading maps (beside the warps with two threads)
-    double wallMs = 0.0;
+    double skinShare = 0.0;     // of the projector frame that the skin warp covers
+    double warpMs = 0.0;        // the skin and plane warps
+    double shadingMs = 0.0;     // both views' shading maps
+    bool shadingBeside = false; // the maps were made on a helper thread beside the warps
     // Why a part is missing, "; "-separated (empty: everything was built).
     std::string problems;
 };
