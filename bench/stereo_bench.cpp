@@ -15,6 +15,9 @@
 //                              be able to track the next frames, so the tracker is started
 //                              (`veinlight process` passes none: /tracker_seed:0)
 //   BM_Render                  the reconstructed veins drawn into projector pixels
+//   BM_SteadyOverlay           the majority vote over a resting hand's last three projector
+//                              frames (render/steady_overlay.h), a third of the veins
+//                              missing from each frame in turn
 //   BM_Frame_OneThread         both segmentations + reconstruction + render, one thread
 //                              (target <= 40 ms); /tracker_seed as above
 //   BM_Frame_TwoThreads        the same with the right view segmented on a second thread while
@@ -53,6 +56,7 @@
 #include "hal/io/capture_dir.h"
 #include "hal/sim/capture_renderer.h"
 #include "pipeline/render/plane_warp.h"
+#include "pipeline/render/steady_overlay.h"
 #include "pipeline/render/vein_projection.h"
 #include "pipeline/segmentation/segmenter.h"
 #include "pipeline/stereo/vein_reconstructor.h"
@@ -326,6 +330,42 @@ void BM_Render(benchmark::State& state) {
     state.counters["pixels"] = ps.pixels;
 }
 BENCHMARK(BM_Render)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// The vote that holds a resting hand's frames steady (render/steady_overlay.h): three frames of
+// the scene's veins, each with another third of them left out, in turn (every pixel read, the
+// missed veins filled from the history).
+void BM_SteadyOverlay(benchmark::State& state) {
+    const Scene* s = sceneOrSkip(state);
+    if (!s)
+        return;
+    auto projector = projectorOrSkip(state, *s);
+    if (!projector)
+        return;
+    Stream k(*s);
+    if (!reconstructedOrSkip(state, *s, k, false))
+        return;
+    std::array<cv::Mat, 3> drawn;
+    for (size_t n = 0; n < drawn.size(); ++n) {
+        vl::stereo::VeinSet veins = k.frame.veins; // the samples stay; the curves thinned
+        veins.veins.clear();
+        for (size_t v = 0; v < k.frame.veins.veins.size(); ++v)
+            if (v % drawn.size() != n)
+                veins.veins.push_back(k.frame.veins.veins[v]);
+        drawn[n] = cv::Mat(k.projectorFrame.size(), CV_8UC3, cv::Scalar::all(0));
+        (void)projector->draw(veins, drawn[n]);
+    }
+    vl::render::SteadyOverlay steady(3);
+    cv::Mat frame = drawn[0].clone();
+    size_t i = 0;
+    for (auto _ : state) {
+        state.PauseTiming();
+        drawn[i++ % drawn.size()].copyTo(frame);
+        state.ResumeTiming();
+        steady.apply(frame);
+        benchmark::DoNotOptimize(frame.data);
+    }
+}
+BENCHMARK(BM_SteadyOverlay)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // A frame the tracker follows (VeinReconstructor::track, then the veins drawn), as the daemon
 // draws the hand while it moves off its skin scan: started from a full reconstruction of the

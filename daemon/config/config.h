@@ -85,6 +85,11 @@ struct PipelineConfig {
     // the scanned skin (render/centerline_band.h, surface_warp.h).
     double overlay2dWidthScale = 0.6;
     double overlay2dVeinDepthMm = 2.0;
+    // The 3D overlay of a resting hand: a pixel is shown when drawn in a majority of the last
+    // overlaySteadyFrames frames (1: off), until the hand has moved by overlaySteadyMaxShiftPx
+    // (render/steady_overlay.h).
+    int overlaySteadyFrames = 3;
+    double overlaySteadyMaxShiftPx = 1.0;
     // Every skin scan checks the calibration (veinlight calibrate check's measures, limits on
     // their medians); while the last one says it does not hold, no overlay that rests on it.
     bool checkCalibration = true;

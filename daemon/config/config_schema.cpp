@@ -79,6 +79,13 @@ void bindPipeline(SectionSchema& s, PipelineConfig& c) {
         .range(0.0, 10.0)
         .unit("mm")
         .doc("2D overlay: the veins' depth under the scanned skin");
+    s.add("overlay_steady_frames", c.overlaySteadyFrames)
+        .range(1, 8)
+        .doc("resting hand: the majority vote's frames; 1 = off");
+    s.add("overlay_steady_max_shift_px", c.overlaySteadyMaxShiftPx)
+        .range(0.0, 100.0)
+        .unit("px")
+        .doc("resting hand: the shift that restarts the vote");
     s.add("check_calibration", c.checkCalibration).doc("check the calibration on every scan");
     s.add("calibration_max_epipolar_px", c.calibrationMaxEpipolarPx)
         .range(0.01, 100.0)

@@ -29,9 +29,10 @@ struct OverlayContext {
     // the worker kept it (OverlayPipeline::usesScanPair) and the skin is judged by it; else null.
     const cv::Mat* scanLeft = nullptr;
     const cv::Mat* scanRight = nullptr;
-    // How far the hand moved in the left view from scanLeft to this frame (the worker's global
-    // shift, full-resolution px), when measured; else nullopt.
-    std::optional<cv::Point2d> scanShiftPx;
+    // How far the hand moved in the left view since the frame the skin is judged by (the
+    // worker's global shift, full-resolution px; that frame is scanLeft when it is given), when
+    // this frame measured it (the hand on its scan so far); else nullopt.
+    std::optional<cv::Point2d> handShiftPx;
 };
 
 struct OverlayResult {

@@ -19,9 +19,11 @@ Expected<std::unique_ptr<OverlayPipeline>> makeOverlayPipeline(const geometry::R
         std::make_unique<PlaneOverlayPipeline>(config.segmentation, std::move(*warp), band);
     if (config.pipeline.overlay != "stereo")
         return std::unique_ptr<OverlayPipeline>(std::move(plane));
+    const SteadySettings steady{.frames = config.pipeline.overlaySteadyFrames,
+                                .maxShiftPx = config.pipeline.overlaySteadyMaxShiftPx};
     auto stereo = StereoOverlayPipeline::create(rig, config.segmentation, config.stereo,
                                                 config.pipeline.stereoMinPairs,
-                                                config.pipeline.threads, std::move(plane));
+                                                config.pipeline.threads, steady, std::move(plane));
     if (!stereo)
         return stereo.error().in("pipeline.overlay");
     return std::unique_ptr<OverlayPipeline>(std::move(*stereo));

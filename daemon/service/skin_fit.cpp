@@ -71,14 +71,13 @@ const NirPair* SkinFit::scanPair() const {
     return haveReferencePair_ ? &referencePair_ : nullptr;
 }
 
-void SkinFit::handOverScanPair(OverlayContext& context) const {
-    const NirPair* pair = scanPair();
-    if (!pair)
-        return;
-    context.scanLeft = &pair->left;
-    context.scanRight = &pair->right;
+void SkinFit::handOver(OverlayContext& context) const {
     if (drift_.valid)
-        context.scanShiftPx = drift_.shiftPx;
+        context.handShiftPx = drift_.shiftPx;
+    if (const NirPair* pair = scanPair()) {
+        context.scanLeft = &pair->left;
+        context.scanRight = &pair->right;
+    }
 }
 
 } // namespace vl::service

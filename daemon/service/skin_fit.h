@@ -48,8 +48,9 @@ public:
     // skin is judged from its arrival, when it fits by definition).
     [[nodiscard]] const NirPair* scanPair() const;
     // Hands scanPair() and, when the last judge() measured it (the skin not yet stale), the
-    // hand's shift since that pair to the pipeline (OverlayContext::scanLeft, scanShiftPx).
-    void handOverScanPair(OverlayContext& context) const;
+    // hand's shift since the frame the skin is judged by to the pipeline
+    // (OverlayContext::scanLeft, scanRight, handShiftPx).
+    void handOver(OverlayContext& context) const;
 
 private:
     tracking::GlobalMotionEstimator lastNir_;   // the newest NIR frame

@@ -20,30 +20,33 @@ struct AbandonOnExit {
 };
 } // namespace
 
-Expected<std::unique_ptr<StereoOverlayPipeline>>
-StereoOverlayPipeline::create(const geometry::Rig& rig,
-                              const segmentation::SegmentationParams& segmentation,
-                              const stereo::StereoParams& stereo, int minPairs, int threads,
-                              std::unique_ptr<PlaneOverlayPipeline> fallback) {
+Expected<std::unique_ptr<StereoOverlayPipeline>> StereoOverlayPipeline::create(
+    const geometry::Rig& rig, const segmentation::SegmentationParams& segmentation,
+    const stereo::StereoParams& stereo, int minPairs, int threads, const SteadySettings& steady,
+    std::unique_ptr<PlaneOverlayPipeline> fallback) {
     if (!fallback)
         return Error::badInput("stereo overlay: no 2D fallback pipeline");
     auto projector = render::VeinProjector::create(rig);
     if (!projector)
         return projector.error().in("stereo overlay");
     return std::make_unique<StereoOverlayPipeline>(rig, segmentation, stereo, minPairs, threads,
-                                                   std::move(*projector), std::move(fallback));
+                                                   steady, std::move(*projector),
+                                                   std::move(fallback));
 }
 
 StereoOverlayPipeline::StereoOverlayPipeline(const geometry::Rig& rig,
                                              const segmentation::SegmentationParams& segmentation,
                                              const stereo::StereoParams& stereo, int minPairs,
-                                             int threads, render::VeinProjector projector,
+                                             int threads, const SteadySettings& steady,
+                                             render::VeinProjector projector,
                                              std::unique_ptr<PlaneOverlayPipeline> fallback)
     : leftSegmenter_(segmentation)
     , right_(segmentation, segmentation::SegmentationOutputs{.mask = false}, threads >= 2)
     , reconstructor_(rig, stereo)
     , projector_(std::move(projector))
     , fallback_(std::move(fallback))
+    , steady_(steady.frames)
+    , steadyMaxShiftPx_(steady.maxShiftPx)
     , minPairs_(minPairs) {}
 
 Expected<OverlayResult> StereoOverlayPipeline::fallBack(const char* reason, bool leftSegmented,
@@ -155,8 +158,8 @@ std::optional<OverlayResult> StereoOverlayPipeline::followFromScan(const cv::Mat
             return std::nullopt;
         }
         // The tracker starts its search where the worker's global shift puts the hand.
-        if (context.scanShiftPx)
-            reconstructor_.expectShift(*context.scanShiftPx);
+        if (context.handShiftPx)
+            reconstructor_.expectShift(*context.handShiftPx);
     } catch (const cv::Exception& e) {
         spdlog::debug("stereo overlay (the scan's own pair): {}", e.what());
         return std::nullopt;
@@ -174,6 +177,48 @@ std::optional<OverlayResult> StereoOverlayPipeline::followFromScan(const cv::Mat
 Expected<OverlayResult> StereoOverlayPipeline::process(const cv::Mat& left, const cv::Mat& right,
                                                        const OverlayContext& context,
                                                        cv::Mat& projectorFrame) {
+    auto r = draw(left, right, context, projectorFrame);
+    if (!r) {
+        steady_.reset();
+        return r;
+    }
+    holdSteady(*r, context, projectorFrame);
+    return r;
+}
+
+void StereoOverlayPipeline::holdSteady(OverlayResult& r, const OverlayContext& context,
+                                       cv::Mat& projectorFrame) {
+    if (!steady_.enabled())
+        return;
+    // Only frames drawn from the 3D veins of one scan on a hand that has not moved since the
+    // vote's first frame show the veins at the same place on the skin.
+    const bool resting = r.stereo && !r.offScan && r.veinsFound && context.skin &&
+                         context.skinMatchesHand && context.handShiftPx;
+    if (!resting) {
+        steady_.reset();
+        return;
+    }
+    const auto t0 = std::chrono::steady_clock::now();
+    const cv::Point2d shift = *context.handShiftPx;
+    if (steady_.held() > 0 && (context.skin->scanId != steadyScanId_ ||
+                               cv::norm(shift - steadyOrigin_) > steadyMaxShiftPx_))
+        steady_.reset();
+    if (steady_.held() == 0) {
+        steadyOrigin_ = shift;
+        steadyScanId_ = context.skin->scanId;
+    }
+    try {
+        steady_.apply(projectorFrame);
+    } catch (const cv::Exception& e) { // the frame stays as drawn
+        spdlog::debug("stereo overlay (steady vote): {}", e.what());
+        steady_.reset();
+    }
+    r.elapsedMs += msSince(t0);
+}
+
+Expected<OverlayResult> StereoOverlayPipeline::draw(const cv::Mat& left, const cv::Mat& right,
+                                                    const OverlayContext& context,
+                                                    cv::Mat& projectorFrame) {
     const auto t0 = std::chrono::steady_clock::now();
     // Set again once this frame is drawn from 3D; an error or a fallback leaves it false.
     const bool last3d = std::exchange(last3d_, false);

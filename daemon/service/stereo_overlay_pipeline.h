@@ -23,6 +23,11 @@
 // the fallback draws it (Segmenter::renderMaps). With `threads` >= 2
 // the right view is segmented on a thread of its own (segmentation_thread.h) while this one
 // segments the left.
+//
+// While the hand rests on its scan, the frames drawn from its 3D veins are held steady by a vote
+// over the last few (render/steady_overlay.h); the vote starts again whenever the hand has moved
+// by more than `SteadySettings::maxShiftPx` since its first frame, the shift is not measured, or
+// a frame is drawn otherwise.
 #pragma once
 
 #include <memory>
@@ -32,6 +37,7 @@
 #include "daemon/service/plane_overlay_pipeline.h"
 #include "daemon/service/segmentation_thread.h"
 #include "pipeline/geometry/rig.h"
+#include "pipeline/render/steady_overlay.h"
 #include "pipeline/render/vein_projection.h"
 #include "pipeline/segmentation/segmenter.h"
 #include "pipeline/stereo/stereo_params.h"
@@ -39,13 +45,19 @@
 
 namespace vl::service {
 
+// How the frames of a resting hand are held steady ([pipeline] overlay_steady_*).
+struct SteadySettings {
+    int frames = 3;          // the vote's frames (1: off)
+    double maxShiftPx = 1.0; // the hand's shift since the vote's first frame that ends it
+};
+
 class StereoOverlayPipeline final : public OverlayPipeline {
 public:
     // Needs both cameras and the projector in `rig` (BadInput otherwise).
     static Expected<std::unique_ptr<StereoOverlayPipeline>>
     create(const geometry::Rig& rig, const segmentation::SegmentationParams& segmentation,
            const stereo::StereoParams& stereo, int minPairs, int threads,
-           std::unique_ptr<PlaneOverlayPipeline> fallback);
+           const SteadySettings& steady, std::unique_ptr<PlaneOverlayPipeline> fallback);
 
     [[nodiscard]] const char* name() const override { return "stereo"; }
     [[nodiscard]] bool usesScanPair() const override { return true; }
@@ -57,10 +69,16 @@ public:
     StereoOverlayPipeline(const geometry::Rig& rig,
                           const segmentation::SegmentationParams& segmentation,
                           const stereo::StereoParams& stereo, int minPairs, int threads,
-                          render::VeinProjector projector,
+                          const SteadySettings& steady, render::VeinProjector projector,
                           std::unique_ptr<PlaneOverlayPipeline> fallback);
 
 private:
+    // process() without the steady vote.
+    Expected<OverlayResult> draw(const cv::Mat& left, const cv::Mat& right,
+                                 const OverlayContext& context, cv::Mat& projectorFrame);
+    // The vote over this frame and the last (when `r` was drawn from 3D veins on the scan and the
+    // hand has not moved since the vote began), or its reset.
+    void holdSteady(OverlayResult& r, const OverlayContext& context, cv::Mat& projectorFrame);
     // The hand has moved off its scan: the last 3D veins moved by the tracker, or nullopt
     // (nothing drawn) when they cannot be followed into this frame.
     std::optional<OverlayResult> followOffScan(const cv::Mat& left, const cv::Mat& right,
@@ -88,6 +106,10 @@ private:
     stereo::VeinFrame frame_;
     render::VeinProjector projector_;
     std::unique_ptr<PlaneOverlayPipeline> fallback_;
+    render::SteadyOverlay steady_;
+    double steadyMaxShiftPx_ = 1.0;
+    cv::Point2d steadyOrigin_;  // the hand's shift at the vote's first frame
+    uint32_t steadyScanId_ = 0; // the scan the vote's frames were drawn on
     int minPairs_ = 0;
     uint32_t skinScanId_ = 0;
     uint32_t scanPairTried_ = 0; // the scan whose own pair was last reconstructed from

@@ -181,7 +181,7 @@ void Worker::handleNir(const hal::FrameSlot& left, const hal::FrameSlot& right) 
     context.skinMatchesHand = skin && skinMatches;
     context.calibrationHolds = control_.calibrationHolds.load(std::memory_order_relaxed);
     if (skin)
-        skinFit_.handOverScanPair(context);
+        skinFit_.handOver(context);
     auto r = pipeline_->process(left.image, right.image, context, out->image);
     const int64_t t1 = clock_.nowNs();
     metrics_.workerUs.record(static_cast<double>(t1 - t0) * 1e-3);

@@ -1,13 +1,16 @@
 // "No heap allocation per frame once running": the whole capture -> ring -> worker -> output
 // path, every operator new counted (tests/support/allocation_counter.h).
+#include <array>
 #include <cstdint>
 #include <memory>
 #include <new>
 #include <thread>
 
 #include <gtest/gtest.h>
+#include <opencv2/imgproc.hpp>
 #include <spdlog/spdlog.h>
 
+#include "pipeline/render/steady_overlay.h"
 #include "tests/runtime/runtime_harness.h"
 #include "tests/support/allocation_counter.h"
 
@@ -52,6 +55,28 @@ TEST(Allocation, NoHeapAllocationPerFrameInSteadyState) {
     ASSERT_GT(frames, 40u) << "the pipeline must actually run during the window";
     ASSERT_GT(shown, 40u);
     EXPECT_EQ(allocations, 0u) << allocations << " allocations over " << frames << " frames";
+}
+
+// The 3D overlay's vote over a resting hand's frames (render/steady_overlay.h) keeps its
+// history in what its first frame allocated.
+TEST(Allocation, TheSteadyOverlayAllocatesOnlyOnItsFirstFrame) {
+    render::SteadyOverlay steady(3);
+    std::array<cv::Mat, 2> drawn; // two frames of a flickering vein (cv::line allocates)
+    for (int k = 0; k < 2; ++k) {
+        drawn[k] = cv::Mat(720, 1280, CV_8UC3, cv::Scalar::all(0));
+        cv::line(drawn[k], {100 + 3 * k, 100}, {900, 600}, cv::Scalar(255, 128, 0), 5);
+    }
+    cv::Mat frame = drawn[0].clone();
+    steady.apply(frame);
+    const uint64_t before = allocationCount();
+    for (int i = 0; i < 20; ++i) {
+        drawn[i % 2].copyTo(frame);
+        steady.apply(frame);
+        if (i == 9)
+            steady.reset(); // a moved hand: the vote starts again in the same buffers
+    }
+    EXPECT_EQ(allocationCount() - before, 0u);
+    EXPECT_EQ(steady.held(), 3);
 }
 
 } // namespace

@@ -55,7 +55,7 @@ public:
                 s.scanLeft = context.scanLeft->clone();
             if (context.scanRight)
                 s.scanRight = context.scanRight->clone();
-            s.shift = context.scanShiftPx;
+            s.shift = context.handShiftPx;
             last_ = s;
         }
         frames_.fetch_add(1);

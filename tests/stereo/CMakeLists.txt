@@ -18,9 +18,10 @@ add_executable(track_eval track_eval.cpp)
 veinlight_target(track_eval)
 target_link_libraries(track_eval PRIVATE veinlight_sequence_replay)
 
-# The same on a short simulated sequence rendered by the test (~30 s: slow).
+# The same on short simulated sequences rendered by the tests, a moving and a still hand
+# (~30 s each: slow).
 veinlight_add_gtest(moving_hand_test
-    SOURCES moving_hand_test.cpp
+    SOURCES moving_hand_test.cpp still_hand_test.cpp
     LIBS veinlight_sequence_replay
     LABELS slow
     TIMEOUT 600)
@@ -30,9 +31,9 @@ veinlight_add_gtest(stereo_test
     SOURCES stereo_test.cpp
     LIBS veinlight_stereo_eval)
 
-# The projector renderer on exact geometry, the 2D overlay's band (fast).
+# The projector renderer on exact geometry, the 2D overlay's band, the steady vote (fast).
 veinlight_add_gtest(vein_projection_test
-    SOURCES vein_projection_test.cpp centerline_band_test.cpp
+    SOURCES vein_projection_test.cpp centerline_band_test.cpp steady_overlay_test.cpp
     LIBS veinlight_stereo_eval)
 
 # The daemon's 3D overlay with its 2D fallback, on the synthetic hand (fast).

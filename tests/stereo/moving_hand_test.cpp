@@ -4,14 +4,11 @@
 #include <gtest/gtest.h>
 
 #include "daemon/config/config_loader.h"
-#include "hal/sim/capture_renderer.h"
 #include "tests/stereo/sequence_replay.h"
 #include "tests/support/test_support.h"
 
 namespace vl::stereo_test {
 namespace {
-
-namespace fs = std::filesystem;
 
 struct Replays {
     std::vector<ReplayedFrame> tracked; // the shipped configuration
@@ -23,38 +20,22 @@ struct Replays {
 const Replays& replays() {
     static const Replays r = [] {
         Replays out;
-        const fs::path dir = test::scratchDir("moving_hand_" + std::to_string(::getpid()));
         sim::CaptureSpec spec;
         spec.seed = 12;
         spec.frames = 8;
         spec.fps = 10;
         spec.motion = "moving";
-        const fs::path capDir = dir / "capture";
-        auto s = sim::renderCapture(spec, capDir);
-        EXPECT_TRUE(s.ok()) << s.error().message;
-        auto sequence = openSimulatedCapture(capDir);
-        EXPECT_TRUE(sequence.ok()) << sequence.error().message;
         const auto loaded =
             config::loadConfig((test::sourceDir() / "config" / "veinlight.toml").string());
         EXPECT_TRUE(loaded.ok());
-        if (!sequence || !loaded.ok())
-            return out;
-        auto skin = scanSkin(sequence->capture, sequence->rig, loaded.config);
-        EXPECT_TRUE(skin.ok()) << skin.error().message;
-        if (!skin)
-            return out;
-        auto tracked = replaySequence(*sequence, *skin, loaded.config);
-        EXPECT_TRUE(tracked.ok()) << tracked.error().message;
         config::Config planeOnly = loaded.config;
         planeOnly.stereo.track.maxFramesOffScan = 0;
-        auto plane = replaySequence(*sequence, *skin, planeOnly);
-        EXPECT_TRUE(plane.ok()) << plane.error().message;
-        if (tracked && plane) {
-            out.tracked = std::move(*tracked);
-            out.plane = std::move(*plane);
+        auto replayed = renderAndReplay(spec, {loaded.config, planeOnly});
+        EXPECT_TRUE(replayed.ok()) << replayed.error().message;
+        if (loaded.ok() && replayed) {
+            out.tracked = std::move((*replayed)[0]);
+            out.plane = std::move((*replayed)[1]);
         }
-        std::error_code ec;
-        fs::remove_all(dir, ec);
         return out;
     }();
     return r;

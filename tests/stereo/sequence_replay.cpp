@@ -1,12 +1,21 @@
 // sequence_replay.cpp - see sequence_replay.h.
 #include "tests/stereo/sequence_replay.h"
 
+#include <filesystem>
 #include <memory>
+#include <string>
+#include <system_error>
+#include <unistd.h>
+#include <utility>
+
+#include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "daemon/service/overlay_pipeline_factory.h"
 #include "daemon/service/skin_fit.h"
 #include "daemon/service/skin_state_builder.h"
 #include "pipeline/structured_light/skin_scanner.h"
+#include "tests/support/test_support.h"
 
 namespace vl::stereo_test {
 
@@ -45,6 +54,7 @@ Expected<std::vector<ReplayedFrame>> replaySequence(const SimulatedCapture& sequ
     service::SkinFit fit(rig.left.size, (*pipeline)->usesScanPair());
     cv::Mat projectorFrame(rig.projector->size, CV_8UC3);
     std::vector<ReplayedFrame> out;
+    cv::Mat1b drawn, lastDrawn, changed, either;
     for (size_t i = 0; i < capture.nirFrames.size(); ++i) {
         const int frame = capture.nirFrames[i];
         const int index = static_cast<int>(i); // the ground truth's frame
@@ -72,7 +82,7 @@ Expected<std::vector<ReplayedFrame>> replaySequence(const SimulatedCapture& sequ
         context.skinMatchesHand = fit.judge(decoded ? skin.scanId : 0, *left);
         context.calibrationHolds = true;
         if (decoded)
-            fit.handOverScanPair(context);
+            fit.handOver(context);
         context.budgetMs = 1000;
         projectorFrame.setTo(cv::Scalar::all(0));
         auto r = (*pipeline)->process(*left, *right, context, projectorFrame);
@@ -81,6 +91,46 @@ Expected<std::vector<ReplayedFrame>> replaySequence(const SimulatedCapture& sequ
         const TruthIndex truth(gt.veins(index), lv->centrelines, rv->centrelines);
         out.push_back({frame, decoded, context.skinMatchesHand, *r,
                        evaluateProjector(gt, truth, projectorFrame, *footprint)});
+        cv::cvtColor(projectorFrame, drawn, cv::COLOR_BGR2GRAY);
+        cv::compare(drawn, 0, drawn, cv::CMP_GT);
+        if (!lastDrawn.empty()) {
+            cv::bitwise_xor(drawn, lastDrawn, changed);
+            cv::bitwise_or(drawn, lastDrawn, either);
+            if (const int n = cv::countNonZero(either); n > 0)
+                out.back().changedShare = cv::countNonZero(changed) / static_cast<double>(n);
+        }
+        std::swap(drawn, lastDrawn);
+    }
+    return out;
+}
+
+Expected<std::vector<std::vector<ReplayedFrame>>>
+renderAndReplay(const sim::CaptureSpec& spec, const std::vector<config::Config>& configs) {
+    namespace fs = std::filesystem;
+    const fs::path dir = test::scratchDir("sequence_" + std::to_string(spec.seed) + "_" +
+                                          spec.motion + "_" + std::to_string(::getpid()));
+    struct RemoveOnExit {
+        fs::path dir;
+        ~RemoveOnExit() {
+            std::error_code ec;
+            fs::remove_all(dir, ec);
+        }
+    } const remove{dir};
+    const fs::path capDir = dir / "capture";
+    if (Status s = sim::renderCapture(spec, capDir); !s)
+        return s.error().in("rendering the sequence");
+    auto sequence = openSimulatedCapture(capDir);
+    if (!sequence)
+        return sequence.error();
+    std::vector<std::vector<ReplayedFrame>> out;
+    for (const config::Config& config : configs) {
+        auto skin = scanSkin(sequence->capture, sequence->rig, config);
+        if (!skin)
+            return skin.error().in("scanning the skin");
+        auto replayed = replaySequence(*sequence, *skin, config);
+        if (!replayed)
+            return replayed.error();
+        out.push_back(std::move(*replayed));
     }
     return out;
 }

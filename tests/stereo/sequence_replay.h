@@ -16,6 +16,7 @@
 #include "daemon/service/overlay_pipeline.h"
 #include "daemon/service/skin_state.h"
 #include "hal/io/capture_dir.h"
+#include "hal/sim/capture_renderer.h"
 #include "pipeline/base/expected.h"
 #include "pipeline/geometry/rig.h"
 #include "tests/stereo/simulated_capture.h"
@@ -33,6 +34,9 @@ struct ReplayedFrame {
     bool onScan = false;    // the worker's verdict: the hand is where the skin was scanned
     service::OverlayResult result;
     ProjectorFigures figures; // against this frame's footprint and centreline
+    // Of the pixels drawn in this frame or the one before, the share drawn in only one of them
+    // (how much the overlay flickers); -1 on the first frame or when neither drew anything.
+    double changedShare = -1.0;
 };
 
 // `skinFromFrame`: the frame at which the decoded skin reaches the pipeline (the worker sees no
@@ -41,5 +45,10 @@ Expected<std::vector<ReplayedFrame>> replaySequence(const SimulatedCapture& sequ
                                                     const service::SkinState& skin,
                                                     const config::Config& config,
                                                     int skinFromFrame = 0);
+
+// For the tests: `spec`'s sequence rendered into a scratch directory (removed after), its skin
+// scanned from its Gray codes and the sequence replayed once per configuration.
+Expected<std::vector<std::vector<ReplayedFrame>>>
+renderAndReplay(const sim::CaptureSpec& spec, const std::vector<config::Config>& configs);
 
 } // namespace vl::stereo_test

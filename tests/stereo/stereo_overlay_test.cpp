@@ -42,8 +42,8 @@ struct Fixture {
         EXPECT_TRUE(warp.ok());
         auto plane = std::make_unique<PlaneOverlayPipeline>(segmentation::SegmentationParams{},
                                                             std::move(*warp));
-        auto p =
-            StereoOverlayPipeline::create(hand.rig, {}, {}, minPairs, threads, std::move(plane));
+        auto p = StereoOverlayPipeline::create(hand.rig, {}, {}, minPairs, threads, {},
+                                               std::move(plane));
         EXPECT_TRUE(p.ok()) << p.error().message;
         return std::move(*p);
     }
@@ -228,7 +228,8 @@ TEST(StereoOverlay, AHandMovedOffItsScanIsFollowedIn3dByTheTracker) {
         auto plane = std::make_unique<PlaneOverlayPipeline>(
             segmentation::SegmentationParams{},
             std::move(*render::buildPlaneWarp(f.hand.rig, 350.0, 1.0)));
-        auto made = StereoOverlayPipeline::create(f.hand.rig, {}, params, 12, 1, std::move(plane));
+        auto made =
+            StereoOverlayPipeline::create(f.hand.rig, {}, params, 12, 1, {}, std::move(plane));
         ASSERT_TRUE(made.ok()) << made.error().message;
         StereoOverlayPipeline& pipeline = **made;
         cv::Mat frame;

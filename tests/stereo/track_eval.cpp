@@ -8,7 +8,8 @@
 // replayed twice: as configured, and with stereo.track_max_frames_off_scan = 0 (the 2D overlay as
 // soon as the hand leaves its scan). Each projector frame is scored like stereo_eval's: drawn
 // pixels within 1 px of that frame's true footprint / true projector centreline drawn within
-// 2 px, then averaged over the frames on and off the scan. TRACK_EVAL_FRAMES=1 prints every
+// 2 px, then averaged over the frames on and off the scan, with the share of the drawn pixels
+// that changed from the frame before (the overlay's flicker). TRACK_EVAL_FRAMES=1 prints every
 // frame, and the pipeline's debug log (why the veins were lost). `--skin-at K`: the skin (always
 // scanned at frame 0's pose) reaches the pipeline only at frame K, as when the hand moves while
 // its scan is decoded; frames before K are left out of the figures.
@@ -35,8 +36,14 @@ struct Tally {
     double precision = 0, recall = 0; // sums; a black frame has recall 0 and no precision
     int precisionFrames = 0;
     std::vector<double> trackedMs; // the pipeline's time for a tracked frame
+    double changed = 0;            // sum of changedShare over the frames that have one
+    int changedFrames = 0;
     void add(const stereo_test::ReplayedFrame& f) {
         ++frames;
+        if (f.changedShare >= 0) {
+            changed += f.changedShare;
+            ++changedFrames;
+        }
         if (f.result.tracked)
             trackedMs.push_back(f.result.elapsedMs);
         if (!f.result.veinsFound || f.figures.drawnPixels == 0)
@@ -61,6 +68,8 @@ struct Tally {
                     what.c_str(), frames, full, tracked, fallback, black,
                     precisionFrames ? precision / precisionFrames : 0.0,
                     frames ? recall / frames : 0.0);
+        if (changedFrames)
+            std::printf("; changed from the frame before %.3f", changed / changedFrames);
         if (!ms.empty())
             std::printf("; a tracked frame %.2f ms (median)", ms[ms.size() / 2]);
         std::printf("\n");
