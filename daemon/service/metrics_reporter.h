@@ -25,6 +25,8 @@ struct MetricsSnapshot {
     // Of those, the frames that reconstructed the scan's own pair (a skin that arrived after the
     // hand had moved): one per such scan.
     uint64_t stereoFromScanPair = 0;
+    // Of the 3D frames (full and tracked), those held steady by the vote over the earlier ones.
+    uint64_t stereoSteady = 0;
     uint64_t withheld = 0; // black frames: nothing could be drawn safely (calibration off)
     uint64_t staleBlanks = 0;
     uint64_t restarts = 0;

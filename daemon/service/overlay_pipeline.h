@@ -42,6 +42,7 @@ struct OverlayResult {
     bool tracked = false;            // ... moved by the tracker from the last full reconstruction
     bool offScan = false;            // ... while the hand is off its skin scan (tracked)
     bool fromScanPair = false;       // ... first drawn from the scan's own pair (a late skin)
+    bool steady = false;             // ... held steady by the vote over earlier frames
     bool withheld = false;           // nothing may be drawn (the frame is black; veinsFound false)
     const char* fallbackReason = ""; // why, when `fallback` or `withheld` (a string literal)
     double elapsedMs = 0.0;

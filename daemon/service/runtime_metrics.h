@@ -43,6 +43,8 @@ struct RuntimeMetrics {
     std::atomic<uint64_t> stereoOffScan{0}; // ... of them, the hand off its skin scan
     // ... of those, the frames first followed from a late skin's own scan pair
     std::atomic<uint64_t> stereoFromScanPair{0};
+    // Frames drawn from 3D (full or tracked) held steady by the vote over the earlier ones
+    std::atomic<uint64_t> stereoSteady{0};
     std::atomic<uint64_t> overlayWithheld{0}; // black: nothing may be drawn (calibration off)
     std::atomic<uint64_t> pipelineErrors{0};
     std::atomic<uint64_t> nirFramesLitByProjector{0}; // free-running: dropped, overlay in them

@@ -209,6 +209,7 @@ void StereoOverlayPipeline::holdSteady(OverlayResult& r, const OverlayContext& c
     }
     try {
         steady_.apply(projectorFrame);
+        r.steady = steady_.held() > 1; // the first frame is shown as drawn
     } catch (const cv::Exception& e) { // the frame stays as drawn
         spdlog::debug("stereo overlay (steady vote): {}", e.what());
         steady_.reset();

@@ -144,6 +144,9 @@ TEST(Daemon, RunsOnTheSimulatedRigReloadsAndStopsCleanly) {
         << statusJson;
     EXPECT_TRUE(std::regex_search(statusJson, std::regex("\"overlay_frames_2d_fallback\": [1-9]")))
         << statusJson;
+    // The resting hand's 3D frames are held steady by the vote over the frames before them.
+    EXPECT_TRUE(std::regex_search(statusJson, std::regex("\"overlay_frames_steady\": [1-9]")))
+        << statusJson;
     // The hand never moved: the skin scan still fits it.
     EXPECT_NE(statusJson.find("\"skin\": \"fits\""), std::string::npos) << statusJson;
     // Every scan checks the calibration; the simulator's is the truth.
