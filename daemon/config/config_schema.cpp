@@ -79,6 +79,10 @@ void bindPipeline(SectionSchema& s, PipelineConfig& c) {
         .range(0.0, 10.0)
         .unit("mm")
         .doc("2D overlay: the veins' depth under the scanned skin");
+    s.add("overlay_2d_follow_max_shift_px", c.overlay2dFollowMaxShiftPx)
+        .range(0.0, 500.0)
+        .unit("px")
+        .doc("2D overlay: through the skin off its scan up to this shift; 0 = the plane");
     s.add("overlay_steady_frames", c.overlaySteadyFrames)
         .range(1, 8)
         .doc("resting hand: the majority vote's frames; 1 = off");

@@ -56,6 +56,7 @@ MetricsSnapshot MetricsReporter::sample(double intervalS) {
     s.stereoOffScan = m.stereoOffScan.load();
     s.stereoFromScanPair = m.stereoFromScanPair.load();
     s.stereoSteady = m.stereoSteady.load();
+    s.fallbackFollowed = m.fallbackFollowed.load();
     s.fallback2d = m.fallbackPlane.load();
     s.withheld = m.overlayWithheld.load();
     s.staleBlanks = m.staleBlanks.load();
@@ -95,17 +96,19 @@ std::string MetricsReporter::logLine(const MetricsSnapshot& s) {
         "metrics: mode={}{} captured={}/{} processed={} shown={} fps cap={:.1f}/{:.1f} "
         "proc={:.1f} shown={:.1f} worker_ms p50={:.1f} p95={:.1f} p99={:.1f} latency_ms "
         "p50={:.1f} p99={:.1f} drops={} overruns={} stale={} restarts={} overlay "
-        "3d={} tracked={} off_scan={} from_scan_pair={} steady={} fallback_2d={} withheld={} scans "
-        "ok={} abandoned={} failed={} skin={} calibration={} motion_px={:.2f} hand={} "
+        "3d={} tracked={} off_scan={} from_scan_pair={} steady={} fallback_2d={} followed={} "
+        "withheld={} scans ok={} abandoned={} failed={} skin={} calibration={} motion_px={:.2f} "
+        "hand={} "
         "display_hz={:.1f} display_errors={} leds={} led_switches={} led_switch_us_max={:.0f}",
         s.mode, s.blankReason.empty() ? "" : "(" + s.blankReason + ")", s.captured[0],
         s.captured[1], s.processed, s.shown, s.captureFps[0], s.captureFps[1], s.processedFps,
         s.shownFps, orZero(s.workerP50Ms), orZero(s.workerP95Ms), orZero(s.workerP99Ms),
         orZero(s.latencyP50Ms), orZero(s.latencyP99Ms), s.drops, s.budgetOverruns, s.staleBlanks,
         s.restarts, s.stereoFull, s.stereoTracked, s.stereoOffScan, s.stereoFromScanPair,
-        s.stereoSteady, s.fallback2d, s.withheld, s.scansCompleted, s.scansAbandoned, s.scansFailed,
-        s.skin, s.calibration, s.motionPx, s.handPresent ? "yes" : "no", s.refreshHz,
-        s.displayErrors, s.ledsOn ? "on" : "off", s.ledSwitches, s.ledMaxSwitchUs);
+        s.stereoSteady, s.fallback2d, s.fallbackFollowed, s.withheld, s.scansCompleted,
+        s.scansAbandoned, s.scansFailed, s.skin, s.calibration, s.motionPx,
+        s.handPresent ? "yes" : "no", s.refreshHz, s.displayErrors, s.ledsOn ? "on" : "off",
+        s.ledSwitches, s.ledMaxSwitchUs);
 }
 
 std::string MetricsReporter::statusLine(const MetricsSnapshot& s) {
@@ -143,6 +146,7 @@ std::string MetricsReporter::statusJson(const MetricsSnapshot& s, const std::str
     j["overlay_frames_from_scan_pair"] = s.stereoFromScanPair;
     j["overlay_frames_steady"] = s.stereoSteady;
     j["overlay_frames_2d_fallback"] = s.fallback2d;
+    j["overlay_frames_2d_followed"] = s.fallbackFollowed;
     j["overlay_frames_withheld"] = s.withheld;
     j["camera_restarts"] = s.restarts;
     j["scans_completed"] = s.scansCompleted;

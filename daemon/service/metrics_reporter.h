@@ -27,6 +27,8 @@ struct MetricsSnapshot {
     uint64_t stereoFromScanPair = 0;
     // Of the 3D frames (full and tracked), those held steady by the vote over the earlier ones.
     uint64_t stereoSteady = 0;
+    // Of the 2D overlay's frames, those drawn through the scanned skin moved with the hand.
+    uint64_t fallbackFollowed = 0;
     uint64_t withheld = 0; // black frames: nothing could be drawn safely (calibration off)
     uint64_t staleBlanks = 0;
     uint64_t restarts = 0;

@@ -43,6 +43,7 @@ struct OverlayResult {
     bool offScan = false;            // ... while the hand is off its skin scan (tracked)
     bool fromScanPair = false;       // ... first drawn from the scan's own pair (a late skin)
     bool steady = false;             // ... held steady by the vote over earlier frames
+    bool followed = false;           // 2D, through the scanned skin with the hand off it
     bool withheld = false;           // nothing may be drawn (the frame is black; veinsFound false)
     const char* fallbackReason = ""; // why, when `fallback` or `withheld` (a string literal)
     double elapsedMs = 0.0;

@@ -15,8 +15,8 @@ Expected<std::unique_ptr<OverlayPipeline>> makeOverlayPipeline(const geometry::R
         return warp.error().in("pipeline.calibration");
     render::CenterlineBandParams band;
     band.widthScale = config.pipeline.overlay2dWidthScale;
-    auto plane =
-        std::make_unique<PlaneOverlayPipeline>(config.segmentation, std::move(*warp), band);
+    auto plane = std::make_unique<PlaneOverlayPipeline>(config.segmentation, std::move(*warp), band,
+                                                        config.pipeline.overlay2dFollowMaxShiftPx);
     if (config.pipeline.overlay != "stereo")
         return std::unique_ptr<OverlayPipeline>(std::move(plane));
     const SteadySettings steady{.frames = config.pipeline.overlaySteadyFrames,

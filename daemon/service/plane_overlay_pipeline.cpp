@@ -10,10 +10,12 @@ namespace vl::service {
 
 PlaneOverlayPipeline::PlaneOverlayPipeline(const segmentation::SegmentationParams& params,
                                            render::PlaneWarp warp,
-                                           const render::CenterlineBandParams& band)
+                                           const render::CenterlineBandParams& band,
+                                           double followMaxShiftPx)
     : segmenter_(params)
     , warp_(std::move(warp))
-    , band_(band) {}
+    , band_(band)
+    , followMaxShiftPx_(followMaxShiftPx) {}
 
 Expected<OverlayResult> PlaneOverlayPipeline::process(const cv::Mat& left, const cv::Mat&,
                                                       const OverlayContext& context,
@@ -51,6 +53,8 @@ Expected<OverlayResult> PlaneOverlayPipeline::draw(const segmentation::Segmentat
             render::drawCenterlineBand(left.graph, band_, bandImage_);
             render::drawWarped(*warp, bandImage_, cv::Scalar(0, 255, 0), scratch_, projectorFrame);
         }
+        r.followed =
+            !context.skinMatchesHand && context.skin && warp == context.skin->surfaceWarp.get();
         r.veinsFound = std::any_of(left.graph.branches.begin(), left.graph.branches.end(),
                                    [](const auto& b) { return !b.faint; });
     } catch (const cv::Exception& e) {
@@ -61,8 +65,14 @@ Expected<OverlayResult> PlaneOverlayPipeline::draw(const segmentation::Segmentat
     return r;
 }
 
+bool PlaneOverlayPipeline::skinFollowsHand(const OverlayContext& context) const {
+    return followMaxShiftPx_ > 0 && context.calibrationHolds && context.handShiftPx &&
+           cv::norm(*context.handShiftPx) <= followMaxShiftPx_;
+}
+
 const render::PlaneWarp* PlaneOverlayPipeline::warpFor(const OverlayContext& context) const {
-    if (context.skin && context.skinMatchesHand && context.skin->surfaceWarp)
+    if (context.skin && context.skin->surfaceWarp &&
+        (context.skinMatchesHand || skinFollowsHand(context)))
         return context.skin->surfaceWarp.get();
     if (!context.calibrationHolds)
         return nullptr;

@@ -45,6 +45,8 @@ struct RuntimeMetrics {
     std::atomic<uint64_t> stereoFromScanPair{0};
     // Frames drawn from 3D (full or tracked) held steady by the vote over the earlier ones
     std::atomic<uint64_t> stereoSteady{0};
+    // Frames of the 2D overlay drawn through the scanned skin moved with the hand
+    std::atomic<uint64_t> fallbackFollowed{0};
     std::atomic<uint64_t> overlayWithheld{0}; // black: nothing may be drawn (calibration off)
     std::atomic<uint64_t> pipelineErrors{0};
     std::atomic<uint64_t> nirFramesLitByProjector{0}; // free-running: dropped, overlay in them

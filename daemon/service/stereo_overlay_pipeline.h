@@ -76,8 +76,8 @@ private:
     // process() without the steady vote.
     Expected<OverlayResult> draw(const cv::Mat& left, const cv::Mat& right,
                                  const OverlayContext& context, cv::Mat& projectorFrame);
-    // The vote over this frame and the last (when `r` was drawn from 3D veins on the scan and the
-    // hand has not moved since the vote began), or its reset.
+    // The vote over this frame and the ones before it (when `r` was drawn from 3D veins on the
+    // scan and the hand has not moved since the vote began), or its reset.
     void holdSteady(OverlayResult& r, const OverlayContext& context, cv::Mat& projectorFrame);
     // The hand has moved off its scan: the last 3D veins moved by the tracker, or nullopt
     // (nothing drawn) when they cannot be followed into this frame.

@@ -207,6 +207,8 @@ void Worker::handleNir(const hal::FrameSlot& left, const hal::FrameSlot& right) 
         metrics_.stereoFull.fetch_add(1, std::memory_order_relaxed);
     if (r->steady)
         metrics_.stereoSteady.fetch_add(1, std::memory_order_relaxed);
+    if (r->followed)
+        metrics_.fallbackFollowed.fetch_add(1, std::memory_order_relaxed);
     // Say when the overlay changes how it is drawn, not on every frame, and at most once a
     // second: a borderline frame stream that flips between 3D and 2D must not flood the log
     // (the counters have every frame; the log catches up with the state within a second).

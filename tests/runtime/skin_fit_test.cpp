@@ -37,6 +37,23 @@ TEST(SkinFit, StillHandFitsUntilItMovesAndThenStaysStale) {
     EXPECT_FALSE(fit.judge(1, hand(0))) << "back in place is not trusted: stale until a scan";
 }
 
+// The 2D overlay follows a hand off its scan by the shift, so it is measured on every frame, also
+// once the skin is stale.
+TEST(SkinFit, TheHandsShiftIsHandedOverAlsoOnceTheSkinIsStale) {
+    SkinFit fit(kSize);
+    fit.nirFrame(hand(0), hand(0));
+    fit.scanStarted(1);
+    for (const int shift : {1, 8, 12}) {
+        fit.judge(1, hand(shift));
+        OverlayContext context;
+        fit.handOver(context);
+        ASSERT_TRUE(context.handShiftPx.has_value()) << shift << " px";
+        EXPECT_NEAR(context.handShiftPx->x, shift, 1.0) << shift << " px";
+        EXPECT_NEAR(context.handShiftPx->y, 0.0, 1.0) << shift << " px";
+    }
+    EXPECT_FALSE(fit.judge(1, hand(0))) << "still stale";
+}
+
 TEST(SkinFit, MotionWhileTheScanIsDecodedIsSeen) {
     // The skin of scan 1 arrives after the hand has moved: judged by the frame before the scan,
     // it does not fit (judged by its first frame after arrival, it would have).

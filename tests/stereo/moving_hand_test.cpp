@@ -1,6 +1,8 @@
 // What the daemon projects while a simulated hand moves off its skin scan (sequence_replay.h):
 // the last 3D veins followed by the tracker, against the 2D plane overlay it drew before. A
 // short full-size sequence of a moving hand is rendered once for the suite (~20 s).
+#include <cstdio>
+
 #include <gtest/gtest.h>
 
 #include "daemon/config/config_loader.h"
@@ -11,8 +13,9 @@ namespace vl::stereo_test {
 namespace {
 
 struct Replays {
-    std::vector<ReplayedFrame> tracked; // the shipped configuration
-    std::vector<ReplayedFrame> plane;   // stereo.track_max_frames_off_scan = 0
+    std::vector<ReplayedFrame> tracked;  // the shipped configuration
+    std::vector<ReplayedFrame> followed; // stereo.track_max_frames_off_scan = 0: the 2D overlay
+    std::vector<ReplayedFrame> plane;    // ... with pipeline.overlay_2d_follow_max_shift_px = 0
 };
 
 // Seed 12 moving at 10 frames a second (3-4 px between frames; the daemon sees 30): the hand
@@ -28,13 +31,16 @@ const Replays& replays() {
         const auto loaded =
             config::loadConfig((test::sourceDir() / "config" / "veinlight.toml").string());
         EXPECT_TRUE(loaded.ok());
-        config::Config planeOnly = loaded.config;
-        planeOnly.stereo.track.maxFramesOffScan = 0;
-        auto replayed = renderAndReplay(spec, {loaded.config, planeOnly});
+        config::Config followed = loaded.config;
+        followed.stereo.track.maxFramesOffScan = 0;
+        config::Config planeOnly = followed;
+        planeOnly.pipeline.overlay2dFollowMaxShiftPx = 0;
+        auto replayed = renderAndReplay(spec, {loaded.config, followed, planeOnly});
         EXPECT_TRUE(replayed.ok()) << replayed.error().message;
         if (loaded.ok() && replayed) {
             out.tracked = std::move((*replayed)[0]);
-            out.plane = std::move((*replayed)[1]);
+            out.followed = std::move((*replayed)[1]);
+            out.plane = std::move((*replayed)[2]);
         }
         return out;
     }();
@@ -95,6 +101,30 @@ TEST(MovingHand, TheTrackedVeinsLieFarNearerTheVeinsThanThe2dPlaneOverlay) {
     // Measured: 0.908 / 0.937 tracked against the plane overlay's 0.191 / 0.143.
     EXPECT_GT(tracked.precision, plane.precision + 0.15);
     EXPECT_GT(tracked.recall, plane.recall + 0.2);
+}
+
+TEST(MovingHand, The2dOverlayThroughTheScannedSkinLiesNearerTheVeinsThanThePlane) {
+    const Replays& r = replays();
+    ASSERT_EQ(r.followed.size(), 8u);
+    for (const ReplayedFrame& f : r.followed)
+        if (!f.onScan) {
+            EXPECT_TRUE(f.result.fallback && f.result.followed) << "frame " << f.frame;
+            EXPECT_FALSE(f.result.stereo) << "frame " << f.frame;
+        }
+    for (const ReplayedFrame& f : r.plane)
+        EXPECT_FALSE(f.result.followed) << "frame " << f.frame;
+    const Means tracked = offScan(r.tracked), followed = offScan(r.followed),
+                plane = offScan(r.plane);
+    ASSERT_GT(followed.frames, 0);
+    std::printf(
+        "through the scanned skin %.3f / %.3f, the plane %.3f / %.3f, tracked %.3f / %.3f\n",
+        followed.precision, followed.recall, plane.precision, plane.recall, tracked.precision,
+        tracked.recall);
+    // Measured: 0.698 / 0.604 through the scanned skin, 0.191 / 0.143 through the plane; the 3D
+    // veins followed by the tracker stay ahead (0.908 / 0.937).
+    EXPECT_GT(followed.precision, plane.precision + 0.3);
+    EXPECT_GT(followed.recall, plane.recall + 0.3);
+    EXPECT_GT(tracked.precision, followed.precision + 0.1);
 }
 
 } // namespace

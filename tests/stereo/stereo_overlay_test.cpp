@@ -3,6 +3,8 @@
 // paths the daemon's integration test meets only by chance: the 2D fallback after both views
 // were segmented (too few matched points), which draws the left mask rendered from the 3D
 // path's graph-only run; and what is drawn when the newest scan found the calibration off.
+#include <cstdio>
+
 #include <gtest/gtest.h>
 #include <opencv2/imgproc.hpp>
 
@@ -398,6 +400,69 @@ TEST(PlaneOverlay, TheCentrelineBandLiesNearerTheVeinsThanTheMask) {
     EXPECT_LT(bandPixels, maskPixels);
     EXPECT_LT(bandDistance, 0.75 * maskDistance)
         << "mean distance of the drawn pixels to the true veins, projector px";
+}
+
+// Once the hand has moved off its scan and no 3D veins follow it, the 2D overlay still goes
+// through the scanned skin while the hand's shift is within overlay_2d_follow_max_shift_px: a
+// translation moves the veins in the left view and the skin in the projector alike, so the moved
+// veins are drawn where they now are, better than through the plane. Beyond the shift, the
+// plane; with the calibration off, nothing.
+TEST(PlaneOverlay, AHandOffItsScanIsDrawnThroughItsSkinWithinTheShift) {
+    Fixture f;
+    auto surface = render::buildSurfaceWarp(f.hand.rig, *f.hand.skin, 350.0, 8, nullptr, 2.0);
+    ASSERT_TRUE(surface.ok()) << surface.error().message;
+    f.skin.surfaceWarp = std::make_shared<const render::PlaneWarp>(std::move(*surface));
+    auto plane = render::buildPlaneWarp(f.hand.rig, 350.0, 1.0);
+    ASSERT_TRUE(plane.ok());
+    f.skin.planeWarp = std::make_shared<const render::PlaneWarp>(std::move(*plane));
+    const geometry::RigidTransform moved{cv::Matx33d::eye(), cv::Vec3d(3, -2, 0)};
+    const cv::Mat left = nirView(f.hand.rig.left, movedLines(f.hand, moved, false));
+    const cv::Mat right = nirView(f.hand.rig.right, movedLines(f.hand, moved, true));
+    // The hand's shift in the left view, as the worker's global shift measures it.
+    cv::Point2d shift(0, 0);
+    int n = 0;
+    for (const auto& vein : f.hand.veins)
+        for (const cv::Vec3d& p : vein.points) {
+            shift += f.hand.rig.left.project(moved.apply(p)) - f.hand.rig.left.project(p);
+            ++n;
+        }
+    ASSERT_GT(n, 0);
+    shift *= 1.0 / n;
+    ASSERT_GT(cv::norm(shift), 10.0) << "off its scan";
+    OverlayContext context;
+    context.skin = &f.skin;
+    context.skinMatchesHand = false;
+    context.handShiftPx = shift;
+    const auto drawn = [&](double followMaxShiftPx, const OverlayContext& ctx, bool& followed,
+                           bool& withheld) {
+        auto warp = render::buildPlaneWarp(f.hand.rig, 350.0, 1.0);
+        EXPECT_TRUE(warp.ok());
+        PlaneOverlayPipeline overlay(segmentation::SegmentationParams{}, std::move(*warp), {},
+                                     followMaxShiftPx);
+        cv::Mat frame(f.hand.rig.projector->size, CV_8UC3);
+        const auto r = overlay.process(left, right, ctx, frame);
+        EXPECT_TRUE(r.ok());
+        followed = r && r->followed;
+        withheld = r && r->withheld;
+        return projectorCentreDrawn(f.hand, moved, frame);
+    };
+    bool followed = false, withheld = false;
+    const double throughSkin = drawn(80.0, context, followed, withheld);
+    EXPECT_TRUE(followed);
+    const double throughPlane = drawn(0.0, context, followed, withheld);
+    EXPECT_FALSE(followed);
+    std::printf(
+        "moved hand's centreline drawn within 2 px: through the skin %.3f, the plane %.3f\n",
+        throughSkin, throughPlane);
+    // Measured: 0.957 through the skin, 0.641 through the plane (3 mm right, 2 mm up).
+    EXPECT_GT(throughSkin, 0.8);
+    EXPECT_GT(throughSkin, throughPlane + 0.1);
+    (void)drawn(0.5 * cv::norm(shift), context, followed, withheld);
+    EXPECT_FALSE(followed) << "beyond the shift: the plane";
+    OverlayContext calibrationOff = context;
+    calibrationOff.calibrationHolds = false;
+    (void)drawn(80.0, calibrationOff, followed, withheld);
+    EXPECT_TRUE(withheld) << "only the scan's own correspondences, and the hand is off them";
 }
 
 // Warped through the skin at the veins' depth, a vein the left camera sees is drawn over the
