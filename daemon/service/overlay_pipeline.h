@@ -31,7 +31,7 @@ struct OverlayContext {
     const cv::Mat* scanRight = nullptr;
     // How far the hand moved in the left view since the frame the skin is judged by (the
     // worker's global shift, full-resolution px; that frame is scanLeft when it is given), when
-    // this frame measured it (the hand on its scan so far); else nullopt.
+    // this frame measured it (also once the hand is off its scan); else nullopt.
     std::optional<cv::Point2d> handShiftPx;
 };
 

@@ -47,7 +47,7 @@ public:
     // before its scan (the hand where the skin was scanned); null otherwise (no such frame: the
     // skin is judged from its arrival, when it fits by definition).
     [[nodiscard]] const NirPair* scanPair() const;
-    // Hands scanPair() and, when the last judge() measured it (the skin not yet stale), the
+    // Hands scanPair() and, when the last judge() measured it (also once the skin is stale), the
     // hand's shift since the frame the skin is judged by to the pipeline
     // (OverlayContext::scanLeft, scanRight, handShiftPx).
     void handOver(OverlayContext& context) const;
