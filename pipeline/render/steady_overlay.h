@@ -34,7 +34,6 @@ public:
     explicit SteadyOverlay(int frames);
 
     [[nodiscard]] bool enabled() const { return frames_ > 1; }
-    [[nodiscard]] int frames() const { return frames_; }
     // The frames in the history (0 after reset()).
     [[nodiscard]] int held() const { return held_; }
 
