@@ -23,6 +23,10 @@
 //   BM_Frame_TwoThreads        the same with the right view segmented on a second thread while
 //                              the left is segmented on this one (target <= 25 ms), through the
 //                              daemon's own SegmentationThread (daemon/service).
+//   BM_GlobalMotion            the worker's global shift of the left view against a reference
+//                              (tracking/global_motion.h), the scene moved 8 and 60 px;
+//                              /levels:1 one level from zero in 4 steps (before stop 38),
+//                              /levels:2 the default (half resolution first)
 //   BM_TrackedFrame            a frame the tracker follows off the skin scan (LK on the pairs
 //                              in both views, the rigid motion, the veins drawn), the scene
 //                              shifted 2 and 5 px in turn; counters split tracking / rendering
@@ -37,6 +41,7 @@
 // All timings are wall clock (UseRealTime): the two-thread case has work off the main thread.
 // Counters: per-stage milliseconds, means over the iterations (from the stages' own timing
 // reports where they have one).
+#include <algorithm>
 #include <array>
 #include <chrono>
 #include <cstdio>
@@ -62,6 +67,7 @@
 #include "pipeline/stereo/vein_reconstructor.h"
 #include "pipeline/structured_light/skin_scanner.h"
 #include "pipeline/structured_light/skin_shading.h"
+#include "pipeline/tracking/global_motion.h"
 
 namespace {
 
@@ -366,6 +372,37 @@ void BM_SteadyOverlay(benchmark::State& state) {
     }
 }
 BENCHMARK(BM_SteadyOverlay)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// The hand's global shift (what the worker measures on every NIR frame, twice: frame to frame, and
+// against the frame its skin is judged by), the scene moved 8 px and 60 px in turn; counter
+// `error_px`: the mean distance of the measured shift from the true one.
+void BM_GlobalMotion(benchmark::State& state) {
+    const Scene* s = sceneOrSkip(state);
+    if (!s)
+        return;
+    vl::tracking::GlobalMotionParams params;
+    if (state.range(0) == 1) {
+        params.coarseLevel = false;
+        params.iterations = 4;
+    }
+    vl::tracking::GlobalMotionEstimator estimator(s->left.size(), params);
+    estimator.setReference(s->left);
+    const std::array<cv::Point2d, 2> moves{cv::Point2d(8, 0), cv::Point2d(48, 36)};
+    std::array<cv::Mat, 2> moved;
+    for (size_t i = 0; i < moves.size(); ++i)
+        cv::warpAffine(s->left, moved[i], cv::Matx23d(1, 0, moves[i].x, 0, 1, moves[i].y),
+                       s->left.size(), cv::INTER_LINEAR, cv::BORDER_CONSTANT, cv::Scalar(0));
+    double error = 0;
+    size_t i = 0;
+    for (auto _ : state) {
+        const size_t k = i++ % moves.size();
+        const vl::tracking::GlobalMotion m = estimator.compareToReference(moved[k]);
+        error += cv::norm(m.shiftPx - moves[k]);
+        benchmark::DoNotOptimize(m.shiftPx);
+    }
+    state.counters["error_px"] = error / static_cast<double>(std::max<size_t>(i, 1));
+}
+BENCHMARK(BM_GlobalMotion)->ArgName("levels")->Arg(1)->Arg(2)->Unit(benchmark::kMicrosecond);
 
 // A frame the tracker follows (VeinReconstructor::track, then the veins drawn), as the daemon
 // draws the hand while it moves off its skin scan: started from a full reconstruction of the

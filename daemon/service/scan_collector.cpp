@@ -43,7 +43,10 @@ ScanCollector::Event ScanCollector::accept(const hal::TriggerTag& tag, const cv:
             return Event::None; // no reference yet (the first white was lost)
         const tracking::GlobalMotion m = motion_.compareToReference(left);
         lastCheckMotion_ = m.valid ? m.magnitudePx : 1e9;
-        if (!m.valid || m.magnitudePx > motionThresholdPx_) {
+        // A hand that turned between the patterns moves little at the view's middle; what the
+        // shift leaves unexplained tells it apart (the decoded codes would mix two poses).
+        if (!m.valid || m.magnitudePx > motionThresholdPx_ ||
+            m.residual > tracking::kMaxTranslationResidual) {
             abandoned_ = true;
             return Event::Abandoned;
         }

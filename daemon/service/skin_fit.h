@@ -7,7 +7,8 @@
 // scanned, and motion while the scan is decoded (a second or two) is seen too. A skin whose
 // scan had no such frame (the first frame of NIR after an uninterrupted scan sequence, a skin
 // from elsewhere) takes the first NIR frame after it arrives. Once the hand has moved by more
-// than kSkinMotionPx (or a frame cannot be measured) the skin stays stale until the next scan.
+// than kSkinMotionPx (or a frame cannot be measured, or a translation does not explain it) the
+// skin stays stale until the next scan.
 //
 // With `keepPairs` it also keeps that frame's stereo pair (both views, copied as they pass): the
 // 3D pipeline reconstructs the veins from it, where the skin was scanned, when the hand has moved
@@ -33,6 +34,9 @@ struct NirPair {
 class SkinFit {
 public:
     static constexpr double kSkinMotionPx = 3.0;
+    // Beside the shift, what it leaves unexplained: past this the hand turned, lifted or changed
+    // shape (or the shift is a wrong one), and the skin no longer fits.
+    static constexpr double kMaxResidual = tracking::kMaxTranslationResidual;
 
     explicit SkinFit(cv::Size frameSize, bool keepPairs = false);
 
@@ -49,7 +53,9 @@ public:
     [[nodiscard]] const NirPair* scanPair() const;
     // Hands scanPair() and, when the last judge() measured it (also once the skin is stale), the
     // hand's shift since the frame the skin is judged by to the pipeline
-    // (OverlayContext::scanLeft, scanRight, handShiftPx).
+    // (OverlayContext::scanLeft, scanRight, handShiftPx). Handed over also when a translation
+    // leaves much unexplained: the 2D overlay drawn through the skin still shows the veins where
+    // the left view sees them now, and the tracker's checks judge its guess.
     void handOver(OverlayContext& context) const;
 
 private:

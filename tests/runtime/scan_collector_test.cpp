@@ -44,6 +44,24 @@ TEST(ScanCollector, CompletesAfterTheFinalCheck) {
     EXPECT_EQ(static_cast<int>(c.images().left.size()), plan.patternCount());
 }
 
+TEST(ScanCollector, AHandThatTurnedAtACheckAbandonsTheScan) {
+    const ScanPlan plan(structured_light::GrayCodeLayout({64, 32}, 4));
+    const cv::Size size(320, 256);
+    ScanCollector c(plan, size, 1.5);
+    const cv::Mat img = texture(size, 0);
+    cv::Mat turned;
+    cv::warpAffine(img, turned, cv::getRotationMatrix2D(cv::Point2f(160, 128), 8.0, 1.0), size,
+                   cv::INTER_LINEAR, cv::BORDER_REFLECT);
+    bool abandoned = false;
+    for (size_t i = 0; i < plan.steps().size() && !abandoned; ++i) {
+        const bool check = plan.steps()[i].kind == hal::TriggerTag::Kind::Check;
+        abandoned = c.accept(tagFor(plan.steps()[i], 3), check ? turned : img, img, 0) ==
+                    ScanCollector::Event::Abandoned;
+    }
+    EXPECT_TRUE(abandoned);
+    EXPECT_LT(c.lastCheckMotionPx(), 1.5) << "the turn moved the middle of the view little";
+}
+
 TEST(ScanCollector, MotionAtACheckAbandonsTheScan) {
     const ScanPlan plan(structured_light::GrayCodeLayout({64, 32}, 4));
     const cv::Size size(320, 256);

@@ -2,6 +2,7 @@
 #include <cmath>
 
 #include <gtest/gtest.h>
+#include <opencv2/imgproc.hpp>
 
 #include "daemon/service/skin_fit.h"
 
@@ -17,6 +18,14 @@ cv::Mat hand(int shift) {
         for (int x = 0; x < kSize.width; ++x)
             m.at<uint8_t>(y, x) =
                 static_cast<uint8_t>(128 + 60 * std::sin((x - shift) * 0.08) * std::cos(y * 0.06));
+    return m;
+}
+
+// hand(0) turned by `deg` about the view's centre.
+cv::Mat turnedHand(double deg) {
+    cv::Mat m;
+    const cv::Mat turn = cv::getRotationMatrix2D(cv::Point2f(160, 128), deg, 1.0);
+    cv::warpAffine(hand(0), m, turn, kSize, cv::INTER_LINEAR, cv::BORDER_REFLECT);
     return m;
 }
 
@@ -52,6 +61,17 @@ TEST(SkinFit, TheHandsShiftIsHandedOverAlsoOnceTheSkinIsStale) {
         EXPECT_NEAR(context.handShiftPx->y, 0.0, 1.0) << shift << " px";
     }
     EXPECT_FALSE(fit.judge(1, hand(0))) << "still stale";
+}
+
+// A hand that turned in place moved less than kSkinMotionPx at the middle of the view, but its
+// skin is somewhere else: stale (the old test, on the shift alone, let it fit).
+TEST(SkinFit, AHandThatTurnedInPlaceIsStale) {
+    SkinFit fit(kSize);
+    fit.nirFrame(hand(0), hand(0));
+    fit.scanStarted(1);
+    EXPECT_TRUE(fit.judge(1, hand(0)));
+    EXPECT_FALSE(fit.judge(1, turnedHand(8.0)));
+    EXPECT_FALSE(fit.judge(1, hand(0))) << "stale until a scan";
 }
 
 TEST(SkinFit, MotionWhileTheScanIsDecodedIsSeen) {
