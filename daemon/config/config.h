@@ -87,7 +87,7 @@ struct PipelineConfig {
     double overlay2dVeinDepthMm = 2.0;
     // ... still through the scanned skin once the hand is off its scan by up to this shift in
     // the left view (0: through the plane; plane_overlay_pipeline.h).
-    double overlay2dFollowMaxShiftPx = 80.0;
+    double overlay2dFollowMaxShiftPx = 160.0;
     // The 3D overlay of a resting hand: a pixel is shown when drawn in a majority of the last
     // overlaySteadyFrames frames (1: off), until the hand has moved by overlaySteadyMaxShiftPx
     // (render/steady_overlay.h).
