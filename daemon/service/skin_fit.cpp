@@ -63,7 +63,8 @@ bool SkinFit::judge(uint32_t skinScanId, const cv::Mat& left) {
     // Measured on every frame, also once the skin is stale: the 2D overlay follows the hand by it.
     drift_ = reference_.compareToReference(left);
     if (matches_)
-        matches_ = drift_.explains(kMaxResidual) && drift_.magnitudePx <= kSkinMotionPx;
+        matches_ = drift_.explains(tracking::kMaxTranslationResidual) &&
+                   drift_.magnitudePx <= kSkinMotionPx;
     return matches_;
 }
 

@@ -33,10 +33,9 @@ struct NirPair {
 
 class SkinFit {
 public:
+    // Beside this shift, what it leaves unexplained: past tracking::kMaxTranslationResidual the
+    // hand turned, lifted or changed shape (or the shift is a wrong one): the skin no longer fits.
     static constexpr double kSkinMotionPx = 3.0;
-    // Beside the shift, what it leaves unexplained: past this the hand turned, lifted or changed
-    // shape (or the shift is a wrong one), and the skin no longer fits.
-    static constexpr double kMaxResidual = tracking::kMaxTranslationResidual;
 
     explicit SkinFit(cv::Size frameSize, bool keepPairs = false);
 
